@@ -1,0 +1,154 @@
+# dacpaint: one Makefile for the freestanding core, the host libraries, the programs, the tests and the cross builds.
+#
+# Layout it relies on (modules are discovered, not listed):
+#   src/cereb, src/reactive      freestanding core  -> build/lib/libdacpaint_core.a (strict C99 flags)
+#   src/<other>/*.c|*.cpp        host modules       -> build/lib/libdacpaint.a
+#   apps/<name>.c                programs           -> build/bin/<name>
+#   tests/test_<module>.c|.cpp   one CUnit suite per module -> build/tests/test_<module>
+#   tests/support/*.c|*.cpp      shared test code (reference models, helpers), linked into every test
+#   mk/*.mk                      per-area additions (cross builds, benchmarks, fuzzing, ...)
+# Quiet unless V=1. Warnings are errors. SAN=1 builds the same tree with ASan + UBSan.
+
+.DEFAULT_GOAL := all
+.SUFFIXES:
+.DELETE_ON_ERROR:
+
+V ?= 0
+Q := $(if $(filter 1,$(V)),,@)
+SAN ?= 0
+BUILD ?= $(if $(filter 1,$(SAN)),build/asan,build)
+
+CC  ?= cc
+CXX ?= c++
+AR  ?= ar
+ifeq ($(origin CC),default)
+CC := gcc
+endif
+ifeq ($(origin CXX),default)
+CXX := g++
+endif
+
+HOST_PKGS := box2d osmesa yaml-0.1 libpng
+TEST_PKGS := cunit eigen3
+
+CORE_DIRS := src/cereb src/reactive
+HOST_DIRS := $(filter-out $(CORE_DIRS),$(patsubst %/,%,$(sort $(dir $(wildcard src/*/*.c src/*/*.cpp)))))
+
+CORE_SRCS := $(foreach d,$(CORE_DIRS),$(wildcard $(d)/*.c))
+HOST_SRCS := $(foreach d,$(HOST_DIRS),$(wildcard $(d)/*.c $(d)/*.cpp))
+APP_SRCS  := $(wildcard apps/*.c)
+TEST_SRCS := $(wildcard tests/test_*.c tests/test_*.cpp)
+BENCH_SRCS := $(wildcard bench/bench_*.c bench/bench_*.cpp)
+SUPP_SRCS := $(wildcard tests/support/*.c tests/support/*.cpp)
+
+obj = $(patsubst %,$(BUILD)/obj/%.o,$(basename $(1)))
+
+CORE_OBJS := $(call obj,$(CORE_SRCS))
+HOST_OBJS := $(call obj,$(HOST_SRCS))
+SUPP_OBJS := $(call obj,$(SUPP_SRCS))
+APPS      := $(patsubst apps/%.c,$(BUILD)/bin/%,$(APP_SRCS))
+TESTS     := $(patsubst tests/%,$(BUILD)/tests/%,$(basename $(TEST_SRCS)))
+BENCHES   := $(patsubst bench/%,$(BUILD)/bench/%,$(basename $(BENCH_SRCS)))
+
+CORE_LIB := $(BUILD)/lib/libdacpaint_core.a
+HOST_LIB := $(BUILD)/lib/libdacpaint.a
+
+# Reproducible doubles: no FMA contraction, no -march=native.
+OPT      ?= -O2
+WARN     := -Wall -Wextra -Werror -Wshadow
+CORE_WARN := $(WARN) -std=c99 -pedantic -Wconversion -Wsign-conversion -Wmissing-prototypes -Wstrict-prototypes
+SANITIZE := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+SANFLAGS := $(if $(filter 1,$(SAN)),$(SANITIZE))
+COMMON   := $(OPT) -g -ffp-contract=off -Iinclude -MMD -MP $(SANFLAGS)
+PKG_CFLAGS := $(shell pkg-config --cflags $(HOST_PKGS) $(TEST_PKGS) 2>/dev/null)
+PKG_LIBS   := $(shell pkg-config --libs $(HOST_PKGS) 2>/dev/null)
+TEST_LIBS  := $(shell pkg-config --libs cunit 2>/dev/null)
+
+CORE_CFLAGS := $(COMMON) $(CORE_WARN) -ffreestanding
+HOST_CFLAGS := $(COMMON) $(WARN) -std=c11 -Wmissing-prototypes -D_POSIX_C_SOURCE=200809L $(PKG_CFLAGS)
+HOST_CXXFLAGS := $(COMMON) $(WARN) -std=c++17 $(PKG_CFLAGS)
+LDLIBS := $(PKG_LIBS) -lstdc++ -lm
+
+.PHONY: all deps run test test-host test-san bench cross install uninstall clean format
+
+all: $(CORE_LIB) $(HOST_LIB) $(APPS)
+
+# The first command on a fresh machine installs what it lacks (scripts/deps.sh checks each package).
+deps:
+	$(Q)sh scripts/deps.sh
+
+$(BUILD)/obj/src/cereb/%.o: src/cereb/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC    $<")
+	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
+$(BUILD)/obj/src/reactive/%.o: src/reactive/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC    $<")
+	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC    $<")
+	$(Q)$(CC) $(HOST_CFLAGS) -c $< -o $@
+$(BUILD)/obj/%.o: %.cpp
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CXX   $<")
+	$(Q)$(CXX) $(HOST_CXXFLAGS) -c $< -o $@
+
+$(CORE_LIB): $(CORE_OBJS)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  AR    $@")
+	$(Q)rm -f $@ && $(AR) rcs $@ $^
+$(HOST_LIB): $(HOST_OBJS)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  AR    $@")
+	$(Q)rm -f $@ && $(AR) rcs $@ $(if $^,$^,)
+
+$(BUILD)/bin/%: $(BUILD)/obj/apps/%.o $(HOST_LIB) $(CORE_LIB)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  LD    $@")
+	$(Q)$(CXX) $(SANFLAGS) -o $@ $< $(HOST_LIB) $(CORE_LIB) $(LDLIBS)
+
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(SUPP_OBJS) $(HOST_LIB) $(CORE_LIB)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  LD    $@")
+	$(Q)$(CXX) $(SANFLAGS) -o $@ $< $(SUPP_OBJS) $(HOST_LIB) $(CORE_LIB) $(TEST_LIBS) $(LDLIBS)
+
+$(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(HOST_LIB) $(CORE_LIB)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  LD    $@")
+	$(Q)$(CXX) $(SANFLAGS) -o $@ $< $(HOST_LIB) $(CORE_LIB) $(LDLIBS)
+
+tests: $(TESTS) $(APPS)
+
+# Every bench program prints `BENCH <name> <value> <unit>` lines; scripts/bench.sh adds the instruction counts.
+bench: deps all $(BENCHES)
+	$(Q)BUILD=$(BUILD) sh scripts/bench.sh $(BENCHES)
+
+# Each suite runs from the top of the tree (tests find configs/ and build/bin/ from there).
+# ASan: only OSMesa's own leaks are suppressed, by library name.
+export LSAN_OPTIONS := suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
+export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
+export GALLIUM_DRIVER := llvmpipe
+run-tests: tests
+	$(Q)fail=0; for t in $(TESTS); do \
+	  echo "== $$t"; DP_BIN=$(BUILD)/bin $$t || fail=1; done; \
+	  if [ $$fail -ne 0 ]; then echo "dacpaint: some suites failed ($(BUILD))"; exit 1; fi
+
+test-host: deps
+	$(Q)$(MAKE) --no-print-directory run-tests
+test-san: deps
+	$(Q)$(MAKE) --no-print-directory SAN=1 run-tests
+
+test: test-host test-san
+
+run: deps all
+	$(Q)$(BUILD)/bin/paint_sim --out out
+
+clean:
+	rm -rf build out
+
+format:
+	clang-format -i $(CORE_SRCS) $(HOST_SRCS) $(APP_SRCS) $(TEST_SRCS) $(SUPP_SRCS) include/dacpaint/*.h
+
+-include mk/*.mk
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

@@ -1,0 +1,124 @@
+/* The reactive layer (model.md §2.4) and the controller that joins it to the cerebellum, in fixed point. */
+#ifndef DACPAINT_REACTIVE_H
+#define DACPAINT_REACTIVE_H
+
+#include <stdint.h>
+
+#include "dacpaint/cereb.h"
+#include "dacpaint/fixed.h"
+#include "dacpaint/status.h"
+
+/* ---- The core's random numbers and the little maths the reactive layer needs ---- */
+
+/* xoshiro128**: 32-bit operations only, period 2^128 - 1; seeded from 32 bits through splitmix32. */
+typedef struct {
+    uint32_t s[4];
+} dp_crng_t;
+
+void dp_crng_seed(dp_crng_t *r, uint32_t seed);
+uint32_t dp_crng_next(dp_crng_t *r);
+
+/*
+ * sin and cos of a turn fraction: angle = raw / 2^32 turns (so a uniform
+ * 32-bit draw is a uniform angle in [0, 2π)). Result Q30. Quarter-wave table
+ * of 129 points, linear interpolation: |error| <= 2e-5 (measured bound in
+ * docs/fixed-point.md). Exact at multiples of π/2.
+ */
+int32_t dp_sin_q30(uint32_t angle);
+int32_t dp_cos_q30(uint32_t angle);
+
+/*
+ * A standard normal deviate N(0, 1) in Q24, by Box-Muller from two 32-bit
+ * draws: sqrt(-2 ln u1) cos(2π u2), u1 = (r1 + 1) / 2^32 in (0, 1]. ln by a
+ * 129-point table on [1, 2) with linear interpolation, the square root
+ * exactly (integer). |z| <= 6.67 (the tail beyond has probability 3e-11).
+ */
+int32_t dp_normal_q24(dp_crng_t *r);
+
+/* floor(sqrt(x)) for a 64-bit x, by the bitwise method (no division). */
+uint32_t dp_isqrt_u64(uint64_t x);
+
+/* ---- The reactive layer ---- */
+
+typedef enum { DP_RX_IDLE = 0, DP_RX_EXPLORE = 1, DP_RX_HOME = 2 } dp_rx_mode_t;
+typedef enum { DP_RX_CAUSE_NONE = 0, DP_RX_CAUSE_GRASP = 1, DP_RX_CAUSE_ANTICIP = 2 } dp_rx_cause_t;
+
+/* Its configuration in the core's formats; positions are workspace coordinates (m, Q24). */
+typedef struct {
+    int32_t epsilon_q30;            /* ε: go_home when h > ε; [0, 1) */
+    int32_t rehome_q30;             /* re-issue a go_home when h rises by more than this (0.1) */
+    int32_t home_q24[2];            /* home, inside the area */
+    int32_t area_min_q24[2];        /* the working area, [min, max] per axis */
+    int32_t area_max_q24[2];
+    int32_t explore_mean_q24;       /* mean of the exploration distance, m (0.3 * explore_scale) */
+    int32_t explore_std_q24;        /* its standard deviation, m (0.1 * explore_scale), >= 0 */
+    uint16_t move_iterations;       /* move_time / Ts, >= 1 */
+    uint32_t seed;                  /* of the core's generator */
+} dp_reactive_config_t;
+
+typedef struct {
+    uint32_t explore_clipped; /* exploration targets clipped to the area */
+    uint32_t home_clipped;    /* go_home targets clipped (measured x outside the area) */
+    uint32_t h_clamp;         /* US + CR outside [0, 1] */
+    uint32_t go_home;         /* go_home movements issued, re-issues included */
+    uint32_t anticipations;   /* fresh go_home movements with US = 0 (CR alone) */
+    uint32_t explorations;    /* exploration movements issued */
+} dp_reactive_stats_t;
+
+typedef struct {
+    dp_reactive_config_t cfg;
+    dp_crng_t rng;
+    uint16_t move_left;       /* iterations the current movement still runs; 0: none runs */
+    uint8_t mode;             /* dp_rx_mode_t of the current movement */
+    uint8_t cause;            /* dp_rx_cause_t of the current go_home */
+    int32_t h_home_q30;       /* h of the go_home in progress */
+    int32_t target_q24[2];
+    dp_reactive_stats_t stats;
+} dp_reactive_t;
+
+typedef struct {
+    int32_t target_q24[2]; /* the current movement's target */
+    int32_t h_q30;         /* h_k */
+    uint8_t new_target;    /* 1 when this step issued a movement */
+    uint8_t mode;          /* dp_rx_mode_t after this step */
+    uint8_t cause;         /* dp_rx_cause_t of the movement in progress */
+} dp_reactive_out_t;
+
+dp_status_t dp_reactive_init(dp_reactive_t *r, const dp_reactive_config_t *cfg);
+/*
+ * One iteration (model.md §2.5 step 5): h = clamp(US + CR, 0, 1); go_home
+ * when h > ε and none runs (or h rose by more than rehome over the one in
+ * progress); otherwise a new exploration when no movement runs. x is the
+ * measured pen position. Never fails.
+ */
+void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30,
+                      dp_reactive_out_t *out);
+
+/* ---- The controller: one iteration of cerebellum + reactive layer, for the firmware and the simulation ---- */
+
+typedef struct {
+    dp_cereb_t cereb;
+    dp_reactive_t reactive;
+    uint8_t adaptive; /* 1: the cerebellum runs; 0: the reactive condition, CR = 0 */
+} dp_ctrl_t;
+
+typedef struct {
+    int32_t x_q24[2]; /* measured pen position, workspace coordinates */
+    int32_t d_q24;    /* measured distance to the shape boundary */
+    int32_t us_q30;   /* the teacher's grasp, [0, 1] */
+} dp_ctrl_in_t;
+
+typedef struct {
+    int32_t target_q24[2];
+    int32_t h_q30, cr_q30, e_q30;
+    uint8_t cs;          /* bit i = cs_i */
+    uint8_t new_target;  /* a movement was issued */
+    uint8_t mode;        /* dp_rx_mode_t */
+    uint8_t cause;       /* dp_rx_cause_t */
+} dp_ctrl_out_t;
+
+dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem,
+                         const dp_reactive_config_t *rc, int adaptive);
+void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out);
+
+#endif

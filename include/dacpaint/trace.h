@@ -1,0 +1,54 @@
+/* The recorded trace of one run: what the simulation writes, what the renderer and the metrics read. */
+#ifndef DACPAINT_TRACE_H
+#define DACPAINT_TRACE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* What the controller was doing in an iteration. CSV column `mode` says explore or home; `cause` tells the rest. */
+typedef enum {
+    DP_MODE_EXPLORE = 0,     /* exploring (or idle between movements) */
+    DP_MODE_HOME_GRASP = 1,  /* going home, the go_home was triggered while US > 0 */
+    DP_MODE_HOME_ANTICIP = 2 /* going home, triggered by the CR alone (US = 0): an anticipation */
+} dp_mode_t;
+
+/* One iteration. Positions in workspace coordinates (m), true pen position unless said otherwise. */
+typedef struct {
+    long k;
+    double x, y;         /* true pen tip */
+    double d;            /* distance to the shape boundary, from the measured position, m */
+    int inside;          /* true pen inside the shape (the teacher's view), 0/1 */
+    uint8_t cs;          /* bit i = cs_i, i = 0..4 */
+    double us, cr, h;    /* US_k, CR_k, h_k in [0, 1] */
+    dp_mode_t mode;
+    double tx, ty;       /* current movement target, workspace coordinates, m */
+    double q[3];         /* joint angles, rad (shoulder, elbow, wrist) */
+    int shape_index;     /* 0: the first shape, 1: after the switch */
+} dp_trace_row_t;
+
+/* A trace: rows owned by the trace, grown at creation time to the run's length. */
+typedef struct {
+    dp_trace_row_t *rows;
+    size_t n;
+    size_t cap;
+} dp_trace_t;
+
+int dp_trace_init(dp_trace_t *t, size_t capacity); /* 0, or -1 when out of memory */
+void dp_trace_free(dp_trace_t *t);
+/* Appends a row; -1 when full (capacity is fixed at init so the run never allocates). */
+int dp_trace_push(dp_trace_t *t, const dp_trace_row_t *row);
+
+/*
+ * CSV: header `k,x,y,d,inside,cs0,cs1,cs2,cs3,cs4,us,cr,h,mode,cause,tx,ty,q0,q1,q2,shape`
+ * (mode: explore|home; cause: none|grasp|anticipation). Writing is atomic:
+ * a temporary file in the same folder, then rename. Returns 0 or -1 (errno set).
+ */
+int dp_trace_write_csv(const dp_trace_t *t, const char *path);
+
+/*
+ * Reads a CSV written by dp_trace_write_csv into an empty (zeroed) trace.
+ * Returns 0, or -1 with a one-line message "line N: what is wrong" in err.
+ */
+int dp_trace_read_csv(dp_trace_t *t, const char *path, char *err, size_t err_len);
+
+#endif

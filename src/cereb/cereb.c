@@ -1,0 +1,210 @@
+/* The fixed-point cerebellum: freestanding C99, integers only, caller-owned memory, never fails in step. */
+#include "dacpaint/cereb.h"
+
+#include <string.h>
+
+#include "dacpaint/assert.h"
+
+/* A CS bit set feeds the filter with 1.0, i.e. (1 - a) * 2^30 = c_u16 << 14 in Q30. */
+#define DP_CS_GAIN_SHIFT 14u
+
+dp_status_t dp_cereb_init(dp_cereb_t *c, const dp_cereb_config_t *cfg, dp_cereb_mem_t mem)
+{
+    DP_ASSERT(c != NULL && cfg != NULL);
+    if (cfg->n_replicas < 1 || cfg->n_replicas > DP_CEREB_MAX_REPLICAS)
+        return DP_E_RANGE;
+    if (cfg->delay > DP_CEREB_MAX_DELAY)
+        return DP_E_RANGE;
+    if (cfg->eta_q31 < 0 || cfg->eta_q31 > ((int32_t)1 << 30))
+        return DP_E_RANGE;
+    if (cfg->k_noi_q30 < 0 || cfg->k_noi_q30 > DP_Q30_ONE)
+        return DP_E_RANGE;
+    if (cfg->w_max_q28 < 1)
+        return DP_E_RANGE;
+    for (unsigned i = 0; i < DP_CEREB_N_CS; ++i)
+        if (cfg->threshold_q24[i] < 0)
+            return DP_E_RANGE;
+    for (unsigned j = 0; j < cfg->n_replicas; ++j)
+        if (cfg->c_rise_u16[j] == 0 || cfg->c_decay_u16[j] == 0)
+            return DP_E_RANGE;
+    size_t n_basis = (size_t)DP_CEREB_N_CS * cfg->n_replicas;
+    if (mem.basis == NULL || mem.n_basis < n_basis)
+        return DP_E_CAPACITY;
+    if (cfg->delay > 0 && (mem.cs_ring == NULL || mem.cr_ring == NULL || mem.n_ring < cfg->delay))
+        return DP_E_CAPACITY;
+
+    memset(c, 0, sizeof *c);
+    c->cfg = *cfg;
+    c->mem = mem;
+    c->learning = 1;
+    dp_cereb_reset(c, 0);
+    return DP_OK;
+}
+
+void dp_cereb_reset(dp_cereb_t *c, int keep_weights)
+{
+    DP_ASSERT(c != NULL);
+    size_t n_basis = (size_t)DP_CEREB_N_CS * c->cfg.n_replicas;
+    for (size_t b = 0; b < n_basis; ++b) {
+        dp_cereb_basis_t *s = &c->mem.basis[b];
+        int32_t w = keep_weights ? s->w : 0;
+        memset(s, 0, sizeof *s);
+        s->w = w;
+    }
+    if (c->cfg.delay > 0) {
+        memset(c->mem.cs_ring, 0, c->cfg.delay);
+        memset(c->mem.cr_ring, 0, (size_t)c->cfg.delay * sizeof(int32_t));
+    }
+    c->k = 0;
+    c->ring_pos = 0;
+    memset(&c->stats, 0, sizeof c->stats);
+}
+
+uint8_t dp_cereb_cs_from_distance(const dp_cereb_config_t *cfg, int32_t d_q24)
+{
+    uint8_t cs = 0;
+    if (d_q24 < 0)
+        d_q24 = 0;
+    for (unsigned i = 0; i < DP_CEREB_N_CS; ++i)
+        if (d_q24 < cfg->threshold_q24[i])
+            cs = (uint8_t)(cs | (1u << i));
+    return cs;
+}
+
+/*
+ * One unit-gain low-pass stage, x <- (1 - c) x + c in, for in in Q30 [0, 1].
+ * Scaling: x (Q30, < 2^31) times the U16 coefficient gives Q46; the 16 low
+ * bits are truncated (floor). The dropped part is < 1 LSB of Q30 (9e-10) per
+ * step, far below every tolerance, and never lets x leave [0, 2^30]:
+ * floor(x a) + floor(in c) <= 2^30 (a + c) / 2^16 = 2^30.
+ */
+static inline uint32_t lowpass_q30(uint32_t x, uint32_t in_q30, uint16_t a_u16, uint16_t c_u16)
+{
+    return dp_mulhi_u32_u16(x, a_u16) + dp_mulhi_u32_u16(in_q30, c_u16);
+}
+
+/* The first stage's input is binary, so its product is an exact shift. */
+static inline uint32_t lowpass_cs_q30(uint32_t x, unsigned bit, uint16_t a_u16, uint16_t c_u16)
+{
+    return dp_mulhi_u32_u16(x, a_u16) + (bit ? ((uint32_t)c_u16 << DP_CS_GAIN_SHIFT) : 0u);
+}
+
+/*
+ * Weight update w + η e p_{k-D}, g = η e given in Q31 (|g| <= 0.5).
+ * Scaling: Q31 x Q30 -> Q61 (|product| <= 2^60, exact in 64 bits), rounded
+ * half up to Q28 (the update is what accumulates, so it is rounded, not
+ * truncated), then clamped to ±w_max (counted).
+ */
+static inline int32_t weight_update_q28(int32_t w, int32_t g_q31, uint32_t pd_q30, int32_t w_max,
+                                        uint32_t *sat)
+{
+    int64_t dw = dp_asr_round_s64((int64_t)g_q31 * (int64_t)pd_q30, 33);
+    return dp_clamp_s32((int64_t)w + dw, -w_max, w_max, sat);
+}
+
+/* g = η e: Q31 x Q30 -> Q61 -> Q31, rounded half up; |η| <= 0.5 and |e| <= 1 keep it in range. */
+static inline int32_t learning_gain_q31(int32_t eta_q31, int32_t e_q30)
+{
+    return (int32_t)dp_asr_round_s64((int64_t)eta_q31 * (int64_t)e_q30, 30);
+}
+
+/*
+ * CR = clamp(Σ w p, 0, 1). Scaling: p is rounded to U16-of-one (Q16, half
+ * up, |error| <= 2^-17) so that each term w (Q28) x p (Q16) is Q44, < 2^47,
+ * and 160 of them stay below 2^55 in the 64-bit accumulator; the sum is
+ * rounded half up to Q30. The clamp is the model's, counted apart.
+ */
+static inline uint32_t p_to_q16(uint32_t p_q30)
+{
+    return (p_q30 + (1u << 13)) >> 14;
+}
+
+static int32_t cr_from_acc_q44(int64_t acc, dp_cereb_stats_t *st)
+{
+    if (acc <= 0) {
+        st->cr_low += acc < 0;
+        return 0;
+    }
+    if (acc >= ((int64_t)1 << 44)) {
+        st->cr_high += acc > ((int64_t)1 << 44);
+        return DP_Q30_ONE;
+    }
+    int64_t cr = dp_asr_round_s64(acc, 14);
+    return cr > DP_Q30_ONE ? DP_Q30_ONE : (int32_t)cr;
+}
+
+/* e = US - k_noi CR_{k-D}: k_noi (Q30) x CR (Q30) -> Q60, rounded half up to Q30; in [-1, 1]. */
+static int32_t error_q30(int32_t us_q30, int32_t k_noi_q30, int32_t cr_delayed_q30)
+{
+    int64_t kc = dp_asr_round_s64((int64_t)k_noi_q30 * (int64_t)cr_delayed_q30, 30);
+    return (int32_t)((int64_t)us_q30 - kc);
+}
+
+void dp_cereb_step(dp_cereb_t *c, uint8_t cs, int32_t us_q30, dp_cereb_out_t *out)
+{
+    DP_ASSERT(c != NULL && out != NULL);
+    const dp_cereb_config_t *cfg = &c->cfg;
+    const unsigned n = cfg->n_replicas;
+    const unsigned D = cfg->delay;
+    dp_cereb_stats_t *st = &c->stats;
+
+    if (us_q30 < 0 || us_q30 > DP_Q30_ONE) {
+        ++st->us_clamp;
+        us_q30 = us_q30 < 0 ? 0 : DP_Q30_ONE;
+    }
+
+    /* History: with D >= 1 both CS_{k-D} and CR_{k-D} are known before the bases are stepped. */
+    uint8_t cs_delayed = cs;
+    int32_t cr_delayed = 0;
+    if (D > 0) {
+        cs_delayed = c->mem.cs_ring[c->ring_pos];
+        cr_delayed = c->mem.cr_ring[c->ring_pos];
+        c->mem.cs_ring[c->ring_pos] = cs;
+    }
+    const int learn = c->learning != 0;
+    const int fused = learn && D > 0;
+    int32_t e_q30 = error_q30(us_q30, cfg->k_noi_q30, cr_delayed);
+    int32_t g_q31 = learning_gain_q31(cfg->eta_q31, e_q30);
+
+    int64_t acc = 0;
+    dp_cereb_basis_t *s = c->mem.basis;
+    for (unsigned i = 0; i < DP_CEREB_N_CS; ++i) {
+        const unsigned bit = ((unsigned)cs >> i) & 1u;
+        const unsigned bit_d = ((unsigned)cs_delayed >> i) & 1u;
+        for (unsigned j = 0; j < n; ++j, ++s) {
+            const uint16_t cr_ = cfg->c_rise_u16[j], cd = cfg->c_decay_u16[j];
+            const uint16_t ar = (uint16_t)(0u - cr_), ad = (uint16_t)(0u - cd); /* 2^16 - c */
+            s->u = lowpass_cs_q30(s->u, bit, ar, cr_);
+            s->p = lowpass_q30(s->p, s->u, ad, cd);
+            acc += (int64_t)s->w * (int64_t)p_to_q16(s->p);
+            if (D > 0) {
+                s->ud = lowpass_cs_q30(s->ud, bit_d, ar, cr_);
+                s->pd = lowpass_q30(s->pd, s->ud, ad, cd);
+            }
+            if (fused)
+                s->w = weight_update_q28(s->w, g_q31, s->pd, cfg->w_max_q28, &st->w_sat);
+        }
+    }
+    int32_t cr = cr_from_acc_q44(acc, st);
+
+    if (D == 0) {
+        /* No delay: e_k needs CR_k itself, and p_{k-D} is p_k; a second pass does the update. */
+        e_q30 = error_q30(us_q30, cfg->k_noi_q30, cr);
+        g_q31 = learning_gain_q31(cfg->eta_q31, e_q30);
+        if (learn) {
+            s = c->mem.basis;
+            for (size_t b = 0; b < (size_t)DP_CEREB_N_CS * n; ++b, ++s) {
+                s->ud = s->u;
+                s->pd = s->p;
+                s->w = weight_update_q28(s->w, g_q31, s->pd, cfg->w_max_q28, &st->w_sat);
+            }
+        }
+    } else {
+        c->mem.cr_ring[c->ring_pos] = cr;
+        c->ring_pos = (uint16_t)(c->ring_pos + 1u == D ? 0u : c->ring_pos + 1u);
+    }
+    if (c->k != UINT32_MAX)
+        ++c->k;
+    out->cr_q30 = cr;
+    out->e_q30 = e_q30;
+}

@@ -1,0 +1,204 @@
+/* The cerebellum's learned state as a versioned, little-endian byte image (format in docs/model.md). */
+#include "dacpaint/cereb.h"
+
+#include <string.h>
+
+#include "dacpaint/assert.h"
+
+#define SAVE_MAGIC0 'D'
+#define SAVE_MAGIC1 'P'
+#define SAVE_MAGIC2 'C'
+#define SAVE_MAGIC3 'B'
+#define SAVE_VERSION 1u
+
+/* Bytes per part: config (thresholds, 2 coefficients per replica, eta, k_noi, w_max), bases, history, stats, CRC. */
+static size_t config_bytes(unsigned n)
+{
+    return 4u * DP_CEREB_N_CS + 4u * n + 12u;
+}
+
+size_t dp_cereb_save_size(const dp_cereb_t *c)
+{
+    unsigned n = c->cfg.n_replicas, D = c->cfg.delay;
+    return DP_CEREB_SAVE_HEADER_BYTES + config_bytes(n) + 20u * DP_CEREB_N_CS * n + 5u * D + 16u + 4u;
+}
+
+/* Bitwise CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320): no table, so no RAM and little flash. */
+static uint32_t crc32_bytes(const uint8_t *p, size_t n)
+{
+    uint32_t crc = 0xFFFFFFFFu;
+    for (size_t i = 0; i < n; ++i) {
+        crc ^= p[i];
+        for (unsigned b = 0; b < 8; ++b)
+            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+}
+
+typedef struct {
+    uint8_t *p;
+} writer_t;
+
+static void put_u8(writer_t *w, uint32_t v)
+{
+    *w->p++ = (uint8_t)v;
+}
+static void put_u16(writer_t *w, uint32_t v)
+{
+    put_u8(w, v & 0xFFu);
+    put_u8(w, (v >> 8) & 0xFFu);
+}
+static void put_u32(writer_t *w, uint32_t v)
+{
+    put_u16(w, v & 0xFFFFu);
+    put_u16(w, v >> 16);
+}
+/* Two's complement bytes of a signed value: the conversion to uint32_t is defined for every int32_t. */
+static void put_s32(writer_t *w, int32_t v)
+{
+    put_u32(w, (uint32_t)v);
+}
+
+typedef struct {
+    const uint8_t *p;
+} reader_t;
+
+static uint32_t get_u8(reader_t *r)
+{
+    return *r->p++;
+}
+static uint32_t get_u16(reader_t *r)
+{
+    uint32_t lo = get_u8(r);
+    return lo | (get_u8(r) << 8);
+}
+static uint32_t get_u32(reader_t *r)
+{
+    uint32_t lo = get_u16(r);
+    return lo | (get_u16(r) << 16);
+}
+/* From two's complement bytes without an implementation-defined conversion. */
+static int32_t get_s32(reader_t *r)
+{
+    uint32_t u = get_u32(r);
+    return u <= (uint32_t)INT32_MAX ? (int32_t)u : (int32_t)(u - 0x80000000u) + INT32_MIN;
+}
+
+static void put_config(writer_t *w, const dp_cereb_config_t *cfg)
+{
+    for (unsigned i = 0; i < DP_CEREB_N_CS; ++i)
+        put_s32(w, cfg->threshold_q24[i]);
+    for (unsigned j = 0; j < cfg->n_replicas; ++j) {
+        put_u16(w, cfg->c_rise_u16[j]);
+        put_u16(w, cfg->c_decay_u16[j]);
+    }
+    put_s32(w, cfg->eta_q31);
+    put_s32(w, cfg->k_noi_q30);
+    put_s32(w, cfg->w_max_q28);
+}
+
+size_t dp_cereb_save(const dp_cereb_t *c, uint8_t *buf, size_t cap)
+{
+    DP_ASSERT(c != NULL && buf != NULL);
+    size_t size = dp_cereb_save_size(c);
+    if (cap < size)
+        return 0;
+    const unsigned n = c->cfg.n_replicas, D = c->cfg.delay;
+    writer_t w = {buf};
+    put_u8(&w, SAVE_MAGIC0);
+    put_u8(&w, SAVE_MAGIC1);
+    put_u8(&w, SAVE_MAGIC2);
+    put_u8(&w, SAVE_MAGIC3);
+    put_u16(&w, SAVE_VERSION);
+    put_u8(&w, n);
+    put_u8(&w, 0); /* reserved */
+    put_u16(&w, D);
+    put_u16(&w, c->ring_pos);
+    put_u32(&w, c->k);
+    put_config(&w, &c->cfg);
+    for (size_t b = 0; b < (size_t)DP_CEREB_N_CS * n; ++b) {
+        const dp_cereb_basis_t *s = &c->mem.basis[b];
+        put_u32(&w, s->u);
+        put_u32(&w, s->p);
+        put_u32(&w, s->ud);
+        put_u32(&w, s->pd);
+        put_s32(&w, s->w);
+    }
+    for (unsigned d = 0; d < D; ++d)
+        put_u8(&w, c->mem.cs_ring[d]);
+    for (unsigned d = 0; d < D; ++d)
+        put_s32(&w, c->mem.cr_ring[d]);
+    put_u32(&w, c->stats.w_sat);
+    put_u32(&w, c->stats.cr_low);
+    put_u32(&w, c->stats.cr_high);
+    put_u32(&w, c->stats.us_clamp);
+    put_u32(&w, crc32_bytes(buf, size - 4u));
+    DP_ASSERT((size_t)(w.p - buf) == size);
+    return size;
+}
+
+dp_status_t dp_cereb_load(dp_cereb_t *c, const uint8_t *buf, size_t len)
+{
+    DP_ASSERT(c != NULL && buf != NULL);
+    if (len < DP_CEREB_SAVE_HEADER_BYTES + 4u)
+        return DP_E_FORMAT;
+    if (buf[0] != SAVE_MAGIC0 || buf[1] != SAVE_MAGIC1 || buf[2] != SAVE_MAGIC2 || buf[3] != SAVE_MAGIC3)
+        return DP_E_FORMAT;
+    reader_t r = {buf + 4};
+    if (get_u16(&r) != SAVE_VERSION)
+        return DP_E_VERSION;
+    unsigned n = get_u8(&r);
+    (void)get_u8(&r);
+    unsigned D = get_u16(&r);
+    unsigned ring_pos = get_u16(&r);
+    uint32_t k = get_u32(&r);
+    if (n != c->cfg.n_replicas || D != c->cfg.delay)
+        return DP_E_MISMATCH;
+    if (len != dp_cereb_save_size(c))
+        return DP_E_FORMAT;
+    reader_t crc_r = {buf + len - 4u};
+    if (get_u32(&crc_r) != crc32_bytes(buf, len - 4u))
+        return DP_E_FORMAT;
+    if ((D > 0 && ring_pos >= D) || (D == 0 && ring_pos != 0))
+        return DP_E_FORMAT;
+
+    /* The config must be the one c was initialised with: compare its image byte for byte. */
+    uint8_t expect[4u * DP_CEREB_N_CS + 4u * DP_CEREB_MAX_REPLICAS + 12u];
+    writer_t w = {expect};
+    put_config(&w, &c->cfg);
+    size_t cb = config_bytes(n);
+    if (memcmp(expect, r.p, cb) != 0)
+        return DP_E_MISMATCH;
+    r.p += cb;
+
+    /* Check every basis before touching c, so that a bad image leaves it unchanged. */
+    const uint8_t *bases = r.p;
+    for (size_t b = 0; b < (size_t)DP_CEREB_N_CS * n; ++b) {
+        for (unsigned f = 0; f < 4; ++f)
+            if (get_u32(&r) > (uint32_t)DP_Q30_ONE)
+                return DP_E_FORMAT;
+        int32_t wv = get_s32(&r);
+        if (wv > c->cfg.w_max_q28 || wv < -c->cfg.w_max_q28)
+            return DP_E_FORMAT;
+    }
+    r.p = bases;
+    for (size_t b = 0; b < (size_t)DP_CEREB_N_CS * n; ++b) {
+        dp_cereb_basis_t *s = &c->mem.basis[b];
+        s->u = get_u32(&r);
+        s->p = get_u32(&r);
+        s->ud = get_u32(&r);
+        s->pd = get_u32(&r);
+        s->w = get_s32(&r);
+    }
+    for (unsigned d = 0; d < D; ++d)
+        c->mem.cs_ring[d] = (uint8_t)get_u8(&r);
+    for (unsigned d = 0; d < D; ++d)
+        c->mem.cr_ring[d] = get_s32(&r);
+    c->stats.w_sat = get_u32(&r);
+    c->stats.cr_low = get_u32(&r);
+    c->stats.cr_high = get_u32(&r);
+    c->stats.us_clamp = get_u32(&r);
+    c->k = k;
+    c->ring_pos = (uint16_t)ring_pos;
+    return DP_OK;
+}

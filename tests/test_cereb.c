@@ -1,0 +1,534 @@
+/* CUnit suite of the fixed-point cerebellum, held to the double-precision reference of model.md §2. */
+#include <CUnit/CUnit.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dacpaint/cereb.h"
+#include "dacpaint/coeffs.h"
+#include "dacpaint/config.h"
+#include "support/cereb_ref.h"
+#include "support/cu_run.h"
+#include "support/golden.h"
+
+/* A cerebellum with its own maximum-capacity memory. */
+typedef struct {
+    dp_cereb_t c;
+    dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
+    uint8_t cs_ring[DP_CEREB_MAX_DELAY];
+    int32_t cr_ring[DP_CEREB_MAX_DELAY];
+} cereb_box_t;
+
+static void box_init(cereb_box_t *b, const dp_config_t *cfg)
+{
+    dp_cereb_config_t fc;
+    const char *why = NULL;
+    CU_ASSERT_FATAL(dp_coeffs_cereb(cfg, &fc, &why) == DP_OK);
+    dp_cereb_mem_t mem = {b->basis, DP_CEREB_MAX_BASES, b->cs_ring, b->cr_ring, DP_CEREB_MAX_DELAY};
+    CU_ASSERT_FATAL(dp_cereb_init(&b->c, &fc, mem) == DP_OK);
+}
+
+static void set_log_taus(dp_config_t *cfg, int n, double lo, double hi, double ratio)
+{
+    cfg->replicas = n;
+    for (int j = 0; j < n; ++j) {
+        cfg->tau_decay[j] = n == 1 ? lo : lo * pow(hi / lo, (double)j / (n - 1));
+        cfg->tau_rise[j] = ratio * cfg->tau_decay[j];
+    }
+}
+
+/* The configs every comparison runs on: the default and three others. */
+enum { N_VARIANTS = 4 };
+static void variant(int v, dp_config_t *cfg)
+{
+    dp_config_default(cfg);
+    switch (v) {
+    case 1: /* faster period, more replicas, other time constants, larger eta and k_noi, other delta */
+        cfg->period = 0.01;
+        set_log_taus(cfg, 16, 0.02, 2.0, 0.3);
+        cfg->eta = 0.005;
+        cfg->k_noi = 0.5;
+        cfg->delta = 0.2;
+        break;
+    case 2: /* few replicas, no delay, small k_noi */
+        set_log_taus(cfg, 4, 0.1, 1.5, 0.1);
+        cfg->eta = 0.001;
+        cfg->k_noi = 0.1;
+        cfg->delta = 0.0;
+        break;
+    case 3: /* long delay, slow period, tighter weight limit */
+        cfg->period = 0.04;
+        set_log_taus(cfg, 8, 0.08, 3.0, 0.25);
+        cfg->delta = 1.0;
+        cfg->weight_limit = 0.5;
+        cfg->eta = 0.01;
+        break;
+    default:
+        break;
+    }
+}
+
+/* Deterministic input generator (xorshift32): tests must not depend on libc's rand(). */
+static uint32_t xs32(uint32_t *s)
+{
+    uint32_t x = *s;
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    return *s = x;
+}
+static double unif(uint32_t *s)
+{
+    return (xs32(s) >> 8) / 16777216.0;
+}
+
+/* Random input: CS bits flip with probability 0.05 each, US is 0 or a held random level. */
+static void input_random(uint32_t *s, uint8_t *cs, double *us)
+{
+    for (int i = 0; i < 5; ++i)
+        if (unif(s) < 0.05)
+            *cs = (uint8_t)(*cs ^ (1u << i));
+    if (unif(s) < 0.03)
+        *us = unif(s) < 0.5 ? 0.0 : unif(s);
+}
+
+/*
+ * Structured input: a distance that wanders in [0, 4 cm] and crosses the
+ * border; US = 0.9 while the distance has stayed below 5 mm for 15
+ * iterations (a crude teacher), so the CS predicts the US.
+ */
+typedef struct {
+    double d, v;
+    int below;
+} walk_t;
+static void input_structured(uint32_t *s, walk_t *w, const dp_cereb_config_t *fc, uint8_t *cs, double *us)
+{
+    w->v = 0.9 * w->v + 0.0006 * (unif(s) - 0.5);
+    w->d += w->v;
+    if (w->d < 0) {
+        w->d = -w->d;
+        w->v = fabs(w->v);
+    }
+    if (w->d > 0.04) {
+        w->d = 0.08 - w->d;
+        w->v = -fabs(w->v);
+    }
+    *cs = dp_cereb_cs_from_distance(fc, dp_q24_from_double_sat(w->d));
+    w->below = w->d < 0.005 ? w->below + 1 : 0;
+    *us = w->below >= 15 ? 0.9 : 0.0;
+}
+
+typedef struct {
+    double max_err, snr_db, max_err_e;
+} cmp_t;
+
+/* Runs core and reference side by side over `iters` iterations of one input kind. */
+static cmp_t compare_run(int v, int structured, long iters, int quantised_ref)
+{
+    dp_config_t cfg;
+    variant(v, &cfg);
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    dp_ref_cereb_t *r = quantised_ref ? dp_ref_cereb_create_fixed(&b.c.cfg) : dp_ref_cereb_create(&cfg);
+    uint32_t s = 12345u + (uint32_t)v * 7919u + (uint32_t)structured;
+    walk_t w = {0.02, 0.0, 0};
+    uint8_t cs = 0;
+    double us = 0;
+    double sig = 0, noise = 0;
+    cmp_t res = {0, 0, 0};
+    for (long k = 0; k < iters; ++k) {
+        if (structured)
+            input_structured(&s, &w, &b.c.cfg, &cs, &us);
+        else
+            input_random(&s, &cs, &us);
+        dp_cereb_out_t out;
+        dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &out);
+        double cr_ref, e_ref;
+        dp_ref_cereb_step(r, cs, us, &cr_ref, &e_ref);
+        double err = fabs(dp_q30_to_double(out.cr_q30) - cr_ref);
+        double err_e = fabs(dp_q30_to_double(out.e_q30) - e_ref);
+        res.max_err = err > res.max_err ? err : res.max_err;
+        res.max_err_e = err_e > res.max_err_e ? err_e : res.max_err_e;
+        sig += cr_ref * cr_ref;
+        noise += err * err;
+    }
+    dp_ref_cereb_destroy(r);
+    res.snr_db = noise > 0 ? 10.0 * log10(sig / noise) : 300.0;
+    return res;
+}
+
+static void check_against_reference(int structured)
+{
+    for (int v = 0; v < N_VARIANTS; ++v) {
+        cmp_t m = compare_run(v, structured, 100000, 0);
+        cmp_t q = compare_run(v, structured, 100000, 1);
+        printf("\n    config %d %-10s: exact-gain ref max|dCR| %.3g SNR %.1f dB; quantised-gain ref max|dCR| %.3g "
+               "max|de| %.3g SNR %.1f dB",
+               v, structured ? "structured" : "random", m.max_err, m.snr_db, q.max_err, q.max_err_e, q.snr_db);
+        CU_ASSERT(m.max_err <= 2e-3);
+        CU_ASSERT(m.snr_db >= 50.0);
+        /* Against the same gains, only the arithmetic differs: far tighter. */
+        CU_ASSERT(q.max_err <= 2e-4);
+        CU_ASSERT(q.snr_db >= 70.0);
+    }
+}
+
+static void test_reference_random(void)
+{
+    check_against_reference(0);
+}
+
+static void test_reference_structured(void)
+{
+    check_against_reference(1);
+}
+
+/* One replica, one CS: the basis step and impulse responses against the closed form of the cascade. */
+static void test_basis_closed_form(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    set_log_taus(&cfg, 3, 0.05, 1.0, 0.2);
+    cfg.delta = 0.1;
+    for (int impulse = 0; impulse <= 1; ++impulse) {
+        static cereb_box_t b;
+        box_init(&b, &cfg);
+        b.c.learning = 0;
+        double max_err = 0, max_err_exact = 0;
+        for (int k = 0; k < 400; ++k) {
+            uint8_t cs = (uint8_t)((!impulse || k == 0) ? 1u : 0u);
+            dp_cereb_out_t out;
+            dp_cereb_step(&b.c, cs, 0, &out);
+            for (int j = 0; j < 3; ++j) {
+                double a = 1.0 - b.c.cfg.c_rise_u16[j] / 65536.0, bb = 1.0 - b.c.cfg.c_decay_u16[j] / 65536.0;
+                double ae = exp(-cfg.period / cfg.tau_rise[j]), be = exp(-cfg.period / cfg.tau_decay[j]);
+                double ref, ref_exact;
+                if (impulse) {
+                    ref = (1 - a) * (1 - bb) * (pow(a, k + 1) - pow(bb, k + 1)) / (a - bb);
+                    ref_exact = (1 - ae) * (1 - be) * (pow(ae, k + 1) - pow(be, k + 1)) / (ae - be);
+                } else {
+                    ref = (a * (1 - bb) * (1 - pow(a, k + 1)) - bb * (1 - a) * (1 - pow(bb, k + 1))) / (a - bb);
+                    ref_exact =
+                        (ae * (1 - be) * (1 - pow(ae, k + 1)) - be * (1 - ae) * (1 - pow(be, k + 1))) / (ae - be);
+                }
+                double p = dp_q30_to_double((int32_t)b.c.mem.basis[j].p);
+                max_err = fmax(max_err, fabs(p - ref));
+                max_err_exact = fmax(max_err_exact, fabs(p - ref_exact));
+            }
+        }
+        printf("\n    %s response: max |p - closed form| %.3g (quantised gains), %.3g (exact gains)",
+               impulse ? "impulse" : "step", max_err, max_err_exact);
+        /* Truncation loses < 1 LSB per stage per step; the cascade's gain keeps the sum small. */
+        CU_ASSERT(max_err < 2e-7);
+        CU_ASSERT(max_err_exact < 2e-4);
+    }
+}
+
+/* The delayed bank gives exactly p_{k-D} (and 0 before k = D), bit for bit, against a stored history. */
+static void test_delayed_bank_equals_history(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    const unsigned D = b.c.cfg.delay, N = 5u * b.c.cfg.n_replicas;
+    CU_ASSERT_EQUAL(D, 15u);
+    static uint32_t hist[200][DP_CEREB_MAX_BASES];
+    uint32_t s = 99;
+    uint8_t cs = 0;
+    double us = 0;
+    long mismatches = 0;
+    for (unsigned k = 0; k < 200; ++k) {
+        input_random(&s, &cs, &us);
+        dp_cereb_out_t out;
+        dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &out);
+        for (unsigned i = 0; i < N; ++i) {
+            hist[k][i] = b.c.mem.basis[i].p;
+            uint32_t expect = k >= D ? hist[k - D][i] : 0u;
+            mismatches += b.c.mem.basis[i].pd != expect;
+        }
+    }
+    CU_ASSERT_EQUAL(mismatches, 0);
+}
+
+/* Repeated CS -> US pairings, US not prevented: the CR rises and leads the US onset by about delta. */
+typedef struct {
+    double cr[120];
+} trial_t;
+static void run_trials(cereb_box_t *b, int trials, double us_level, int us_on, trial_t *last)
+{
+    for (int t = 0; t < trials; ++t)
+        for (int k = 0; k < 120; ++k) {
+            uint8_t cs = (k >= 10 && k < 60) ? 0x1F : 0;
+            double us = (k >= us_on && k < 60) ? us_level : 0.0;
+            dp_cereb_out_t out;
+            dp_cereb_step(&b->c, cs, dp_q30_from_double_sat(us), &out);
+            if (last)
+                last->cr[k] = dp_q30_to_double(out.cr_q30);
+        }
+}
+
+static void test_conditioning(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.eta = 0.01;
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    const int D = b.c.cfg.delay, us_on = 10 + 25; /* CS at 10, US 25 iterations later */
+    trial_t first, late;
+    run_trials(&b, 1, 1.0, us_on, &first);
+    run_trials(&b, 300, 1.0, us_on, NULL);
+    run_trials(&b, 1, 1.0, us_on, &late);
+    /* Before learning nothing; after, a CR that is up before the US comes. */
+    CU_ASSERT(first.cr[us_on] < 0.05);
+    CU_ASSERT(late.cr[5] < 0.01);
+    int rise = -1;
+    for (int k = 10; k < 60; ++k)
+        if (late.cr[k] > 0.5) {
+            rise = k;
+            break;
+        }
+    printf("\n    CR crosses 0.5 at iteration %d of the trial; US onset %d; lead %d (D = %d)", rise, us_on,
+           us_on - rise, D);
+    CU_ASSERT(rise > 10);
+    CU_ASSERT(us_on - rise >= D / 2 && us_on - rise <= 2 * D);
+}
+
+/* US not prevented: at equilibrium e = 0, i.e. CR_{k-D} = US_k / k_noi (unsaturated). */
+static void test_equilibrium(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.eta = 0.01;
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    dp_cereb_out_t out = {0, 0};
+    for (int k = 0; k < 20000; ++k)
+        dp_cereb_step(&b.c, 0x1F, dp_q30_from_double_sat(0.15), &out);
+    double cr = dp_q30_to_double(out.cr_q30);
+    printf("\n    CS on, US 0.15, k_noi 0.3: CR -> %.6f (US/k_noi = 0.5)", cr);
+    CU_ASSERT_DOUBLE_EQUAL(cr, 0.15 / 0.3, 1e-3);
+    CU_ASSERT(fabs(dp_q30_to_double(out.e_q30)) < 1e-3);
+}
+
+/* After learning, no US: the CR extinguishes, faster for larger k_noi. */
+static int extinction_trials(double k_noi)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.eta = 0.01;
+    cfg.k_noi = k_noi;
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    run_trials(&b, 300, 1.0, 35, NULL);
+    for (int t = 1; t <= 5000; ++t) {
+        trial_t tr;
+        run_trials(&b, 1, 0.0, 35, &tr);
+        double peak = 0;
+        for (int k = 0; k < 120; ++k)
+            peak = fmax(peak, tr.cr[k]);
+        if (peak < 0.05)
+            return t;
+    }
+    return -1;
+}
+
+static void test_extinction(void)
+{
+    int slow = extinction_trials(0.2), fast = extinction_trials(0.6);
+    printf("\n    trials until peak CR < 0.05 without US: k_noi 0.2 -> %d, k_noi 0.6 -> %d", slow, fast);
+    CU_ASSERT(slow > 0 && fast > 0);
+    CU_ASSERT(fast < slow);
+}
+
+/* Every limit: weights pinned at ±w_max, CR clamped at both ends, US outside [0, 1]; counters account for each. */
+static void test_saturation(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.eta = 0.5;
+    cfg.k_noi = 0.0;
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    const int32_t wmax = b.c.cfg.w_max_q28;
+    dp_cereb_out_t out;
+    for (int k = 0; k < 5000; ++k)
+        dp_cereb_step(&b.c, 0x1F, INT32_MAX, &out); /* US far above 1: clamped each time */
+    CU_ASSERT_EQUAL(b.c.stats.us_clamp, 5000u);
+    CU_ASSERT(b.c.stats.w_sat > 0);
+    CU_ASSERT(b.c.stats.cr_high > 0);
+    CU_ASSERT_EQUAL(out.cr_q30, DP_Q30_ONE);
+    for (unsigned i = 0; i < 50; ++i)
+        CU_ASSERT(b.c.mem.basis[i].w <= wmax && b.c.mem.basis[i].w >= -wmax);
+    CU_ASSERT_EQUAL(b.c.mem.basis[0].w, wmax);
+
+    /* Negative learning: with k_noi = 1 and no US the weights go negative, CR clamps at 0. */
+    cfg.k_noi = 1.0;
+    box_init(&b, &cfg);
+    for (unsigned i = 0; i < 50; ++i)
+        b.c.mem.basis[i].w = -wmax;
+    for (int k = 0; k < 500; ++k)
+        dp_cereb_step(&b.c, 0x1F, INT32_MIN, &out);
+    CU_ASSERT_EQUAL(out.cr_q30, 0);
+    CU_ASSERT_EQUAL(b.c.stats.us_clamp, 500u);
+    CU_ASSERT(b.c.stats.cr_low > 0);
+
+    /* Extreme distances. */
+    CU_ASSERT_EQUAL(dp_cereb_cs_from_distance(&b.c.cfg, INT32_MIN), 0x1F);
+    CU_ASSERT_EQUAL(dp_cereb_cs_from_distance(&b.c.cfg, INT32_MAX), 0);
+    CU_ASSERT_EQUAL(dp_cereb_cs_from_distance(&b.c.cfg, dp_q24_from_double_sat(0.012)), 0x1C);
+}
+
+static void test_init_rejects(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    dp_cereb_config_t fc = b.c.cfg;
+    dp_cereb_mem_t mem = {b.basis, 49, b.cs_ring, b.cr_ring, DP_CEREB_MAX_DELAY};
+    dp_cereb_t c;
+    CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_CAPACITY);
+    mem.n_basis = 50;
+    mem.n_ring = 14;
+    CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_CAPACITY);
+    mem.n_ring = 15;
+    CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_OK);
+    fc.n_replicas = 0;
+    CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_RANGE);
+    fc = b.c.cfg;
+    fc.delay = DP_CEREB_MAX_DELAY + 1;
+    CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_RANGE);
+    fc = b.c.cfg;
+    fc.c_decay_u16[3] = 0;
+    CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_RANGE);
+    fc = b.c.cfg;
+    fc.k_noi_q30 = DP_Q30_ONE + 1;
+    CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_RANGE);
+
+    /* The host boundary refuses NaN, infinities and values that do not fit. */
+    const char *why = NULL;
+    dp_cereb_config_t out;
+    cfg.eta = NAN;
+    CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_E_NOTFINITE);
+    dp_config_default(&cfg);
+    cfg.tau_decay[2] = INFINITY;
+    CU_ASSERT_NOT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_OK);
+    dp_config_default(&cfg);
+    cfg.delta = 2.1; /* 105 periods */
+    CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_E_RANGE);
+    CU_ASSERT_PTR_NOT_NULL(why);
+    dp_config_default(&cfg);
+    cfg.tau_rise[0] = 1e-6; /* gain rounds to 2^16 */
+    CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_E_RANGE);
+}
+
+/* Save mid-run, load into a fresh cerebellum, and both continue bit for bit; bad images are refused. */
+static void test_save_load(void)
+{
+    for (int v = 0; v < N_VARIANTS; ++v) {
+        dp_config_t cfg;
+        variant(v, &cfg);
+        static cereb_box_t a, b;
+        box_init(&a, &cfg);
+        uint32_t s = 7;
+        uint8_t cs = 0;
+        double us = 0;
+        dp_cereb_out_t oa, ob;
+        for (int k = 0; k < 3001; ++k) {
+            input_random(&s, &cs, &us);
+            dp_cereb_step(&a.c, cs, dp_q30_from_double_sat(us), &oa);
+        }
+        static uint8_t img[8192];
+        size_t n = dp_cereb_save(&a.c, img, sizeof img);
+        CU_ASSERT_EQUAL_FATAL(n, dp_cereb_save_size(&a.c));
+        CU_ASSERT_EQUAL(dp_cereb_save(&a.c, img, n - 1), 0u);
+        box_init(&b, &cfg);
+        CU_ASSERT_EQUAL_FATAL(dp_cereb_load(&b.c, img, n), DP_OK);
+        long diff = 0;
+        for (int k = 0; k < 3000; ++k) {
+            input_random(&s, &cs, &us);
+            dp_cereb_step(&a.c, cs, dp_q30_from_double_sat(us), &oa);
+            dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &ob);
+            diff += oa.cr_q30 != ob.cr_q30 || oa.e_q30 != ob.e_q30;
+        }
+        CU_ASSERT_EQUAL(diff, 0);
+        CU_ASSERT_EQUAL(memcmp(a.basis, b.basis, sizeof a.basis), 0);
+
+        /* Refusals leave the target unchanged. */
+        size_t m = dp_cereb_save(&a.c, img, sizeof img);
+        static uint8_t bad[8192];
+        static cereb_box_t fresh;
+        box_init(&fresh, &cfg);
+        memcpy(bad, img, m);
+        bad[m / 2] ^= 0x40;
+        CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_FORMAT);
+        memcpy(bad, img, m);
+        bad[4] = 2;
+        CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_VERSION);
+        CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, img, m - 1), DP_E_FORMAT);
+        bad[0] = 'X';
+        CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_FORMAT);
+        CU_ASSERT_EQUAL(fresh.c.k, 0u);
+        for (unsigned i = 0; i < 5u * fresh.c.cfg.n_replicas; ++i)
+            CU_ASSERT_EQUAL(fresh.basis[i].w, 0);
+        /* Another config: refused. */
+        dp_config_t other = cfg;
+        other.eta *= 2;
+        static cereb_box_t o;
+        box_init(&o, &other);
+        CU_ASSERT_EQUAL(dp_cereb_load(&o.c, img, m), DP_E_MISMATCH);
+    }
+}
+
+/* The byte image is little-endian whatever the host: the header fields sit where docs/model.md says. */
+static void test_save_layout(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    static cereb_box_t a;
+    box_init(&a, &cfg);
+    dp_cereb_out_t o;
+    for (int k = 0; k < 300; ++k)
+        dp_cereb_step(&a.c, (uint8_t)(k % 7), 0, &o);
+    static uint8_t img[4096];
+    size_t n = dp_cereb_save(&a.c, img, sizeof img);
+    CU_ASSERT_EQUAL(n, 16u + 20u + 40u + 12u + 1000u + 75u + 16u + 4u);
+    CU_ASSERT(memcmp(img, "DPCB", 4) == 0);
+    CU_ASSERT_EQUAL(img[4] | img[5] << 8, 1);
+    CU_ASSERT_EQUAL(img[6], 10);
+    CU_ASSERT_EQUAL(img[8] | img[9] << 8, 15);
+    CU_ASSERT_EQUAL(img[10] | img[11] << 8, 300 % 15);
+    CU_ASSERT_EQUAL((uint32_t)img[12] | (uint32_t)img[13] << 8 | (uint32_t)img[14] << 16 | (uint32_t)img[15] << 24,
+                    300u);
+}
+
+/* Determinism: the golden stream (the one the firmware runs too) hashes to the committed value. */
+static void test_golden_hash(void)
+{
+    uint32_t h = dp_golden_cereb_hash(DP_GOLDEN_ITERATIONS);
+    printf("\n    golden cerebellum hash over %d iterations: 0x%08x", DP_GOLDEN_ITERATIONS, (unsigned)h);
+    CU_ASSERT_EQUAL(h, DP_GOLDEN_CEREB_HASH);
+}
+
+int main(void)
+{
+    if (CU_initialize_registry() != CUE_SUCCESS)
+        return 1;
+    CU_pSuite s = CU_add_suite("cereb", NULL, NULL);
+    CU_add_test(s, "against the double reference, random input", test_reference_random);
+    CU_add_test(s, "against the double reference, structured input", test_reference_structured);
+    CU_add_test(s, "basis step and impulse responses", test_basis_closed_form);
+    CU_add_test(s, "delayed bank equals stored history", test_delayed_bank_equals_history);
+    CU_add_test(s, "conditioning leads the US by about delta", test_conditioning);
+    CU_add_test(s, "equilibrium CR = US / k_noi", test_equilibrium);
+    CU_add_test(s, "extinction, faster for larger k_noi", test_extinction);
+    CU_add_test(s, "saturation at every limit", test_saturation);
+    CU_add_test(s, "init and the host boundary reject bad configs", test_init_rejects);
+    CU_add_test(s, "save, load, identical continuation", test_save_load);
+    CU_add_test(s, "save image layout", test_save_layout);
+    CU_add_test(s, "golden hash", test_golden_hash);
+    return dp_cu_run();
+}
