@@ -106,17 +106,17 @@ $(HOST_LIB): $(HOST_OBJS)
 $(BUILD)/bin/%: $(BUILD)/obj/apps/%.o $(HOST_LIB) $(CORE_LIB)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  LD    $@")
-	$(Q)$(CXX) $(SANFLAGS) -o $@ $< $(HOST_LIB) $(CORE_LIB) $(LDLIBS)
+	$(Q)$(CXX) $(SANFLAGS) -o $@ $< -Wl,--start-group $(HOST_LIB) $(CORE_LIB) -Wl,--end-group $(LDLIBS)
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(SUPP_OBJS) $(HOST_LIB) $(CORE_LIB)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  LD    $@")
-	$(Q)$(CXX) $(SANFLAGS) -o $@ $< $(SUPP_OBJS) $(HOST_LIB) $(CORE_LIB) $(TEST_LIBS) $(LDLIBS)
+	$(Q)$(CXX) $(SANFLAGS) -o $@ $< $(SUPP_OBJS) -Wl,--start-group $(HOST_LIB) $(CORE_LIB) -Wl,--end-group $(TEST_LIBS) $(LDLIBS)
 
 $(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(HOST_LIB) $(CORE_LIB)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  LD    $@")
-	$(Q)$(CXX) $(SANFLAGS) -o $@ $< $(HOST_LIB) $(CORE_LIB) $(LDLIBS)
+	$(Q)$(CXX) $(SANFLAGS) -o $@ $< -Wl,--start-group $(HOST_LIB) $(CORE_LIB) -Wl,--end-group $(LDLIBS)
 
 tests: $(TESTS) $(APPS)
 

@@ -1,6 +1,21 @@
 #!/bin/sh
-# Runs every bench program given as an argument; each prints `BENCH <name> <value> <unit>` lines.
+# Runs every bench program given as an argument (each prints `BENCH <name> <value> <unit>` lines),
+# then counts host instructions per step of the core functions with callgrind.
 set -eu
 for b in "$@"; do
   "$b"
 done
+
+# Instructions of one call, counted inside the function only (--toggle-collect), N calls divided.
+count_per_call() { # program function steps
+  out=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null --toggle-collect="$2" "$1" --steps "$3" 2>&1 >/dev/null)
+  total=$(printf '%s\n' "$out" | sed -n 's/.*Collected : \([0-9]*\).*/\1/p')
+  echo $((total / $3))
+}
+BUILD=${BUILD:-build}
+if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_cereb" ]; then
+  n=20000
+  per=$(count_per_call "$BUILD/bench/bench_cereb" dp_cereb_step $n)
+  echo "BENCH cereb_step_instructions $per instr/step"
+  echo "BENCH cereb_step_instructions_per_basis $(awk "BEGIN{printf \"%.1f\", $per/50}") instr/basis"
+fi

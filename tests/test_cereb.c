@@ -276,32 +276,35 @@ static void test_conditioning(void)
     cfg.eta = 0.01;
     static cereb_box_t b;
     box_init(&b, &cfg);
-    const int D = b.c.cfg.delay, us_on = 10 + 25; /* CS at 10, US 25 iterations later */
+    /* CS from 10 to 60, US from 35 on: a US of 0.15 keeps the asymptote US/k_noi = 0.5 unsaturated. */
+    const int D = b.c.cfg.delay, us_on = 10 + 25;
     trial_t first, late;
-    run_trials(&b, 1, 1.0, us_on, &first);
-    run_trials(&b, 300, 1.0, us_on, NULL);
-    run_trials(&b, 1, 1.0, us_on, &late);
-    /* Before learning nothing; after, a CR that is up before the US comes. */
-    CU_ASSERT(first.cr[us_on] < 0.05);
-    CU_ASSERT(late.cr[5] < 0.01);
+    run_trials(&b, 1, 0.15, us_on, &first);
+    run_trials(&b, 400, 0.15, us_on, NULL);
+    run_trials(&b, 1, 0.15, us_on, &late);
+    double peak = 0;
+    for (int k = 0; k < 120; ++k)
+        peak = fmax(peak, late.cr[k]);
     int rise = -1;
-    for (int k = 10; k < 60; ++k)
-        if (late.cr[k] > 0.5) {
+    for (int k = 0; k < 120; ++k)
+        if (late.cr[k] > 0.5 * peak) {
             rise = k;
             break;
         }
-    printf("\n    CR crosses 0.5 at iteration %d of the trial; US onset %d; lead %d (D = %d)", rise, us_on,
-           us_on - rise, D);
-    CU_ASSERT(rise > 10);
-    CU_ASSERT(us_on - rise >= D / 2 && us_on - rise <= 2 * D);
+    printf("\n    peak CR %.3f; CR crosses half its peak at iteration %d; US onset %d; lead %d (D = %d)", peak, rise,
+           us_on, us_on - rise, D);
+    /* Before learning nothing; after, a CR that is up before the US comes, by about D. */
+    CU_ASSERT(first.cr[us_on] < 0.05);
+    CU_ASSERT(late.cr[5] < 0.01);
+    CU_ASSERT(peak > 0.3);
+    CU_ASSERT(us_on - rise >= D / 2 && us_on - rise <= 3 * D / 2);
 }
 
 /* US not prevented: at equilibrium e = 0, i.e. CR_{k-D} = US_k / k_noi (unsaturated). */
 static void test_equilibrium(void)
 {
     dp_config_t cfg;
-    dp_config_default(&cfg);
-    cfg.eta = 0.01;
+    dp_config_default(&cfg); /* default eta: the delayed loop's gain eta N k_noi D = 0.45 is stable */
     static cereb_box_t b;
     box_init(&b, &cfg);
     dp_cereb_out_t out = {0, 0};
@@ -508,6 +511,12 @@ static void test_save_layout(void)
 /* Determinism: the golden stream (the one the firmware runs too) hashes to the committed value. */
 static void test_golden_hash(void)
 {
+    /* The firmware's const config is the host boundary's conversion of the default, field for field. */
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_cereb_config_t fc;
+    CU_ASSERT_FATAL(dp_coeffs_cereb(&cfg, &fc, NULL) == DP_OK);
+    CU_ASSERT(memcmp(&fc, &dp_golden_cereb_config, sizeof fc) == 0);
     uint32_t h = dp_golden_cereb_hash(DP_GOLDEN_ITERATIONS);
     printf("\n    golden cerebellum hash over %d iterations: 0x%08x", DP_GOLDEN_ITERATIONS, (unsigned)h);
     CU_ASSERT_EQUAL(h, DP_GOLDEN_CEREB_HASH);

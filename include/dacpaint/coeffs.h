@@ -6,6 +6,7 @@
 
 #include "dacpaint/cereb.h"
 #include "dacpaint/config.h"
+#include "dacpaint/reactive.h"
 #include "dacpaint/status.h"
 
 /*
@@ -44,5 +45,12 @@ long dp_coeffs_delay_iterations(double delta, double period);
  * formats. Returns DP_OK, or a status with a one-line reason in why.
  */
 dp_status_t dp_coeffs_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, const char **why);
+
+/*
+ * The reactive section of cfg (with the working area, home and the period)
+ * in the core's formats; positions in workspace coordinates, the area
+ * centred on 0. The re-issue rise is model.md's 0.1.
+ */
+dp_status_t dp_coeffs_reactive(const dp_config_t *cfg, uint32_t seed, dp_reactive_config_t *out, const char **why);
 
 #endif

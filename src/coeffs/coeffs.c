@@ -138,3 +138,51 @@ dp_status_t dp_coeffs_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, cons
     *out = c;
     return DP_OK;
 }
+
+dp_status_t dp_coeffs_reactive(const dp_config_t *cfg, uint32_t seed, dp_reactive_config_t *out, const char **why)
+{
+    const char *dummy;
+    if (!why)
+        why = &dummy;
+    dp_reactive_config_t r;
+    memset(&r, 0, sizeof r);
+    dp_status_t st = dp_q30_from_double(cfg->epsilon, &r.epsilon_q30);
+    if (st != DP_OK || r.epsilon_q30 < 0 || r.epsilon_q30 >= (1 << 30)) {
+        *why = "reactive.epsilon: outside [0, 1)";
+        return st != DP_OK ? st : DP_E_RANGE;
+    }
+    r.rehome_q30 = 107374182; /* 0.1 */
+    for (int a = 0; a < 2; ++a) {
+        if ((st = dp_q24_from_double(-0.5 * cfg->ws_size[a], &r.area_min_q24[a])) != DP_OK ||
+            (st = dp_q24_from_double(0.5 * cfg->ws_size[a], &r.area_max_q24[a])) != DP_OK ||
+            cfg->ws_size[a] <= 0.0 || cfg->ws_size[a] > 1.0) {
+            *why = "workspace.size: outside (0, 1] m";
+            return st != DP_OK ? st : DP_E_RANGE;
+        }
+        if ((st = dp_q24_from_double(cfg->home[a], &r.home_q24[a])) != DP_OK || r.home_q24[a] < r.area_min_q24[a] ||
+            r.home_q24[a] > r.area_max_q24[a]) {
+            *why = "workspace.home: outside the working area";
+            return st != DP_OK ? st : DP_E_RANGE;
+        }
+    }
+    if ((st = dp_q24_from_double(cfg->explore_distance[0] * cfg->explore_scale, &r.explore_mean_q24)) != DP_OK ||
+        (st = dp_q24_from_double(cfg->explore_distance[1] * cfg->explore_scale, &r.explore_std_q24)) != DP_OK ||
+        r.explore_std_q24 < 0 || r.explore_mean_q24 > (1 << 24) || r.explore_mean_q24 < -(1 << 24) ||
+        r.explore_std_q24 > (1 << 24)) {
+        *why = "reactive.explore_distance x explore_scale: not within [-1, 1] m (std >= 0)";
+        return st != DP_OK ? st : DP_E_RANGE;
+    }
+    if (!isfinite(cfg->move_time) || !isfinite(cfg->period) || cfg->period <= 0) {
+        *why = "reactive.move_time: not a number";
+        return DP_E_NOTFINITE;
+    }
+    long m = lround(cfg->move_time / cfg->period);
+    if (m < 1 || m > 65535) {
+        *why = "reactive.move_time: less than one period or more than 65535";
+        return DP_E_RANGE;
+    }
+    r.move_iterations = (uint16_t)m;
+    r.seed = seed;
+    *out = r;
+    return DP_OK;
+}

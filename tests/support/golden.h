@@ -12,7 +12,7 @@ extern "C" {
 
 #define DP_GOLDEN_ITERATIONS 10000
 /* The committed hash: the host computes it in tests/test_cereb.c, every target under QEMU in make test. */
-#define DP_GOLDEN_CEREB_HASH 0x00000000u
+#define DP_GOLDEN_CEREB_HASH 0x428bc535u
 
 /* The default config (model.md §2) in the core's formats, as a firmware image holds it (no host conversion). */
 extern const dp_cereb_config_t dp_golden_cereb_config;
