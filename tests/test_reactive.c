@@ -240,13 +240,13 @@ static void test_go_home_rules(void)
     dp_reactive_step(&r, x, 0, dp_q30_from_double_sat(0.1), &out);
     CU_ASSERT(!out.new_target);
     dp_reactive_step(&r, x, 0, dp_q30_from_double_sat(0.3), &out);
-    CU_ASSERT(out.new_target && out.mode == DP_RX_HOME && out.cause == DP_RX_CAUSE_ANTICIP);
+    CU_ASSERT(out.new_target == 1 && out.mode == DP_RX_HOME && out.cause == DP_RX_CAUSE_ANTICIP);
     CU_ASSERT_EQUAL(r.stats.anticipations, 1u);
     /* A rise of 0.1 or less is not re-issued; of more, it is (and a US makes it a grasp). */
     dp_reactive_step(&r, x, 0, dp_q30_from_double_sat(0.39), &out);
     CU_ASSERT(!out.new_target);
     dp_reactive_step(&r, x, dp_q30_from_double_sat(0.5), 0, &out);
-    CU_ASSERT(out.new_target && out.cause == DP_RX_CAUSE_GRASP);
+    CU_ASSERT(out.new_target == 2 && out.cause == DP_RX_CAUSE_GRASP);
     CU_ASSERT_EQUAL(r.stats.go_home, 2u);
     /* Exploration waits while the go_home runs, even with h back to 0. */
     issued = 0;

@@ -79,7 +79,7 @@ typedef struct {
 typedef struct {
     int32_t target_q24[2]; /* the current movement's target */
     int32_t h_q30;         /* h_k */
-    uint8_t new_target;    /* 1 when this step issued a movement */
+    uint8_t new_target;    /* 0: none; 1: this step issued a new movement; 2: it re-issued the go_home in progress */
     uint8_t mode;          /* dp_rx_mode_t after this step */
     uint8_t cause;         /* dp_rx_cause_t of the movement in progress */
 } dp_reactive_out_t;
@@ -112,7 +112,7 @@ typedef struct {
     int32_t target_q24[2];
     int32_t h_q30, cr_q30, e_q30;
     uint8_t cs;          /* bit i = cs_i */
-    uint8_t new_target;  /* a movement was issued */
+    uint8_t new_target;  /* 0, 1 (a new movement) or 2 (the go_home re-issued), as in dp_reactive_out_t */
     uint8_t mode;        /* dp_rx_mode_t */
     uint8_t cause;       /* dp_rx_cause_t */
 } dp_ctrl_out_t;

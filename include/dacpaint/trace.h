@@ -5,6 +5,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Width of the painted stroke, m: the coverage metric and the paintings use the same. */
+#define DP_STROKE_WIDTH_M 0.005
+
 /* What the controller was doing in an iteration. CSV column `mode` says explore or home; `cause` tells the rest. */
 typedef enum {
     DP_MODE_EXPLORE = 0,     /* exploring (or idle between movements) */
@@ -24,6 +27,7 @@ typedef struct {
     double tx, ty;       /* current movement target, workspace coordinates, m */
     double q[3];         /* joint angles, rad (shoulder, elbow, wrist) */
     int shape_index;     /* 0: the first shape, 1: after the switch */
+    int issued;          /* 0: no new target; 1: a new movement was issued; 2: the go_home in progress re-issued */
 } dp_trace_row_t;
 
 /* A trace: rows owned by the trace, grown at creation time to the run's length. */

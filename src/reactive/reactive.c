@@ -100,7 +100,7 @@ void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, 
             if (us_q30 > 0)
                 r->cause = DP_RX_CAUSE_GRASP;
             issue_home(r, x_q24, h);
-            issued = 1;
+            issued = 2;
         }
     } else if (r->move_left == 0) {
         issue_explore(r, x_q24);

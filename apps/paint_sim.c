@@ -1,0 +1,433 @@
+/* paint_sim: runs the painting experiment (reactive and adaptive conditions) and writes results and pictures. */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "dacpaint/atomic_file.h"
+#include "dacpaint/config.h"
+#include "dacpaint/experiment.h"
+#include "dacpaint/render.h"
+#include "dacpaint/trace.h"
+
+#define PROG "paint_sim"
+#define DP_FEEDBACK_WINDOW 100 /* iterations per point of fig_feedback */
+
+static const char usage[] =
+    "usage: paint_sim [--config FILE.yaml] [--out DIR] [--runs N] [--seed S]\n"
+    "                 [--condition reactive|adaptive|both] [--iterations N]\n"
+    "                 [--save-weights FILE] [--load-weights FILE] [--no-render] [--quiet] [--help]\n"
+    "Runs the paper's painting experiment; writes summary.csv, trace_<condition>_<run>.csv,\n"
+    "paintings and figures (PNG) and config.yaml into DIR (default out/).\n";
+
+typedef struct {
+    const char *config, *out, *save_weights, *load_weights, *condition;
+    long runs, iterations;
+    long long seed;
+    int has_runs, has_iterations, has_seed, no_render, quiet;
+} options_t;
+
+static int bad_usage(const char *fmt, const char *arg)
+{
+    fprintf(stderr, PROG ": ");
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, " (see --help)\n");
+    return 2;
+}
+
+/* A whole decimal number in [lo, hi]; the option's value is checked before any work. */
+static int parse_long(const char *s, long long lo, long long hi, long long *out)
+{
+    if (!s || !*s)
+        return -1;
+    errno = 0;
+    char *end = NULL;
+    long long v = strtoll(s, &end, 10);
+    if (errno || *end || v < lo || v > hi)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+static int parse_options(int argc, char **argv, options_t *o)
+{
+    memset(o, 0, sizeof *o);
+    o->out = "out";
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        long long n;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(usage, stdout);
+            exit(0);
+        } else if (!strcmp(a, "--no-render")) {
+            o->no_render = 1;
+        } else if (!strcmp(a, "--quiet")) {
+            o->quiet = 1;
+        } else if (!strcmp(a, "--config") || !strcmp(a, "--out") || !strcmp(a, "--save-weights") ||
+                   !strcmp(a, "--load-weights") || !strcmp(a, "--condition") || !strcmp(a, "--runs") ||
+                   !strcmp(a, "--seed") || !strcmp(a, "--iterations")) {
+            if (!v)
+                return bad_usage("%s: needs a value", a);
+            ++i;
+            if (!strcmp(a, "--config"))
+                o->config = v;
+            else if (!strcmp(a, "--out"))
+                o->out = v;
+            else if (!strcmp(a, "--save-weights"))
+                o->save_weights = v;
+            else if (!strcmp(a, "--load-weights"))
+                o->load_weights = v;
+            else if (!strcmp(a, "--condition")) {
+                if (strcmp(v, "reactive") && strcmp(v, "adaptive") && strcmp(v, "both"))
+                    return bad_usage("--condition: '%s' is not reactive, adaptive or both", v);
+                o->condition = v;
+            } else if (!strcmp(a, "--runs")) {
+                if (parse_long(v, 1, 10000, &n))
+                    return bad_usage("--runs: '%s' is not a whole number in 1..10000", v);
+                o->runs = (long)n;
+                o->has_runs = 1;
+            } else if (!strcmp(a, "--iterations")) {
+                if (parse_long(v, 1, 100000000, &n))
+                    return bad_usage("--iterations: '%s' is not a whole number in 1..100000000", v);
+                o->iterations = (long)n;
+                o->has_iterations = 1;
+            } else {
+                if (parse_long(v, 0, 4294967295ll, &n))
+                    return bad_usage("--seed: '%s' is not a whole number in 0..4294967295", v);
+                o->seed = n;
+                o->has_seed = 1;
+            }
+        } else {
+            return bad_usage("unknown option '%s'", a);
+        }
+    }
+    return 0;
+}
+
+/* The output folder exists and takes a file, before any work is done. */
+static int prepare_out_dir(const char *dir)
+{
+    char path[4096];
+    size_t n = strlen(dir);
+    if (n == 0 || n >= sizeof path - 64) {
+        fprintf(stderr, PROG ": %s: output folder name is empty or too long\n", dir);
+        return 1;
+    }
+    /* mkdir -p */
+    memcpy(path, dir, n + 1);
+    for (size_t i = 1; i <= n; ++i)
+        if (path[i] == '/' || path[i] == '\0') {
+            char c = path[i];
+            path[i] = '\0';
+            if (mkdir(path, 0777) != 0 && errno != EEXIST) {
+                fprintf(stderr, PROG ": %s: cannot create the output folder: %s\n", path, strerror(errno));
+                return 1;
+            }
+            path[i] = c;
+        }
+    snprintf(path, sizeof path, "%s/.paint_sim.probe.%ld", dir, (long)getpid());
+    FILE *f = fopen(path, "wb");
+    if (!f) {
+        fprintf(stderr, PROG ": %s: cannot write into the output folder: %s\n", dir, strerror(errno));
+        return 1;
+    }
+    fclose(f);
+    remove(path);
+    return 0;
+}
+
+typedef struct {
+    int on;
+    long done, total; /* iterations over all runs */
+    long base;
+    char label[64];
+} progress_t;
+
+static void progress_cb(void *ctx, long k)
+{
+    progress_t *p = ctx;
+    if (!p->on)
+        return;
+    long now = p->base + k;
+    int width = 30, fill = p->total > 0 ? (int)(width * now / p->total) : width;
+    fprintf(stderr, "\r%-18s [%.*s%*s] %3ld%%", p->label, fill, "##############################", width - fill, "",
+            p->total > 0 ? 100 * now / p->total : 100);
+    fflush(stderr);
+}
+
+static int write_summary_row(FILE *f, dp_condition_t c, long run, unsigned long seed, const dp_metrics_t *m)
+{
+    return fprintf(f, "%s,%ld,%lu,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%ld,%ld\n", dp_condition_name(c),
+                   run, seed, m->iterations, m->us_episodes, m->us_width_mean, m->us_width_std, m->us_frac,
+                   m->us_frac_first, m->us_frac_last, m->outside_frac, m->coverage, m->spill, m->anticipations,
+                   m->first_anticipation) < 0
+               ? -1
+               : 0;
+}
+
+static int read_file(const char *path, uint8_t **buf, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return -1;
+    size_t cap = 1 << 16, n = 0;
+    uint8_t *b = malloc(cap);
+    while (b) {
+        size_t got = fread(b + n, 1, cap - n, f);
+        n += got;
+        if (n < cap)
+            break;
+        uint8_t *nb = realloc(b, cap * 2);
+        if (!nb) {
+            free(b);
+            b = NULL;
+            break;
+        }
+        b = nb;
+        cap *= 2;
+    }
+    int err = ferror(f);
+    fclose(f);
+    if (!b || err) {
+        free(b);
+        return -1;
+    }
+    *buf = b;
+    *len = n;
+    return 0;
+}
+
+static int write_bytes_atomic(const char *path, const uint8_t *buf, size_t len)
+{
+    dp_atomic_file_t a;
+    if (dp_atomic_open(&a, path) != 0)
+        return -1;
+    if (fwrite(buf, 1, len, a.f) != len) {
+        dp_atomic_abort(&a);
+        return -1;
+    }
+    return dp_atomic_commit(&a);
+}
+
+int main(int argc, char **argv)
+{
+    options_t o;
+    int rc = parse_options(argc, argv, &o);
+    if (rc)
+        return rc;
+
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_config_error_t err;
+    if (o.config && dp_config_load_file(&cfg, o.config, &err) != 0) {
+        fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
+        return 2;
+    }
+    if (o.has_runs)
+        cfg.runs = o.runs;
+    if (o.has_iterations)
+        cfg.iterations = o.iterations;
+    if (o.has_seed)
+        cfg.seed = (unsigned long)o.seed;
+    if (o.condition) {
+        cfg.run_reactive = strcmp(o.condition, "adaptive") != 0;
+        cfg.run_adaptive = strcmp(o.condition, "reactive") != 0;
+    }
+    if (dp_config_check(&cfg, &err) != 0) {
+        fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", o.config ? err.file : "(built-in default + options)", err.line,
+                err.column, err.message);
+        return 2;
+    }
+    /* The config must also build a run (reachable area, valid shapes) before any file is written. */
+    char why[512];
+    dp_run_t *probe = dp_run_create(&cfg, DP_COND_ADAPTIVE, (uint32_t)cfg.seed, why, sizeof why);
+    if (!probe) {
+        fprintf(stderr, PROG ": %s:0:0: %s\n", o.config ? o.config : "(built-in default)", why);
+        return 2;
+    }
+    uint8_t *weights = NULL;
+    size_t weights_len = 0;
+    if (o.load_weights) {
+        if (read_file(o.load_weights, &weights, &weights_len) != 0) {
+            fprintf(stderr, PROG ": %s: cannot read: %s\n", o.load_weights, strerror(errno));
+            dp_run_destroy(probe);
+            return 2;
+        }
+        dp_status_t st = dp_run_load_cereb(probe, weights, weights_len);
+        if (st != DP_OK) {
+            fprintf(stderr, PROG ": %s: not a saved cerebellum for this config (%s)\n", o.load_weights,
+                    st == DP_E_MISMATCH ? "made with another cerebellum config"
+                                        : (st == DP_E_VERSION ? "unknown version" : "bad format or checksum"));
+            dp_run_destroy(probe);
+            free(weights);
+            return 2;
+        }
+    }
+    dp_run_destroy(probe);
+    if (prepare_out_dir(o.out) != 0) {
+        free(weights);
+        return 1;
+    }
+
+    const int n_cond = cfg.run_reactive + cfg.run_adaptive;
+    dp_condition_t conds[2];
+    int nc = 0;
+    if (cfg.run_reactive)
+        conds[nc++] = DP_COND_REACTIVE;
+    if (cfg.run_adaptive)
+        conds[nc++] = DP_COND_ADAPTIVE;
+
+    /* Traces are kept for the figures: runs x conditions x iterations rows. */
+    dp_trace_t *traces = calloc((size_t)n_cond * (size_t)cfg.runs, sizeof *traces);
+    dp_metrics_t *metrics = calloc((size_t)n_cond * (size_t)cfg.runs, sizeof *metrics);
+    double weights_last[DP_CEREB_MAX_BASES];
+    size_t n_weights = 0;
+    uint8_t *saved = NULL;
+    size_t saved_len = 0;
+    if (!traces || !metrics) {
+        fprintf(stderr, PROG ": out of memory\n");
+        return 1;
+    }
+    progress_t prog = {isatty(2) && !o.quiet, 0, (long)n_cond * cfg.runs * cfg.iterations, 0, ""};
+    int failed = 0;
+    char path[4096];
+    for (int ci = 0; ci < n_cond && !failed; ++ci)
+        for (long run = 0; run < cfg.runs && !failed; ++run) {
+            dp_condition_t c = conds[ci];
+            uint32_t seed = (uint32_t)(cfg.seed + (unsigned long)run);
+            dp_run_t *r = dp_run_create(&cfg, c, seed, why, sizeof why);
+            if (!r) {
+                fprintf(stderr, PROG ": %s\n", why);
+                failed = 1;
+                break;
+            }
+            if (c == DP_COND_ADAPTIVE && weights && dp_run_load_cereb(r, weights, weights_len) != DP_OK) {
+                fprintf(stderr, PROG ": %s: could not be loaded\n", o.load_weights);
+                failed = 1;
+            }
+            snprintf(prog.label, sizeof prog.label, "%s %ld/%ld", dp_condition_name(c), run + 1, cfg.runs);
+            dp_run_execute(r, progress_cb, &prog);
+            prog.base += cfg.iterations;
+            size_t idx = (size_t)ci * (size_t)cfg.runs + (size_t)run;
+            const dp_trace_t *t = dp_run_trace(r);
+            if (dp_trace_init(&traces[idx], t->n) != 0) {
+                failed = 1;
+            } else {
+                memcpy(traces[idx].rows, t->rows, t->n * sizeof *t->rows);
+                traces[idx].n = t->n;
+            }
+            if (!failed && dp_metrics_compute(t, &cfg, &metrics[idx]) != 0) {
+                fprintf(stderr, PROG ": metrics could not be computed\n");
+                failed = 1;
+            }
+            snprintf(path, sizeof path, "%s/trace_%s_%ld.csv", o.out, dp_condition_name(c), run);
+            if (!failed && dp_trace_write_csv(t, path) != 0) {
+                fprintf(stderr, PROG ": %s: %s\n", path, strerror(errno));
+                failed = 1;
+            }
+            if (c == DP_COND_ADAPTIVE) {
+                n_weights = dp_run_weights(r, weights_last, DP_CEREB_MAX_BASES);
+                free(saved);
+                saved_len = dp_run_save_cereb_size(r);
+                saved = malloc(saved_len);
+                if (!saved || dp_run_save_cereb(r, saved, saved_len) != saved_len)
+                    failed = 1;
+            }
+            dp_run_destroy(r);
+        }
+    if (prog.on)
+        fprintf(stderr, "\n");
+
+    /* summary.csv and config.yaml, each written whole */
+    if (!failed) {
+        dp_atomic_file_t a;
+        snprintf(path, sizeof path, "%s/summary.csv", o.out);
+        if (dp_atomic_open(&a, path) != 0) {
+            failed = 1;
+        } else {
+            fputs("condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac,us_frac_first,"
+                  "us_frac_last,outside_frac,coverage,spill,anticipations,first_anticipation\n",
+                  a.f);
+            for (int ci = 0; ci < n_cond; ++ci)
+                for (long run = 0; run < cfg.runs; ++run)
+                    write_summary_row(a.f, conds[ci], run, cfg.seed + (unsigned long)run,
+                                      &metrics[(size_t)ci * (size_t)cfg.runs + (size_t)run]);
+            if (dp_atomic_commit(&a) != 0)
+                failed = 1;
+        }
+        if (failed)
+            fprintf(stderr, PROG ": %s: %s\n", path, strerror(errno));
+    }
+    if (!failed) {
+        dp_atomic_file_t a;
+        snprintf(path, sizeof path, "%s/config.yaml", o.out);
+        if (dp_atomic_open(&a, path) != 0 || dp_config_write(&cfg, a.f) != 0 || dp_atomic_commit(&a) != 0) {
+            fprintf(stderr, PROG ": %s: %s\n", path, strerror(errno));
+            failed = 1;
+        }
+    }
+    if (!failed && o.save_weights) {
+        if (!saved) {
+            fprintf(stderr, PROG ": --save-weights: no adaptive run to save\n");
+            failed = 1;
+        } else if (write_bytes_atomic(o.save_weights, saved, saved_len) != 0) {
+            fprintf(stderr, PROG ": %s: %s\n", o.save_weights, strerror(errno));
+            failed = 1;
+        }
+    }
+
+    /* Pictures from the recorded traces. */
+    if (!failed && !o.no_render) {
+        dp_render_t *rr = dp_render_create(cfg.render_size[0], cfg.render_size[1]);
+        if (!rr) {
+            fprintf(stderr, PROG ": the off-screen renderer could not start (use --no-render)\n");
+            failed = 1;
+        } else {
+            dp_render_scene_t scene;
+            dp_render_scene_from_config(&scene, &cfg);
+            const dp_trace_t *rx = cfg.run_reactive ? &traces[0] : NULL;
+            const dp_trace_t *ad = cfg.run_adaptive ? &traces[(size_t)(n_cond - 1) * (size_t)cfg.runs] : NULL;
+            for (int ci = 0; ci < n_cond && !failed; ++ci)
+                for (long run = 0; run < cfg.runs && !failed; ++run) {
+                    snprintf(path, sizeof path, "%s/paint_%s_%ld.png", o.out, dp_condition_name(conds[ci]), run);
+                    if (dp_render_painting(rr, &scene, &traces[(size_t)ci * (size_t)cfg.runs + (size_t)run],
+                                           path) != 0)
+                        failed = 1;
+                }
+            if (!failed) {
+                snprintf(path, sizeof path, "%s/fig_trace.png", o.out);
+                failed = dp_render_fig_trace(rr, &scene, rx, ad, path) != 0;
+            }
+            if (!failed) {
+                snprintf(path, sizeof path, "%s/fig_feedback.png", o.out);
+                failed = dp_render_fig_feedback(rr, rx, rx ? (size_t)cfg.runs : 0, ad, ad ? (size_t)cfg.runs : 0,
+                                                DP_FEEDBACK_WINDOW, path) != 0;
+            }
+            if (!failed && cfg.has_switch) {
+                snprintf(path, sizeof path, "%s/fig_switch.png", o.out);
+                failed = dp_render_fig_switch(rr, &scene, ad ? ad : rx, path) != 0;
+            }
+            if (!failed && n_weights > 0) {
+                snprintf(path, sizeof path, "%s/fig_weights.png", o.out);
+                failed = dp_render_fig_weights(rr, weights_last, cfg.thresholds, DP_CONFIG_N_THRESHOLDS,
+                                               cfg.tau_decay, (size_t)cfg.replicas, cfg.weight_limit, path) != 0;
+            }
+            if (failed)
+                fprintf(stderr, PROG ": %s: %s\n", path, dp_render_error(rr));
+            dp_render_destroy(rr);
+        }
+    }
+
+    for (size_t i = 0; i < (size_t)n_cond * (size_t)cfg.runs; ++i)
+        dp_trace_free(&traces[i]);
+    free(traces);
+    free(metrics);
+    free(weights);
+    free(saved);
+    if (!failed && !o.quiet)
+        fprintf(stderr, PROG ": results in %s/\n", o.out);
+    return failed ? 1 : 0;
+}

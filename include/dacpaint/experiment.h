@@ -1,0 +1,73 @@
+/* The painting experiment: one run of the paper's protocol (model.md §2.5) and the metrics of a run (§3). */
+#ifndef DACPAINT_EXPERIMENT_H
+#define DACPAINT_EXPERIMENT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "dacpaint/config.h"
+#include "dacpaint/reactive.h"
+#include "dacpaint/status.h"
+#include "dacpaint/trace.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum { DP_COND_REACTIVE = 0, DP_COND_ADAPTIVE = 1 } dp_condition_t;
+
+const char *dp_condition_name(dp_condition_t c); /* "reactive" | "adaptive" */
+
+/* What a run reports (model.md §3); the columns of summary.csv after condition, run, seed, iterations. */
+typedef struct {
+    long iterations;
+    long us_episodes;          /* maximal runs of iterations with US > 0 */
+    double us_width_mean;      /* iterations; 0 when there is no episode */
+    double us_width_std;       /* sample standard deviation (n - 1); 0 with fewer than two episodes */
+    double us_frac;            /* share of iterations with US > 0 */
+    double us_frac_first;      /* the same over iterations [0, n/3) */
+    double us_frac_last;       /* ... over [n - n/3, n) */
+    double outside_frac;       /* share of iterations with the true pen outside */
+    double coverage;           /* share of the (last) shape's area under the stroke */
+    double spill;              /* share of the painted area outside the shape shown at the time */
+    long anticipations;        /* fresh go_home movements issued by the CR alone */
+    long first_anticipation;   /* iteration of the first; -1 when none */
+} dp_metrics_t;
+
+/*
+ * The metrics of a trace, the one function the programs and the tests use.
+ * Coverage and spill rasterise the stroke (DP_STROKE_WIDTH_M wide, round
+ * caps) on a 0.25 mm grid over the working area; strokes drawn while shape s
+ * was shown are judged against shape s. Returns 0, -1 on a bad shape or no
+ * memory.
+ */
+int dp_metrics_compute(const dp_trace_t *t, const dp_config_t *cfg, dp_metrics_t *m);
+
+/* One run: everything is allocated at creation; stepping never allocates. */
+typedef struct dp_run dp_run_t;
+
+/* NULL with a one-line reason in err when the config cannot run (area unreachable, bad shape, ...). */
+dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, char *err, size_t err_len);
+void dp_run_destroy(dp_run_t *r);
+
+/* One iteration in the order of model.md §2.5; appends a row to the trace. Returns 0, or 1 when the run is over. */
+int dp_run_step(dp_run_t *r);
+/* All remaining iterations; progress(ctx, k) is called every 100 iterations when given. */
+void dp_run_execute(dp_run_t *r, void (*progress)(void *ctx, long k), void *ctx);
+
+const dp_trace_t *dp_run_trace(const dp_run_t *r);
+const dp_ctrl_t *dp_run_ctrl(const dp_run_t *r);
+/* The learned weights as doubles, basis i*n + j (CS i, replica j); returns the count (5 n). */
+size_t dp_run_weights(const dp_run_t *r, double *w, size_t cap);
+
+/* The cerebellum's state in its save format (cereb.h); the size, or 0 when cap is too small. */
+size_t dp_run_save_cereb(const dp_run_t *r, uint8_t *buf, size_t cap);
+size_t dp_run_save_cereb_size(const dp_run_t *r);
+/* Loads a saved state into the run's cerebellum before its first step; keeps the weights and learning state. */
+dp_status_t dp_run_load_cereb(dp_run_t *r, const uint8_t *buf, size_t len);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,226 @@
+/* One run of the painting experiment: table, teacher, controller core, Cartesian controller and Box2D arm. */
+#include "dacpaint/experiment.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dacpaint/cereb.h"
+#include "dacpaint/coeffs.h"
+#include "dacpaint/icub_kin.h"
+#include "dacpaint/rng.h"
+#include "dacpaint/shape.h"
+#include "dacpaint/sim2d.h"
+#include "dacpaint/teacher.h"
+
+struct dp_run {
+    dp_config_t cfg;
+    dp_condition_t cond;
+    long k;
+    dp_shape_t shape[2];
+    dp_rng_t teacher_rng, sensor_rng;
+    dp_teacher_t teacher;
+    dp_kin_arm_t kin;
+    dp_mjc_t mjc;
+    dp_arm2d_t *arm;
+    dp_ctrl_t ctrl;
+    dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
+    uint8_t cs_ring[DP_CEREB_MAX_DELAY];
+    int32_t cr_ring[DP_CEREB_MAX_DELAY];
+    dp_trace_t trace;
+};
+
+const char *dp_condition_name(dp_condition_t c)
+{
+    return c == DP_COND_ADAPTIVE ? "adaptive" : "reactive";
+}
+
+static dp_run_t *fail(dp_run_t *r, char *err, size_t n, const char *what)
+{
+    if (err && n)
+        snprintf(err, n, "%s", what);
+    dp_run_destroy(r);
+    return NULL;
+}
+
+dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, char *err, size_t err_len)
+{
+    dp_run_t *r = calloc(1, sizeof *r);
+    if (!r)
+        return fail(NULL, err, err_len, "out of memory");
+    r->cfg = *cfg;
+    r->cond = cond;
+    char why[300];
+    dp_shape_status_t ss = dp_shape_init(&r->shape[0], &cfg->shape);
+    if (ss != DP_SHAPE_OK) {
+        snprintf(why, sizeof why, "shape: %s", dp_shape_status_message(ss));
+        return fail(r, err, err_len, why);
+    }
+    if (cfg->has_switch && (ss = dp_shape_init(&r->shape[1], &cfg->switch_shape)) != DP_SHAPE_OK) {
+        snprintf(why, sizeof why, "experiment.switch.shape: %s", dp_shape_status_message(ss));
+        return fail(r, err, err_len, why);
+    }
+
+    /* The core: cerebellum and reactive layer through the one host boundary. */
+    dp_cereb_config_t cc;
+    dp_reactive_config_t rc;
+    const char *reason = NULL;
+    if (dp_coeffs_cereb(cfg, &cc, &reason) != DP_OK || dp_coeffs_reactive(cfg, seed, &rc, &reason) != DP_OK)
+        return fail(r, err, err_len, reason ? reason : "controller config refused");
+    dp_cereb_mem_t mem = {r->basis, DP_CEREB_MAX_BASES, r->cs_ring, r->cr_ring, DP_CEREB_MAX_DELAY};
+    if (dp_ctrl_init(&r->ctrl, &cc, mem, &rc, cond == DP_COND_ADAPTIVE) != DP_OK)
+        return fail(r, err, err_len, "controller config refused by the core");
+
+    /* The person, and the table's sensor noise, on streams of their own. */
+    dp_rng_seed(&r->teacher_rng, seed, DP_RNG_STREAM_TEACHER);
+    dp_rng_seed(&r->sensor_rng, seed, DP_RNG_STREAM_SENSOR);
+    dp_teacher_params_t tp;
+    dp_teacher_params_from_config(&tp, cfg);
+    if (dp_teacher_init(&r->teacher, &tp, &r->teacher_rng) != DP_OK)
+        return fail(r, err, err_len, "teacher: parameters out of range");
+
+    /* The arm: kinematics, a reachable area, the pen at home to start. */
+    r->kin = dp_kin_default_arm();
+    memcpy(r->kin.links, cfg->links, sizeof r->kin.links);
+    if (dp_kin_arm_check(&r->kin) != DP_OK)
+        return fail(r, err, err_len, "arm.links: out of range");
+    if (dp_kin_check_area(&r->kin, cfg->ws_origin, cfg->ws_size, DP_KIN_AREA_MARGIN) != DP_OK)
+        return fail(r, err, err_len, "workspace: the working area is not reachable by the arm with a 5 mm margin");
+    double home_sh[2], q0[3];
+    dp_kin_ws_to_shoulder(cfg->ws_origin, cfg->home, home_sh);
+    if (dp_kin_ik(&r->kin, home_sh, 0.0, q0) != DP_KIN_OK)
+        return fail(r, err, err_len, "workspace.home: not reachable");
+    if (dp_mjc_init(&r->mjc, &r->kin, cfg->ws_origin, cfg->ws_size, cfg->move_time, q0) != DP_OK)
+        return fail(r, err, err_len, "reactive.move_time or workspace: refused by the Cartesian controller");
+    dp_arm2d_def_t def;
+    dp_arm2d_status_t as = dp_arm2d_def_from_config(&def, cfg);
+    memcpy(def.q_min, r->kin.q_min, sizeof def.q_min);
+    memcpy(def.q_max, r->kin.q_max, sizeof def.q_max);
+    memcpy(def.q0, q0, sizeof def.q0);
+    if (as == DP_ARM2D_OK)
+        as = dp_arm2d_def_check(&def);
+    if (as != DP_ARM2D_OK) {
+        snprintf(why, sizeof why, "arm: %s", dp_arm2d_status_message(as));
+        return fail(r, err, err_len, why);
+    }
+    r->arm = dp_arm2d_create(&def);
+    if (!r->arm)
+        return fail(r, err, err_len, "arm: Box2D world could not be created");
+    if (dp_trace_init(&r->trace, (size_t)cfg->iterations) != 0)
+        return fail(r, err, err_len, "out of memory for the trace");
+    return r;
+}
+
+void dp_run_destroy(dp_run_t *r)
+{
+    if (!r)
+        return;
+    if (r->arm)
+        dp_arm2d_destroy(r->arm);
+    dp_trace_free(&r->trace);
+    free(r);
+}
+
+int dp_run_step(dp_run_t *r)
+{
+    if (r->k >= r->cfg.iterations)
+        return 1;
+    const dp_config_t *cfg = &r->cfg;
+    const int si = (cfg->has_switch && r->k >= cfg->switch_at) ? 1 : 0;
+    const dp_shape_t *shape = &r->shape[si];
+
+    /* 1. the table measures the pen where physics left it */
+    double tip_sh[2], tip_ws[2], q[3];
+    dp_arm2d_tip(r->arm, tip_sh);
+    dp_arm2d_get_q(r->arm, q);
+    dp_kin_shoulder_to_ws(cfg->ws_origin, tip_sh, tip_ws);
+    dp_reactable_reading_t rd;
+    dp_reactable_read(shape, tip_ws, cfg->position_noise, &r->sensor_rng, &rd);
+    const bool inside = dp_shape_contains(shape, tip_ws);
+
+    /* 2. the person watches the true pen */
+    const double us = dp_teacher_step(&r->teacher, inside);
+
+    /* 3-5. cs, cerebellum, reactive layer: the core, in its formats */
+    dp_ctrl_in_t in;
+    in.x_q24[0] = dp_q24_from_double_sat(rd.xy[0]);
+    in.x_q24[1] = dp_q24_from_double_sat(rd.xy[1]);
+    in.d_q24 = dp_q24_from_double_sat(rd.d);
+    in.us_q30 = dp_q30_from_double_sat(us);
+    dp_ctrl_out_t out;
+    dp_ctrl_step(&r->ctrl, &in, &out);
+    const double target[2] = {dp_q24_to_double(out.target_q24[0]), dp_q24_to_double(out.target_q24[1])};
+    if (out.new_target)
+        (void)dp_mjc_set_target(&r->mjc, target); /* a target outside the area is clipped there */
+
+    dp_trace_row_t row;
+    memset(&row, 0, sizeof row);
+    row.k = r->k;
+    row.x = tip_ws[0];
+    row.y = tip_ws[1];
+    row.d = rd.d;
+    row.inside = inside;
+    row.cs = out.cs;
+    row.us = us;
+    row.cr = dp_q30_to_double(out.cr_q30);
+    row.h = dp_q30_to_double(out.h_q30);
+    row.mode = out.mode != DP_RX_HOME ? DP_MODE_EXPLORE
+                                      : (out.cause == DP_RX_CAUSE_ANTICIP ? DP_MODE_HOME_ANTICIP : DP_MODE_HOME_GRASP);
+    row.tx = target[0];
+    row.ty = target[1];
+    memcpy(row.q, q, sizeof row.q);
+    row.shape_index = si;
+    row.issued = out.new_target;
+    (void)dp_trace_push(&r->trace, &row); /* capacity is the run's length */
+
+    /* 6. the Cartesian controller and the physics advance by one period */
+    dp_mjc_out_t mo;
+    dp_mjc_step(&r->mjc, cfg->period, &mo);
+    dp_arm2d_step(r->arm, mo.q_ref, mo.qdot_ref);
+    ++r->k;
+    return 0;
+}
+
+void dp_run_execute(dp_run_t *r, void (*progress)(void *ctx, long k), void *ctx)
+{
+    while (dp_run_step(r) == 0)
+        if (progress && r->k % 100 == 0)
+            progress(ctx, r->k);
+}
+
+const dp_trace_t *dp_run_trace(const dp_run_t *r)
+{
+    return &r->trace;
+}
+
+const dp_ctrl_t *dp_run_ctrl(const dp_run_t *r)
+{
+    return &r->ctrl;
+}
+
+size_t dp_run_weights(const dp_run_t *r, double *w, size_t cap)
+{
+    size_t n = (size_t)DP_CEREB_N_CS * r->ctrl.cereb.cfg.n_replicas;
+    for (size_t b = 0; b < n && b < cap; ++b)
+        w[b] = dp_q28_to_double(r->basis[b].w);
+    return n;
+}
+
+size_t dp_run_save_cereb_size(const dp_run_t *r)
+{
+    return dp_cereb_save_size(&r->ctrl.cereb);
+}
+
+size_t dp_run_save_cereb(const dp_run_t *r, uint8_t *buf, size_t cap)
+{
+    return dp_cereb_save(&r->ctrl.cereb, buf, cap);
+}
+
+dp_status_t dp_run_load_cereb(dp_run_t *r, const uint8_t *buf, size_t len)
+{
+    dp_status_t st = dp_cereb_load(&r->ctrl.cereb, buf, len);
+    if (st == DP_OK)
+        dp_cereb_reset(&r->ctrl.cereb, 1); /* a new run: trained weights, filters and history from zero */
+    return st;
+}
