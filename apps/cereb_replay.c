@@ -1,0 +1,151 @@
+/* cereb_replay: the fixed-point cerebellum alone, offline: CS and US rows in, CR and e rows out. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dacpaint/cereb.h"
+#include "dacpaint/coeffs.h"
+#include "dacpaint/config.h"
+#include "dacpaint/num.h"
+#include "dacpaint/replay.h"
+
+#define PROG "cereb_replay"
+
+static const char usage[] = "usage: cereb_replay [--config FILE.yaml] < in.csv > out.csv\n"
+                            "Input header " DP_REPLAY_HEADER " (cs as 0/1, us in [0, 1]);\n"
+                            "output header " DP_REPLAY_OUT_HEADER ", one row per input row.\n"
+                            "Uses the cerebellum and experiment.period sections of the config.\n";
+
+/* Reads one line into buf (without the newline). 1: a line; 0: end of input; -1: too long (rest skipped). */
+static int read_line(FILE *in, char *buf, size_t cap, size_t *len)
+{
+    size_t n = 0;
+    int c, too_long = 0;
+    while ((c = getc(in)) != EOF && c != '\n') {
+        if (n + 1 < cap)
+            buf[n++] = (char)c;
+        else
+            too_long = 1;
+    }
+    if (c == EOF && n == 0 && !too_long)
+        return 0;
+    buf[n] = '\0';
+    *len = n;
+    return too_long ? -1 : 1;
+}
+
+typedef struct {
+    char *p;
+    size_t n, cap;
+} out_buf_t;
+
+static int out_append(out_buf_t *b, const char *s)
+{
+    size_t len = strlen(s);
+    if (b->n + len > b->cap) {
+        size_t cap = b->cap ? b->cap * 2 : 1 << 16;
+        while (cap < b->n + len)
+            cap *= 2;
+        char *p = realloc(b->p, cap);
+        if (!p)
+            return -1;
+        b->p = p;
+        b->cap = cap;
+    }
+    memcpy(b->p + b->n, s, len);
+    b->n += len;
+    return 0;
+}
+
+static int oom(void)
+{
+    fprintf(stderr, PROG ": out of memory\n");
+    return 1;
+}
+
+int main(int argc, char **argv)
+{
+    const char *config = NULL;
+    for (int i = 1; i < argc; ++i) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(usage, stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--config") && i + 1 < argc) {
+            config = argv[++i];
+        } else {
+            fprintf(stderr, PROG ": unknown or incomplete option '%s' (see --help)\n", argv[i]);
+            return 2;
+        }
+    }
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_config_error_t err;
+    if (config && (dp_config_load_file(&cfg, config, &err) != 0 || dp_config_check(&cfg, &err) != 0)) {
+        fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
+        return 2;
+    }
+    dp_cereb_config_t cc;
+    const char *why = NULL;
+    if (dp_coeffs_cereb(&cfg, &cc, &why) != DP_OK) {
+        fprintf(stderr, PROG ": %s:0:0: %s\n", config ? config : "(built-in default)", why);
+        return 2;
+    }
+    static dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
+    static uint8_t cs_ring[DP_CEREB_MAX_DELAY];
+    static int32_t cr_ring[DP_CEREB_MAX_DELAY];
+    dp_cereb_mem_t mem = {basis, DP_CEREB_MAX_BASES, cs_ring, cr_ring, DP_CEREB_MAX_DELAY};
+    static dp_cereb_t c;
+    if (dp_cereb_init(&c, &cc, mem) != DP_OK) {
+        fprintf(stderr, PROG ": the cerebellum refused the config\n");
+        return 2;
+    }
+
+    char line[DP_REPLAY_MAX_LINE + 2], msg[160];
+    size_t len = 0;
+    unsigned long n = 1;
+    int got = read_line(stdin, line, sizeof line, &len);
+    if (got == 0) {
+        fprintf(stderr, PROG ": line 1: no header (empty input)\n");
+        return 2;
+    }
+    if (got < 0 || dp_replay_check_header(line, len, msg, sizeof msg) != 0) {
+        fprintf(stderr, PROG ": line 1: %s\n", got < 0 ? "line too long" : msg);
+        return 2;
+    }
+    /* The output is kept until every row has been read: a bad row leaves stdout empty, not cut short. */
+    out_buf_t ob = {NULL, 0, 0};
+    dp_num_locale_t guard;
+    if (dp_num_locale_enter(&guard) != 0)
+        return oom();
+    if (out_append(&ob, DP_REPLAY_OUT_HEADER "\n") != 0)
+        return oom();
+    while ((got = read_line(stdin, line, sizeof line, &len)) != 0) {
+        ++n;
+        dp_replay_row_t row;
+        if (got < 0) {
+            fprintf(stderr, PROG ": line %lu: line too long (more than %d bytes)\n", n, DP_REPLAY_MAX_LINE);
+            free(ob.p);
+            return 2;
+        }
+        if (dp_replay_parse_row(line, len, &row, msg, sizeof msg) != 0) {
+            fprintf(stderr, PROG ": line %lu: %s\n", n, msg);
+            free(ob.p);
+            return 2;
+        }
+        dp_cereb_out_t out;
+        dp_cereb_step(&c, row.cs, dp_q30_from_double_sat(row.us), &out);
+        char row_out[96];
+        snprintf(row_out, sizeof row_out, "%lld,%.12f,%.12f\n", row.k, dp_q30_to_double(out.cr_q30),
+                 dp_q30_to_double(out.e_q30));
+        if (out_append(&ob, row_out) != 0)
+            return oom();
+    }
+    dp_num_locale_leave(&guard);
+    size_t written = fwrite(ob.p, 1, ob.n, stdout);
+    free(ob.p);
+    if (written != ob.n || fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, PROG ": cannot write the output\n");
+        return 1;
+    }
+    return 0;
+}

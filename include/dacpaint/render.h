@@ -1,0 +1,138 @@
+/* Pictures of recorded runs, drawn off-screen with GL and written as PNG: paintings and the paper's figures. */
+#ifndef DACPAINT_RENDER_H
+#define DACPAINT_RENDER_H
+
+#include "dacpaint/config.h"
+#include "dacpaint/trace.h"
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/*
+ * A renderer owns one off-screen GL context of one size, reused by every picture of that size.
+ * Each picture function draws a whole frame, keeps it (dp_render_frame) and, when png_path is
+ * not NULL, writes it as an 8-bit RGB PNG, atomically. They return 0, or -1 with
+ * dp_render_error(r) saying why. The renderer reads traces and scenes only; it never runs the
+ * simulation. Not thread-safe: one renderer per thread.
+ */
+typedef struct dp_render dp_render_t;
+
+/* What a painting shows besides the trace; workspace coordinates (m) as in config.h. */
+typedef struct {
+    double area_origin[2]; /* m, centre of the working area in the shoulder frame; the shoulder is at -area_origin */
+    double area_size[2];   /* m, depth (x, forward) and width (y, the robot's left) of the working area */
+    double home[2];        /* m, workspace coordinates of home */
+    double links[3];       /* m, upper arm, forearm, wrist to pen */
+    double stroke_width;   /* m, width of the painted stroke; 0.005 */
+    size_t n_shapes;       /* 1, or 2 when the shape switches: rows with shape_index i belong to shapes[i] */
+    dp_shape_config_t shapes[2];
+} dp_render_scene_t;
+
+/* The scene of a configuration: area, home, links, shape and (with a switch) the second shape. */
+void dp_render_scene_from_config(dp_render_scene_t *s, const dp_config_t *cfg);
+
+typedef struct {
+    const char *title; /* above the painting; NULL for none */
+    int shape_index;   /* -1: every row, every shape; 0 or 1: only the rows and the outline of that shape */
+    bool show_arm;     /* the arm in the last pose of the rows drawn */
+} dp_render_painting_opts_t;
+
+/* title NULL, shape_index -1, show_arm true. */
+void dp_render_painting_opts_default(dp_render_painting_opts_t *o);
+
+/*
+ * Where workspace points land in a painting: px = ox - y * scale, py = oy - x * scale, in
+ * pixels from the top left corner (pixel (i, j) covers [i, i+1) x [j, j+1)). The robot sits
+ * at the bottom, facing up; its left (+y) is on the left.
+ */
+typedef struct {
+    double ox, oy; /* px, where workspace (0, 0) lands */
+    double scale;  /* px per m */
+} dp_render_xform_t;
+
+void dp_render_xform_apply(const dp_render_xform_t *xf, double x, double y, double *px, double *py);
+
+/* Colours (0xRRGGBB) of the pictures; docs/pictures.md explains them. */
+#define DP_RENDER_RGB_BACKGROUND 0xFFFFFFu /* outside the working area */
+#define DP_RENDER_RGB_AREA 0xF3F1EAu       /* the working area (the table) */
+#define DP_RENDER_RGB_SHAPE 0x111111u      /* the shape's outline */
+#define DP_RENDER_RGB_EXPLORE 0x4C72B0u    /* stroke while exploring */
+#define DP_RENDER_RGB_HOME_GRASP 0x2CA02Cu /* stroke while going home after a grasp (US) */
+#define DP_RENDER_RGB_HOME_ANTICIP 0xFF7F0Eu /* stroke while going home on the CR alone */
+#define DP_RENDER_RGB_GRASP_MARK 0xB2182Bu /* ring where a grasp began */
+#define DP_RENDER_RGB_CS 0x1F4FBFu         /* fig_trace: CS level */
+#define DP_RENDER_RGB_US 0x2CA02Cu         /* fig_trace: US bars */
+#define DP_RENDER_RGB_CR 0xFF7F0Eu         /* fig_trace: CR */
+#define DP_RENDER_RGB_REACTIVE 0xD62728u   /* fig_feedback */
+#define DP_RENDER_RGB_ADAPTIVE 0x1F77B4u   /* fig_feedback */
+
+/* w x h px, each 64..8192. NULL on failure (errno: EINVAL for the size, ENOMEM, or ENODEV without GL). */
+dp_render_t *dp_render_create(int w, int h);
+void dp_render_destroy(dp_render_t *r);
+/* Later pictures are w x h; a new size makes a new context. 0 or -1. */
+int dp_render_set_size(dp_render_t *r, int w, int h);
+void dp_render_size(const dp_render_t *r, int *w, int *h);
+/* The last picture drawn: h rows of w RGB pixels (3 bytes), top row first; NULL before the first. */
+const uint8_t *dp_render_frame(const dp_render_t *r);
+/* Why the last call failed, one line. */
+const char *dp_render_error(const dp_render_t *r);
+
+/*
+ * A painting: the working area to scale with cm ticks and a scale bar, the shape, the pen's
+ * stroke (scene->stroke_width wide) coloured by mode, rings where the teacher's grasps began
+ * (rows where US rises from 0), home, and the arm in its last pose: its part over the area
+ * and, in an inset, the whole robot from above.
+ */
+int dp_render_painting(dp_render_t *r, const dp_render_scene_t *scene, const dp_trace_t *t, const char *png_path);
+int dp_render_painting_ex(dp_render_t *r, const dp_render_scene_t *scene, const dp_trace_t *t,
+                          const dp_render_painting_opts_t *opts, const char *png_path);
+/* Where dp_render_painting_ex at w x h puts workspace points. */
+void dp_render_painting_xform(const dp_render_scene_t *scene, const dp_render_painting_opts_t *opts, int w, int h,
+                              dp_render_xform_t *xf);
+
+/*
+ * The paper's Fig. 3, one row per condition: CS level (active thresholds / 5), US bars and CR
+ * over the iterations, and the painting. Reads best at about 1600 x 1000.
+ */
+int dp_render_fig_trace(dp_render_t *r, const dp_render_scene_t *scene, const dp_trace_t *reactive,
+                        const dp_trace_t *adaptive, const char *png_path);
+
+/*
+ * The paper's Fig. 4: per window of `window` iterations, the share of iterations with US > 0,
+ * mean and standard error across the runs of each condition (arrays of n traces).
+ */
+int dp_render_fig_feedback(dp_render_t *r, const dp_trace_t *reactive, size_t n_reactive, const dp_trace_t *adaptive,
+                           size_t n_adaptive, long window, const char *png_path);
+
+/*
+ * The numbers fig_feedback draws: for windows w = 0.. of iterations [w * window, (w + 1) * window)
+ * present in every run, mean[w] and se[w] (sample standard deviation / sqrt(n); 0 for one run)
+ * of the share of rows with US > 0. Returns the number of windows (at most max_windows).
+ */
+size_t dp_render_feedback_stats(const dp_trace_t *runs, size_t n_runs, long window, double *mean, double *se,
+                                size_t max_windows);
+
+/* The paper's Fig. 5: the painting before the switch (shape_index 0) and after it (shape_index 1). */
+int dp_render_fig_switch(dp_render_t *r, const dp_render_scene_t *scene, const dp_trace_t *t, const char *png_path);
+
+/*
+ * Learned weights as a grid, a row per CS threshold and a column per time constant:
+ * w[i * n_tau + j] for threshold i (m) and tau_decay j (s), in a diverging map from -w_limit
+ * (blue) through 0 (white) to +w_limit (red), with a colour bar. w_limit <= 0: the largest |w|.
+ */
+int dp_render_fig_weights(dp_render_t *r, const double *w, const double *thresholds, size_t n_thresholds,
+                          const double *tau_decay, size_t n_tau, double w_limit, const char *png_path);
+
+/* Writes h rows of w RGB pixels (top row first) as a PNG, atomically. 0, or -1 with errno. */
+int dp_render_write_png(const char *path, const uint8_t *rgb, int w, int h);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,293 @@
+// The planar 3R arm on Box2D 2.4.1: the only file that sees Box2D; it exports the dp_arm2d_* C API.
+#include "dacpaint/sim2d.h"
+
+#include "dacpaint/icub_kin.h"
+
+extern "C" {
+#include "dacpaint/assert.h" // a C header without its own extern "C" guard
+}
+
+#include <box2d/box2d.h>
+
+#include <cmath>
+#include <cstring>
+#include <new>
+
+namespace
+{
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0; // rad per degree
+constexpr double kPi = 3.14159265358979323846;
+constexpr float kRodHalfWidth = 0.005f; // m; fixtures exist only to carry the no-collision filter
+constexpr int16 kArmGroup = -1;         // a shared negative group: links never collide with each other
+
+} // namespace
+
+struct dp_arm2d {
+    dp_arm2d_def_t def;
+    b2World *world;
+    b2Body *link[3];
+    b2RevoluteJoint *joint[3];
+    double ref_q[3]; // rad; reference at the end of the previous step
+    dp_arm2d_stats_t stats;
+};
+
+extern "C" {
+
+void dp_arm2d_default_def(dp_arm2d_def_t *def)
+{
+    DP_ASSERT(def != nullptr);
+    std::memset(def, 0, sizeof *def);
+    // The kinematics module owns the arm's geometry and joint ranges; the physics uses the same numbers.
+    const double links[3] = {DP_KIN_L1, DP_KIN_L2, DP_KIN_L3};
+    const double masses[3] = {1.10, 0.90, 0.29}; // kg, iCub upper arm, forearm, hand
+    const double q_min[3] = {DP_KIN_SHOULDER_MIN_DEG * kDeg, DP_KIN_ELBOW_MIN_DEG * kDeg, DP_KIN_WRIST_MIN_DEG * kDeg};
+    const double q_max[3] = {DP_KIN_SHOULDER_MAX_DEG * kDeg, DP_KIN_ELBOW_MAX_DEG * kDeg, DP_KIN_WRIST_MAX_DEG * kDeg};
+    const double max_torque[3] = {12.0, 6.0, 1.5}; // N m; docs/simulation.md says why
+    for (int i = 0; i < 3; i++) {
+        def->links[i] = links[i];
+        def->masses[i] = masses[i];
+        def->q_min[i] = q_min[i];
+        def->q_max[i] = q_max[i];
+        def->q0[i] = 0.5 * (q_min[i] + q_max[i]); // any admissible pose; callers start from the IK's
+        def->max_torque[i] = max_torque[i];
+    }
+    def->kp = 20.0;
+    def->period = 0.02;
+    def->substeps = 10;
+    def->velocity_iterations = 8;
+    def->position_iterations = 3;
+}
+
+dp_arm2d_status_t dp_arm2d_def_from_config(dp_arm2d_def_t *def, const dp_config_t *cfg)
+{
+    DP_ASSERT(def != nullptr && cfg != nullptr);
+    dp_arm2d_default_def(def);
+    for (int i = 0; i < 3; i++) {
+        def->links[i] = cfg->links[i];
+        def->masses[i] = cfg->masses[i];
+    }
+    def->kp = cfg->kp;
+    def->period = cfg->period;
+    double n = cfg->physics_rate * cfg->period;
+    double r = std::floor(n + 0.5);
+    if (!std::isfinite(n) || r < 1.0 || r > 1000.0 || std::fabs(n - r) > 1e-9 * r)
+        return DP_ARM2D_ERR_CONFIG;
+    def->substeps = static_cast<int>(r);
+    return dp_arm2d_def_check(def);
+}
+
+dp_arm2d_status_t dp_arm2d_def_check(const dp_arm2d_def_t *def)
+{
+    DP_ASSERT(def != nullptr);
+    for (int i = 0; i < 3; i++) {
+        if (!std::isfinite(def->links[i]) || !(def->links[i] > 0.0) || !std::isfinite(def->masses[i]) ||
+            !(def->masses[i] > 0.0))
+            return DP_ARM2D_ERR_GEOMETRY;
+    }
+    for (int i = 0; i < 3; i++) {
+        if (!std::isfinite(def->q_min[i]) || !std::isfinite(def->q_max[i]) || !(def->q_min[i] < def->q_max[i]) ||
+            def->q_min[i] <= -kPi || def->q_max[i] >= kPi)
+            return DP_ARM2D_ERR_LIMITS;
+    }
+    for (int i = 0; i < 3; i++) {
+        if (!(def->q0[i] >= def->q_min[i]) || !(def->q0[i] <= def->q_max[i]))
+            return DP_ARM2D_ERR_POSE;
+    }
+    if (!std::isfinite(def->kp) || !(def->kp > 0.0) || def->kp > 1000.0)
+        return DP_ARM2D_ERR_SERVO;
+    for (int i = 0; i < 3; i++) {
+        if (!std::isfinite(def->max_torque[i]) || !(def->max_torque[i] > 0.0))
+            return DP_ARM2D_ERR_SERVO;
+    }
+    if (!std::isfinite(def->period) || !(def->period > 0.0) || def->substeps < 1 || def->substeps > 1000 ||
+        def->velocity_iterations < 1 || def->velocity_iterations > 100 || def->position_iterations < 0 ||
+        def->position_iterations > 100)
+        return DP_ARM2D_ERR_TIMING;
+    return DP_ARM2D_OK;
+}
+
+const char *dp_arm2d_status_message(dp_arm2d_status_t status)
+{
+    switch (status) {
+    case DP_ARM2D_OK:
+        return "ok";
+    case DP_ARM2D_ERR_GEOMETRY:
+        return "arm link lengths and masses must be positive";
+    case DP_ARM2D_ERR_LIMITS:
+        return "arm joint limits must satisfy -pi < min < max < pi";
+    case DP_ARM2D_ERR_POSE:
+        return "arm initial pose outside the joint limits";
+    case DP_ARM2D_ERR_SERVO:
+        return "arm servo gain and torque bounds must be positive";
+    case DP_ARM2D_ERR_TIMING:
+        return "arm period, substeps or solver iterations out of range";
+    case DP_ARM2D_ERR_CONFIG:
+        return "physics_rate * period must be a whole number of substeps";
+    case DP_ARM2D_ERR_NOMEM:
+        return "out of memory";
+    }
+    return "unknown arm status";
+}
+
+dp_arm2d_t *dp_arm2d_create(const dp_arm2d_def_t *def)
+{
+    if (dp_arm2d_def_check(def) != DP_ARM2D_OK)
+        return nullptr;
+    dp_arm2d_t *arm = new (std::nothrow) dp_arm2d;
+    if (!arm)
+        return nullptr;
+    std::memset(&arm->stats, 0, sizeof arm->stats);
+    arm->def = *def;
+    arm->world = new (std::nothrow) b2World(b2Vec2(0.0f, 0.0f));
+    if (!arm->world) {
+        delete arm;
+        return nullptr;
+    }
+    // A sleeping body ignores motor speeds that do not change; the servo must always act.
+    arm->world->SetAllowSleeping(false);
+
+    b2BodyDef gdef;
+    gdef.type = b2_staticBody;
+    gdef.position.Set(0.0f, 0.0f);
+    b2Body *ground = arm->world->CreateBody(&gdef);
+
+    // Each link's body origin is its proximal joint and its body angle the absolute link angle,
+    // so every joint angle (angle B - angle A) is the kinematic q with referenceAngle = 0.
+    double theta = 0.0, x = 0.0, y = 0.0;
+    b2Body *prev = ground;
+    double prev_len = 0.0;
+    for (int i = 0; i < 3; i++) {
+        const double len = def->links[i];
+        const double m = def->masses[i];
+        theta += def->q0[i];
+        b2BodyDef bdef;
+        bdef.type = b2_dynamicBody;
+        bdef.position.Set(static_cast<float>(x), static_cast<float>(y));
+        bdef.angle = static_cast<float>(theta);
+        bdef.allowSleep = false;
+        b2Body *body = arm->world->CreateBody(&bdef);
+
+        b2PolygonShape rod;
+        rod.SetAsBox(static_cast<float>(0.5 * len), kRodHalfWidth, b2Vec2(static_cast<float>(0.5 * len), 0.0f), 0.0f);
+        b2FixtureDef fdef;
+        fdef.shape = &rod;
+        fdef.density = 0.0f;
+        fdef.filter.groupIndex = kArmGroup;
+        body->CreateFixture(&fdef);
+
+        // Thin rod: m L^2 / 12 about its centre; Box2D wants the inertia about the body origin
+        // (the proximal end), hence + m (L/2)^2 = m L^2 / 3.
+        b2MassData md;
+        md.mass = static_cast<float>(m);
+        md.center.Set(static_cast<float>(0.5 * len), 0.0f);
+        md.I = static_cast<float>(m * len * len / 12.0 + m * 0.25 * len * len);
+        body->SetMassData(&md);
+
+        b2RevoluteJointDef jdef;
+        jdef.bodyA = prev;
+        jdef.bodyB = body;
+        jdef.localAnchorA.Set(static_cast<float>(prev_len), 0.0f);
+        jdef.localAnchorB.Set(0.0f, 0.0f);
+        jdef.referenceAngle = 0.0f;
+        jdef.collideConnected = false;
+        jdef.enableLimit = true;
+        jdef.lowerAngle = static_cast<float>(def->q_min[i]);
+        jdef.upperAngle = static_cast<float>(def->q_max[i]);
+        jdef.enableMotor = true;
+        jdef.motorSpeed = 0.0f;
+        jdef.maxMotorTorque = static_cast<float>(def->max_torque[i]);
+        arm->joint[i] = static_cast<b2RevoluteJoint *>(arm->world->CreateJoint(&jdef));
+        arm->link[i] = body;
+        arm->ref_q[i] = def->q0[i];
+
+        x += len * std::cos(theta);
+        y += len * std::sin(theta);
+        prev = body;
+        prev_len = len;
+    }
+    return arm;
+}
+
+void dp_arm2d_destroy(dp_arm2d_t *arm)
+{
+    if (!arm)
+        return;
+    delete arm->world;
+    delete arm;
+}
+
+void dp_arm2d_step(dp_arm2d_t *arm, const double q_ref[3], const double qdot_ref[3])
+{
+    DP_ASSERT(arm != nullptr && q_ref != nullptr && qdot_ref != nullptr);
+    const dp_arm2d_def_t *d = &arm->def;
+    const int n = d->substeps;
+    const double h = d->period / n;
+    const float hf = static_cast<float>(h);
+    const float inv_h = static_cast<float>(1.0 / h);
+    for (int s = 0; s < n; s++) {
+        // Reference at the start of the substep, so that the error shrinks by (1 - kp h) per substep
+        // whenever the motor reaches its speed.
+        const double frac = static_cast<double>(s) / n;
+        for (int i = 0; i < 3; i++) {
+            double r = arm->ref_q[i] + frac * (q_ref[i] - arm->ref_q[i]);
+            double ff = qdot_ref[i];
+            // A reference beyond a limit is held at the limit, without feed-forward, so the motor
+            // does not spend its torque against the joint stop.
+            if (r < d->q_min[i] || r > d->q_max[i]) {
+                r = r < d->q_min[i] ? d->q_min[i] : d->q_max[i];
+                ff = 0.0;
+            }
+            const double q = arm->joint[i]->GetJointAngle();
+            arm->joint[i]->SetMotorSpeed(static_cast<float>(ff + d->kp * (r - q)));
+        }
+        arm->world->Step(hf, d->velocity_iterations, d->position_iterations);
+        arm->stats.substeps++;
+        for (int i = 0; i < 3; i++) {
+            const double tau = std::fabs(static_cast<double>(arm->joint[i]->GetMotorTorque(inv_h)));
+            if (tau > arm->stats.peak_torque[i])
+                arm->stats.peak_torque[i] = tau;
+            if (tau >= 0.999 * d->max_torque[i])
+                arm->stats.saturated[i]++;
+        }
+    }
+    for (int i = 0; i < 3; i++)
+        arm->ref_q[i] = q_ref[i];
+    arm->stats.steps++;
+}
+
+void dp_arm2d_get_q(const dp_arm2d_t *arm, double q[3])
+{
+    for (int i = 0; i < 3; i++)
+        q[i] = arm->joint[i]->GetJointAngle();
+}
+
+void dp_arm2d_get_qdot(const dp_arm2d_t *arm, double qdot[3])
+{
+    for (int i = 0; i < 3; i++)
+        qdot[i] = arm->joint[i]->GetJointSpeed();
+}
+
+void dp_arm2d_tip(const dp_arm2d_t *arm, double xy[2])
+{
+    const b2Vec2 p = arm->link[2]->GetWorldPoint(b2Vec2(static_cast<float>(arm->def.links[2]), 0.0f));
+    xy[0] = p.x;
+    xy[1] = p.y;
+}
+
+void dp_arm2d_points(const dp_arm2d_t *arm, double xy[4][2])
+{
+    for (int i = 0; i < 3; i++) {
+        const b2Vec2 p = arm->link[i]->GetPosition();
+        xy[i][0] = p.x;
+        xy[i][1] = p.y;
+    }
+    dp_arm2d_tip(arm, xy[3]);
+}
+
+dp_arm2d_stats_t dp_arm2d_stats(const dp_arm2d_t *arm)
+{
+    return arm->stats;
+}
+
+} // extern "C"

@@ -1,0 +1,251 @@
+/* Table shapes: validation of a description, point-in-shape, distance to the boundary, noisy pen reading. */
+#include "dacpaint/shape.h"
+
+#include "dacpaint/assert.h"
+
+#include <math.h>
+#include <string.h>
+
+#define DP_PI 3.14159265358979323846
+
+/* Twice the signed area of triangle (a, b, c): > 0 when a, b, c turn counter-clockwise. */
+static double orient(const double a[2], const double b[2], const double c[2])
+{
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+static int sign_of(double x)
+{
+    return (x > 0.0) - (x < 0.0);
+}
+
+/* c lies in the bounding box of segment ab (used once c is known to be collinear with ab). */
+static bool in_box(const double a[2], const double b[2], const double c[2])
+{
+    return fmin(a[0], b[0]) <= c[0] && c[0] <= fmax(a[0], b[0]) && fmin(a[1], b[1]) <= c[1] && c[1] <= fmax(a[1], b[1]);
+}
+
+/* Closed segments ab and cd share at least one point (crossing, touching or overlapping). */
+static bool segments_meet(const double a[2], const double b[2], const double c[2], const double d[2])
+{
+    int o1 = sign_of(orient(a, b, c));
+    int o2 = sign_of(orient(a, b, d));
+    int o3 = sign_of(orient(c, d, a));
+    int o4 = sign_of(orient(c, d, b));
+    if (o1 != o2 && o3 != o4 && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0)
+        return true;
+    return (o1 == 0 && in_box(a, b, c)) || (o2 == 0 && in_box(a, b, d)) || (o3 == 0 && in_box(c, d, a)) ||
+           (o4 == 0 && in_box(c, d, b));
+}
+
+static void finish_polygon(dp_shape_t *s)
+{
+    double twice = 0.0;
+    s->lo[0] = s->hi[0] = s->v[0][0];
+    s->lo[1] = s->hi[1] = s->v[0][1];
+    s->center[0] = s->center[1] = 0.0;
+    for (size_t i = 0; i < s->n; i++) {
+        const double *a = s->v[i];
+        const double *b = s->v[(i + 1) % s->n];
+        twice += a[0] * b[1] - b[0] * a[1];
+        s->lo[0] = fmin(s->lo[0], a[0]);
+        s->lo[1] = fmin(s->lo[1], a[1]);
+        s->hi[0] = fmax(s->hi[0], a[0]);
+        s->hi[1] = fmax(s->hi[1], a[1]);
+        s->center[0] += a[0];
+        s->center[1] += a[1];
+    }
+    s->center[0] /= (double)s->n;
+    s->center[1] /= (double)s->n;
+    s->area = 0.5 * fabs(twice);
+}
+
+static dp_shape_status_t check_polygon(const dp_shape_t *s)
+{
+    size_t n = s->n;
+    for (size_t i = 0; i < n; i++) {
+        const double *a = s->v[i];
+        const double *b = s->v[(i + 1) % n];
+        if (a[0] == b[0] && a[1] == b[1])
+            return DP_SHAPE_ERR_DEGENERATE;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const double *a = s->v[i];
+        const double *b = s->v[(i + 1) % n];
+        /* Adjacent edge (b, c): only a fold-back (c on the ray from b towards a) makes them meet twice. */
+        const double *c = s->v[(i + 2) % n];
+        double cr = orient(a, b, c);
+        double dot = (a[0] - b[0]) * (c[0] - b[0]) + (a[1] - b[1]) * (c[1] - b[1]);
+        if (cr == 0.0 && dot > 0.0)
+            return DP_SHAPE_ERR_NOT_SIMPLE;
+        /* Non-adjacent edges must not meet at all. */
+        for (size_t j = i + 2; j < n; j++) {
+            if (i == 0 && j == n - 1)
+                continue; /* edge n-1 ends where edge 0 starts */
+            if (segments_meet(a, b, s->v[j], s->v[(j + 1) % n]))
+                return DP_SHAPE_ERR_NOT_SIMPLE;
+        }
+    }
+    /* A simple polygon has positive area; this catches slivers whose orientation tests rounded to 0. */
+    double w = s->hi[0] - s->lo[0], h = s->hi[1] - s->lo[1];
+    if (!(s->area > 1e-12 * w * h))
+        return DP_SHAPE_ERR_DEGENERATE;
+    return DP_SHAPE_OK;
+}
+
+dp_shape_status_t dp_shape_init(dp_shape_t *s, const dp_shape_config_t *cfg)
+{
+    DP_ASSERT(s != NULL && cfg != NULL);
+    memset(s, 0, sizeof *s);
+    s->type = cfg->type;
+    dp_shape_status_t st = DP_SHAPE_OK;
+    switch (cfg->type) {
+    case DP_SHAPE_SQUARE:
+    case DP_SHAPE_CIRCLE:
+        if (!isfinite(cfg->center[0]) || !isfinite(cfg->center[1]))
+            st = DP_SHAPE_ERR_NOT_FINITE;
+        else if (!isfinite(cfg->size) || !(cfg->size > 0.0))
+            st = DP_SHAPE_ERR_SIZE;
+        break;
+    case DP_SHAPE_POLYGON:
+        if (cfg->n_vertices < 3 || cfg->n_vertices > DP_CONFIG_MAX_VERTICES) {
+            st = DP_SHAPE_ERR_VERTEX_COUNT;
+            break;
+        }
+        for (size_t i = 0; i < cfg->n_vertices; i++)
+            if (!isfinite(cfg->vertices[i][0]) || !isfinite(cfg->vertices[i][1]))
+                st = DP_SHAPE_ERR_NOT_FINITE;
+        break;
+    default:
+        st = DP_SHAPE_ERR_TYPE;
+        break;
+    }
+    if (st != DP_SHAPE_OK)
+        return st;
+
+    if (cfg->type == DP_SHAPE_CIRCLE) {
+        s->center[0] = cfg->center[0];
+        s->center[1] = cfg->center[1];
+        s->radius = 0.5 * cfg->size;
+        s->area = DP_PI * s->radius * s->radius;
+        s->lo[0] = s->center[0] - s->radius;
+        s->lo[1] = s->center[1] - s->radius;
+        s->hi[0] = s->center[0] + s->radius;
+        s->hi[1] = s->center[1] + s->radius;
+        return DP_SHAPE_OK;
+    }
+    if (cfg->type == DP_SHAPE_SQUARE) {
+        double h = 0.5 * cfg->size;
+        static const double corner[4][2] = {{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}};
+        s->n = 4;
+        for (size_t i = 0; i < 4; i++) {
+            s->v[i][0] = cfg->center[0] + h * corner[i][0];
+            s->v[i][1] = cfg->center[1] + h * corner[i][1];
+        }
+        finish_polygon(s);
+        /* The mean of the corners may differ from the given centre in the last bit; keep the given one. */
+        s->center[0] = cfg->center[0];
+        s->center[1] = cfg->center[1];
+        return DP_SHAPE_OK;
+    }
+    s->n = cfg->n_vertices;
+    memcpy(s->v, cfg->vertices, s->n * sizeof s->v[0]);
+    finish_polygon(s);
+    st = check_polygon(s);
+    if (st != DP_SHAPE_OK) {
+        memset(s, 0, sizeof *s);
+        s->type = cfg->type;
+    }
+    return st;
+}
+
+const char *dp_shape_status_message(dp_shape_status_t status)
+{
+    switch (status) {
+    case DP_SHAPE_OK:
+        return "ok";
+    case DP_SHAPE_ERR_TYPE:
+        return "unknown shape type";
+    case DP_SHAPE_ERR_SIZE:
+        return "shape size must be a positive number";
+    case DP_SHAPE_ERR_NOT_FINITE:
+        return "shape coordinates must be finite numbers";
+    case DP_SHAPE_ERR_VERTEX_COUNT:
+        return "polygon needs 3 to 64 vertices";
+    case DP_SHAPE_ERR_DEGENERATE:
+        return "polygon has repeated vertices or zero area";
+    case DP_SHAPE_ERR_NOT_SIMPLE:
+        return "polygon is not simple (edges cross, touch or overlap)";
+    }
+    return "unknown shape status";
+}
+
+bool dp_shape_contains(const dp_shape_t *s, const double p[2])
+{
+    DP_ASSERT(s->type == DP_SHAPE_CIRCLE || s->n >= 3); /* built by a successful dp_shape_init */
+    if (s->type == DP_SHAPE_CIRCLE) {
+        double dx = p[0] - s->center[0], dy = p[1] - s->center[1];
+        return dx * dx + dy * dy < s->radius * s->radius;
+    }
+    bool in = false;
+    for (size_t i = 0, j = s->n - 1; i < s->n; j = i++) {
+        const double *a = s->v[i], *b = s->v[j];
+        /* Half-open in y: an edge counts when p's horizontal line crosses it, upper end excluded. */
+        if ((a[1] > p[1]) != (b[1] > p[1])) {
+            double x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+            if (p[0] < x)
+                in = !in;
+        }
+    }
+    return in;
+}
+
+double dp_shape_distance(const dp_shape_t *s, const double p[2])
+{
+    DP_ASSERT(s->type == DP_SHAPE_CIRCLE || s->n >= 3);
+    if (s->type == DP_SHAPE_CIRCLE)
+        return fabs(hypot(p[0] - s->center[0], p[1] - s->center[1]) - s->radius);
+    double best = INFINITY;
+    for (size_t i = 0; i < s->n; i++) {
+        const double *a = s->v[i];
+        const double *b = s->v[(i + 1) % s->n];
+        double ex = b[0] - a[0], ey = b[1] - a[1];
+        double px = p[0] - a[0], py = p[1] - a[1];
+        double t = (px * ex + py * ey) / (ex * ex + ey * ey); /* edges have non-zero length */
+        t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+        double dx = px - t * ex, dy = py - t * ey;
+        double d2 = dx * dx + dy * dy;
+        if (d2 < best)
+            best = d2;
+    }
+    return sqrt(best);
+}
+
+double dp_shape_area(const dp_shape_t *s)
+{
+    return s->area;
+}
+
+void dp_shape_bbox(const dp_shape_t *s, double lo[2], double hi[2])
+{
+    lo[0] = s->lo[0];
+    lo[1] = s->lo[1];
+    hi[0] = s->hi[0];
+    hi[1] = s->hi[1];
+}
+
+void dp_reactable_measure(const double true_xy[2], double noise, dp_rng_t *rng, double meas_xy[2])
+{
+    double nx = dp_rng_normal(rng);
+    double ny = dp_rng_normal(rng);
+    meas_xy[0] = true_xy[0] + noise * nx;
+    meas_xy[1] = true_xy[1] + noise * ny;
+}
+
+void dp_reactable_read(const dp_shape_t *s, const double true_xy[2], double noise, dp_rng_t *rng,
+                       dp_reactable_reading_t *out)
+{
+    dp_reactable_measure(true_xy, noise, rng, out->xy);
+    out->d = dp_shape_distance(s, out->xy);
+    out->inside = dp_shape_contains(s, out->xy);
+}

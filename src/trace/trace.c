@@ -1,0 +1,447 @@
+/* The recorded trace of one run: rows in memory, and their CSV form (atomic writer, strict reader). */
+#include "dacpaint/trace.h"
+
+#include "dacpaint/atomic_file.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <locale.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TRACE_HEADER "k,x,y,d,inside,cs0,cs1,cs2,cs3,cs4,us,cr,h,mode,cause,tx,ty,q0,q1,q2,shape"
+#define TRACE_FIELDS 21
+#define TRACE_N_CS 5
+
+int dp_trace_init(dp_trace_t *t, size_t capacity)
+{
+    t->rows = NULL;
+    t->n = 0;
+    t->cap = 0;
+    if (capacity == 0)
+        return 0;
+    if (capacity > SIZE_MAX / sizeof *t->rows)
+        return -1;
+    t->rows = calloc(capacity, sizeof *t->rows);
+    if (!t->rows)
+        return -1;
+    t->cap = capacity;
+    return 0;
+}
+
+void dp_trace_free(dp_trace_t *t)
+{
+    free(t->rows);
+    t->rows = NULL;
+    t->n = 0;
+    t->cap = 0;
+}
+
+int dp_trace_push(dp_trace_t *t, const dp_trace_row_t *row)
+{
+    if (t->n >= t->cap)
+        return -1;
+    t->rows[t->n++] = *row;
+    return 0;
+}
+
+/*
+ * The C locale for the duration of a read or a write, so that "%g" and strtod use '.'
+ * whatever the program's locale is; uselocale is per thread, so other threads are untouched.
+ */
+typedef struct {
+    locale_t c;
+    locale_t old;
+} c_locale_scope_t;
+
+static int c_locale_enter(c_locale_scope_t *s)
+{
+    s->c = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+    if (s->c == (locale_t)0)
+        return -1;
+    s->old = uselocale(s->c);
+    return 0;
+}
+
+static void c_locale_leave(c_locale_scope_t *s)
+{
+    uselocale(s->old);
+    freelocale(s->c);
+}
+
+/* The shortest of %.15g / %.17g that reads back to the same double: exact round trip, short zeros. */
+static int format_double(char *buf, size_t len, double v)
+{
+    int n = snprintf(buf, len, "%.15g", v);
+    if (n < 0 || (size_t)n >= len)
+        return -1;
+    if (strtod(buf, NULL) != v) {
+        n = snprintf(buf, len, "%.17g", v);
+        if (n < 0 || (size_t)n >= len)
+            return -1;
+    }
+    return n;
+}
+
+static const char *mode_word(dp_mode_t m)
+{
+    return m == DP_MODE_EXPLORE ? "explore" : "home";
+}
+
+static const char *cause_word(dp_mode_t m)
+{
+    switch (m) {
+    case DP_MODE_HOME_GRASP:
+        return "grasp";
+    case DP_MODE_HOME_ANTICIP:
+        return "anticipation";
+    default:
+        return "none";
+    }
+}
+
+static int row_is_writable(const dp_trace_row_t *r)
+{
+    const double v[] = {r->x, r->y, r->d, r->us, r->cr, r->h, r->tx, r->ty, r->q[0], r->q[1], r->q[2]};
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; ++i)
+        if (!isfinite(v[i]))
+            return 0;
+    return (r->mode == DP_MODE_EXPLORE || r->mode == DP_MODE_HOME_GRASP || r->mode == DP_MODE_HOME_ANTICIP) &&
+           r->cs < (1u << TRACE_N_CS) && r->k >= 0 && r->d >= 0.0 && r->us >= 0.0 && r->us <= 1.0 &&
+           r->cr >= 0.0 && r->cr <= 1.0 && r->h >= 0.0 && r->h <= 1.0 && (r->shape_index == 0 || r->shape_index == 1);
+}
+
+/* One row as a CSV line (with '\n'); returns its length or -1. 21 fields of at most 24 chars fit in 640. */
+static int format_row(char *line, size_t len, const dp_trace_row_t *r)
+{
+    char num[11][32];
+    const double v[] = {r->x, r->y, r->d, r->us, r->cr, r->h, r->tx, r->ty, r->q[0], r->q[1], r->q[2]};
+    for (size_t i = 0; i < 11; ++i)
+        if (format_double(num[i], sizeof num[i], v[i]) < 0)
+            return -1;
+    int n = snprintf(line, len, "%ld,%s,%s,%s,%d,%d,%d,%d,%d,%d,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%d\n", r->k, num[0],
+                     num[1], num[2], r->inside ? 1 : 0, r->cs & 1, (r->cs >> 1) & 1, (r->cs >> 2) & 1,
+                     (r->cs >> 3) & 1, (r->cs >> 4) & 1, num[3], num[4], num[5], mode_word(r->mode),
+                     cause_word(r->mode), num[6], num[7], num[8], num[9], num[10], r->shape_index);
+    return (n < 0 || (size_t)n >= len) ? -1 : n;
+}
+
+int dp_trace_write_csv(const dp_trace_t *t, const char *path)
+{
+    /* refuse what the reader would refuse, so that every file written can be read back */
+    for (size_t i = 0; i < t->n; ++i) {
+        if (!row_is_writable(&t->rows[i]) || (i > 0 && t->rows[i].k <= t->rows[i - 1].k)) {
+            errno = EINVAL;
+            return -1;
+        }
+    }
+    dp_atomic_file_t a;
+    if (dp_atomic_open(&a, path) != 0)
+        return -1;
+    c_locale_scope_t loc;
+    if (c_locale_enter(&loc) != 0) {
+        int saved = errno;
+        dp_atomic_abort(&a);
+        errno = saved;
+        return -1;
+    }
+    int failed = fputs(TRACE_HEADER "\n", a.f) < 0;
+    char line[640];
+    for (size_t i = 0; i < t->n && !failed; ++i) {
+        int n = format_row(line, sizeof line, &t->rows[i]);
+        if (n < 0) {
+            errno = EOVERFLOW;
+            failed = 1;
+        } else if (fwrite(line, 1, (size_t)n, a.f) != (size_t)n) {
+            failed = 1;
+        }
+    }
+    c_locale_leave(&loc);
+    if (failed) {
+        int saved = errno ? errno : EIO;
+        dp_atomic_abort(&a);
+        errno = saved;
+        return -1;
+    }
+    return dp_atomic_commit(&a);
+}
+
+/* ---- reader ---- */
+
+typedef struct {
+    char *err;
+    size_t err_len;
+    unsigned long line;
+} reader_t;
+
+static int fail(reader_t *rd, const char *fmt, ...)
+{
+    if (rd->err && rd->err_len > 0) {
+        char msg[256];
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(msg, sizeof msg, fmt, ap);
+        va_end(ap);
+        if (rd->line > 0)
+            snprintf(rd->err, rd->err_len, "line %lu: %s", rd->line, msg);
+        else
+            snprintf(rd->err, rd->err_len, "%s", msg);
+    }
+    return -1;
+}
+
+static const char *const field_names[TRACE_FIELDS] = {"k",  "x",  "y",  "d",    "inside", "cs0", "cs1",
+                                                      "cs2", "cs3", "cs4", "us",   "cr",     "h",   "mode",
+                                                      "cause", "tx", "ty", "q0", "q1",     "q2",  "shape"};
+
+/* A decimal number as the writer prints it: [-+]digits[.digits][e[-+]digits]; no spaces, inf, nan or hex. */
+static int is_decimal(const char *s)
+{
+    const char *p = s;
+    if (*p == '-' || *p == '+')
+        ++p;
+    size_t digits = 0;
+    while (*p >= '0' && *p <= '9') {
+        ++p;
+        ++digits;
+    }
+    if (*p == '.') {
+        ++p;
+        while (*p >= '0' && *p <= '9') {
+            ++p;
+            ++digits;
+        }
+    }
+    if (digits == 0)
+        return 0;
+    if (*p == 'e' || *p == 'E') {
+        ++p;
+        if (*p == '-' || *p == '+')
+            ++p;
+        if (!(*p >= '0' && *p <= '9'))
+            return 0;
+        while (*p >= '0' && *p <= '9')
+            ++p;
+    }
+    return *p == '\0';
+}
+
+static int parse_double(reader_t *rd, const char *s, int field, double *out)
+{
+    if (!is_decimal(s))
+        return fail(rd, "%s: '%.40s' is not a number", field_names[field], s);
+    errno = 0;
+    double v = strtod(s, NULL);
+    if (!isfinite(v) || (errno == ERANGE && fabs(v) > 1.0))
+        return fail(rd, "%s: '%.40s' is out of range", field_names[field], s);
+    *out = v;
+    return 0;
+}
+
+static int parse_unit(reader_t *rd, const char *s, int field, double *out)
+{
+    if (parse_double(rd, s, field, out) != 0)
+        return -1;
+    if (!(*out >= 0.0 && *out <= 1.0))
+        return fail(rd, "%s: %.40s is outside [0, 1]", field_names[field], s);
+    return 0;
+}
+
+static int parse_bit(reader_t *rd, const char *s, int field, int *out)
+{
+    if ((s[0] != '0' && s[0] != '1') || s[1] != '\0')
+        return fail(rd, "%s: '%.40s' is not 0 or 1", field_names[field], s);
+    *out = s[0] - '0';
+    return 0;
+}
+
+static int parse_long(reader_t *rd, const char *s, int field, long *out)
+{
+    const char *p = s;
+    if (*p == '-')
+        ++p;
+    if (*p == '\0')
+        return fail(rd, "%s: '%.40s' is not an integer", field_names[field], s);
+    for (const char *q = p; *q; ++q)
+        if (*q < '0' || *q > '9')
+            return fail(rd, "%s: '%.40s' is not an integer", field_names[field], s);
+    errno = 0;
+    long v = strtol(s, NULL, 10);
+    if (errno == ERANGE)
+        return fail(rd, "%s: '%.40s' is out of range", field_names[field], s);
+    *out = v;
+    return 0;
+}
+
+static int parse_row(reader_t *rd, char **f, dp_trace_row_t *r)
+{
+    memset(r, 0, sizeof *r);
+    if (parse_long(rd, f[0], 0, &r->k) != 0)
+        return -1;
+    if (r->k < 0)
+        return fail(rd, "k: %ld is negative", r->k);
+    if (parse_double(rd, f[1], 1, &r->x) || parse_double(rd, f[2], 2, &r->y) || parse_double(rd, f[3], 3, &r->d))
+        return -1;
+    if (r->d < 0.0)
+        return fail(rd, "d: %.40s is negative", f[3]);
+    if (parse_bit(rd, f[4], 4, &r->inside) != 0)
+        return -1;
+    for (int i = 0; i < TRACE_N_CS; ++i) {
+        int bit = 0;
+        if (parse_bit(rd, f[5 + i], 5 + i, &bit) != 0)
+            return -1;
+        r->cs = (uint8_t)(r->cs | (bit << i));
+    }
+    if (parse_unit(rd, f[10], 10, &r->us) || parse_unit(rd, f[11], 11, &r->cr) || parse_unit(rd, f[12], 12, &r->h))
+        return -1;
+    const char *mode = f[13], *cause = f[14];
+    if (strcmp(mode, "explore") == 0) {
+        if (strcmp(cause, "none") != 0)
+            return fail(rd, "cause: '%.40s' with mode explore (only none)", cause);
+        r->mode = DP_MODE_EXPLORE;
+    } else if (strcmp(mode, "home") == 0) {
+        if (strcmp(cause, "grasp") == 0)
+            r->mode = DP_MODE_HOME_GRASP;
+        else if (strcmp(cause, "anticipation") == 0)
+            r->mode = DP_MODE_HOME_ANTICIP;
+        else
+            return fail(rd, "cause: '%.40s' with mode home (grasp or anticipation)", cause);
+    } else {
+        return fail(rd, "mode: '%.40s' is not explore or home", mode);
+    }
+    if (parse_double(rd, f[15], 15, &r->tx) || parse_double(rd, f[16], 16, &r->ty))
+        return -1;
+    for (int i = 0; i < 3; ++i)
+        if (parse_double(rd, f[17 + i], 17 + i, &r->q[i]) != 0)
+            return -1;
+    long shape = 0;
+    if (parse_long(rd, f[20], 20, &shape) != 0)
+        return -1;
+    if (shape != 0 && shape != 1)
+        return fail(rd, "shape: %ld is not 0 or 1", shape);
+    r->shape_index = (int)shape;
+    return 0;
+}
+
+/* Reads the whole file into a NUL-terminated buffer; NULL with errno on failure. */
+static char *slurp(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (n + 1 >= cap) {
+            char *bigger = cap < SIZE_MAX / 2 ? realloc(buf, cap * 2) : NULL;
+            if (!bigger) {
+                free(buf);
+                buf = NULL;
+                errno = ENOMEM;
+                break;
+            }
+            buf = bigger;
+            cap *= 2;
+        }
+        size_t got = fread(buf + n, 1, cap - 1 - n, f);
+        n += got;
+        if (got == 0) {
+            if (ferror(f)) {
+                free(buf);
+                buf = NULL;
+                errno = EIO;
+            }
+            break;
+        }
+    }
+    fclose(f);
+    if (buf) {
+        buf[n] = '\0';
+        *len = n;
+    }
+    return buf;
+}
+
+static int read_rows(reader_t *rd, dp_trace_t *t, char *text, size_t len)
+{
+    if (memchr(text, '\0', len))
+        return fail(rd, "the file holds a NUL byte");
+    size_t lines = 0;
+    for (size_t i = 0; i < len; ++i)
+        lines += text[i] == '\n';
+    if (dp_trace_init(t, lines + 1) != 0)
+        return fail(rd, "out of memory");
+
+    char *p = text;
+    char *end = text + len;
+    rd->line = 0;
+    while (p < end) {
+        ++rd->line;
+        char *nl = memchr(p, '\n', (size_t)(end - p));
+        char *eol = nl ? nl : end;
+        *eol = '\0';
+        if (memchr(p, '\r', (size_t)(eol - p)))
+            return fail(rd, "carriage return (the format uses \\n line ends)");
+        if (rd->line == 1) {
+            if (strcmp(p, TRACE_HEADER) != 0)
+                return fail(rd, "header is not '" TRACE_HEADER "'");
+        } else {
+            if (*p == '\0')
+                return fail(rd, "empty line");
+            char *field[TRACE_FIELDS];
+            int nf = 0;
+            char *s = p;
+            for (;;) {
+                char *comma = strchr(s, ',');
+                if (nf < TRACE_FIELDS)
+                    field[nf] = s;
+                ++nf;
+                if (!comma)
+                    break;
+                *comma = '\0';
+                s = comma + 1;
+            }
+            if (nf != TRACE_FIELDS)
+                return fail(rd, "%d fields, expected %d", nf, TRACE_FIELDS);
+            dp_trace_row_t row;
+            if (parse_row(rd, field, &row) != 0)
+                return -1;
+            if (t->n > 0 && row.k <= t->rows[t->n - 1].k)
+                return fail(rd, "k: %ld does not follow %ld", row.k, t->rows[t->n - 1].k);
+            dp_trace_push(t, &row);
+        }
+        p = eol + 1;
+    }
+    if (rd->line == 0) {
+        rd->line = 1;
+        return fail(rd, "empty file (no header)");
+    }
+    return 0;
+}
+
+int dp_trace_read_csv(dp_trace_t *t, const char *path, char *err, size_t err_len)
+{
+    reader_t rd = {err, err_len, 0};
+    if (err && err_len > 0)
+        err[0] = '\0';
+    t->rows = NULL;
+    t->n = t->cap = 0;
+    size_t len = 0;
+    char *text = slurp(path, &len);
+    if (!text)
+        return fail(&rd, "%s: %s", path, strerror(errno));
+    c_locale_scope_t loc;
+    if (c_locale_enter(&loc) != 0) {
+        free(text);
+        return fail(&rd, "no C locale");
+    }
+    int rc = read_rows(&rd, t, text, len);
+    c_locale_leave(&loc);
+    free(text);
+    if (rc != 0)
+        dp_trace_free(t);
+    return rc;
+}

@@ -1,0 +1,359 @@
+/* CUnit suite of the experiment: metrics on known traces, closed-loop determinism, and paint_sim's contract. */
+#include <CUnit/CUnit.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "dacpaint/config.h"
+#include "dacpaint/experiment.h"
+#include "dacpaint/trace.h"
+#include "support/cu_run.h"
+
+/* The trace golden hash of the short closed-loop run below; update it only for an intended change of behaviour. */
+#define GOLDEN_TRACE_HASH 0x00000000u
+
+static uint32_t fnv1a(uint32_t h, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    for (size_t i = 0; i < n; ++i) {
+        h ^= b[i];
+        h *= 16777619u;
+    }
+    return h;
+}
+
+static uint32_t file_hash(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    uint32_t h = 2166136261u;
+    unsigned char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+        h = fnv1a(h, buf, n);
+    fclose(f);
+    return h;
+}
+
+static void blank_trace(dp_trace_t *t, size_t n)
+{
+    CU_ASSERT_FATAL(dp_trace_init(t, n) == 0);
+    for (size_t k = 0; k < n; ++k) {
+        dp_trace_row_t r;
+        memset(&r, 0, sizeof r);
+        r.k = (long)k;
+        r.inside = 1;
+        CU_ASSERT_FATAL(dp_trace_push(t, &r) == 0);
+    }
+}
+
+/* Feedback episodes, thirds, outside share and anticipations on a hand-made trace. */
+static void test_metrics_feedback(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_trace_t t = {0};
+    blank_trace(&t, 30);
+    for (int k = 2; k < 5; ++k) /* episode of 3, in the first third */
+        t.rows[k].us = 0.9;
+    for (int k = 22; k < 27; ++k) /* episode of 5, in the last third */
+        t.rows[k].us = 0.8;
+    t.rows[29].us = 0.5; /* an episode that runs to the end: 1 */
+    for (int k = 20; k < 26; ++k)
+        t.rows[k].inside = 0;
+    t.rows[10].issued = 1;
+    t.rows[10].mode = DP_MODE_HOME_ANTICIP;
+    t.rows[11].issued = 2; /* a re-issue: not a new anticipation */
+    t.rows[11].mode = DP_MODE_HOME_ANTICIP;
+    t.rows[15].issued = 1;
+    t.rows[15].mode = DP_MODE_HOME_GRASP;
+    t.rows[18].issued = 1;
+    t.rows[18].mode = DP_MODE_HOME_ANTICIP;
+    dp_metrics_t m;
+    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL(m.iterations, 30);
+    CU_ASSERT_EQUAL(m.us_episodes, 3);
+    CU_ASSERT_DOUBLE_EQUAL(m.us_width_mean, 3.0, 1e-12);
+    CU_ASSERT_DOUBLE_EQUAL(m.us_width_std, 2.0, 1e-12); /* widths 3, 5, 1: sample std 2 */
+    CU_ASSERT_DOUBLE_EQUAL(m.us_frac, 9.0 / 30.0, 1e-12);
+    CU_ASSERT_DOUBLE_EQUAL(m.us_frac_first, 3.0 / 10.0, 1e-12);
+    CU_ASSERT_DOUBLE_EQUAL(m.us_frac_last, 6.0 / 10.0, 1e-12);
+    CU_ASSERT_DOUBLE_EQUAL(m.outside_frac, 6.0 / 30.0, 1e-12);
+    CU_ASSERT_EQUAL(m.anticipations, 2);
+    CU_ASSERT_EQUAL(m.first_anticipation, 10);
+    dp_trace_free(&t);
+
+    blank_trace(&t, 9);
+    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL(m.us_episodes, 0);
+    CU_ASSERT_EQUAL(m.first_anticipation, -1);
+    CU_ASSERT_DOUBLE_EQUAL(m.us_width_mean, 0.0, 0.0);
+    dp_trace_free(&t);
+}
+
+/* Coverage and spill: a straight stroke inside the square, then one outside it. */
+static void test_metrics_coverage(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg); /* a 10 cm square at the centre */
+    dp_trace_t t = {0};
+    blank_trace(&t, 101);
+    for (int k = 0; k <= 100; ++k) {
+        t.rows[k].x = -0.04 + 0.0008 * k; /* 8 cm along x, inside, off the raster's cell centres */
+        t.rows[k].y = 0.0001234;
+    }
+    dp_metrics_t m;
+    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    double expect = (0.08 * 0.005 + 3.141592653589793 * 0.0025 * 0.0025) / (0.1 * 0.1);
+    printf("\n    inside stroke: coverage %.5f (expected %.5f), spill %.5f", m.coverage, expect, m.spill);
+    CU_ASSERT(fabs(m.coverage / expect - 1.0) < 0.02);
+    CU_ASSERT_DOUBLE_EQUAL(m.spill, 0.0, 1e-12);
+    for (int k = 0; k <= 100; ++k) {
+        t.rows[k].x = 0.06;
+        t.rows[k].y = -0.1 + 0.002 * k; /* outside, parallel to the border at 1 cm */
+    }
+    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_DOUBLE_EQUAL(m.coverage, 0.0, 1e-12);
+    CU_ASSERT_DOUBLE_EQUAL(m.spill, 1.0, 1e-12);
+    /* Half in, half out: a stroke along the border. */
+    for (int k = 0; k <= 100; ++k) {
+        t.rows[k].x = 0.05;
+        t.rows[k].y = -0.03 + 0.0006 * k;
+    }
+    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT(fabs(m.spill - 0.5) < 0.03);
+    dp_trace_free(&t);
+}
+
+static int run_to_csv(const dp_config_t *cfg, dp_condition_t c, uint32_t seed, const char *path, dp_trace_t *copy)
+{
+    char err[256];
+    dp_run_t *r = dp_run_create(cfg, c, seed, err, sizeof err);
+    if (!r)
+        return -1;
+    dp_run_execute(r, NULL, NULL);
+    int rc = dp_trace_write_csv(dp_run_trace(r), path);
+    if (copy) {
+        const dp_trace_t *t = dp_run_trace(r);
+        dp_trace_init(copy, t->n);
+        memcpy(copy->rows, t->rows, t->n * sizeof *t->rows);
+        copy->n = t->n;
+    }
+    dp_run_destroy(r);
+    return rc;
+}
+
+/* A short closed-loop run: a golden hash of its trace, and identical runs give identical files. */
+static void test_closed_loop_determinism(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.iterations = 1500;
+    char a[] = "/tmp/dp_exp_a_XXXXXX", b[] = "/tmp/dp_exp_b_XXXXXX", c[] = "/tmp/dp_exp_c_XXXXXX";
+    CU_ASSERT_FATAL(mkstemp(a) >= 0 && mkstemp(b) >= 0 && mkstemp(c) >= 0);
+    CU_ASSERT_FATAL(run_to_csv(&cfg, DP_COND_ADAPTIVE, 7, a, NULL) == 0);
+    CU_ASSERT_FATAL(run_to_csv(&cfg, DP_COND_ADAPTIVE, 7, b, NULL) == 0);
+    CU_ASSERT_FATAL(run_to_csv(&cfg, DP_COND_ADAPTIVE, 8, c, NULL) == 0);
+    uint32_t ha = file_hash(a), hb = file_hash(b), hc = file_hash(c);
+    printf("\n    trace hash 0x%08x (golden 0x%08x)", (unsigned)ha, (unsigned)GOLDEN_TRACE_HASH);
+    CU_ASSERT_EQUAL(ha, hb);
+    CU_ASSERT_NOT_EQUAL(ha, hc);
+    CU_ASSERT_EQUAL(ha, GOLDEN_TRACE_HASH);
+    remove(a);
+    remove(b);
+    remove(c);
+}
+
+/* Same seed: the reactive and adaptive runs are the same run until the CR first differs from 0. */
+static void test_conditions_share_seed(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.iterations = 1200;
+    dp_trace_t tr = {0}, ta = {0};
+    CU_ASSERT_FATAL(run_to_csv(&cfg, DP_COND_REACTIVE, 3, "/dev/null", &tr) == 0);
+    CU_ASSERT_FATAL(run_to_csv(&cfg, DP_COND_ADAPTIVE, 3, "/dev/null", &ta) == 0);
+    size_t k = 0, same = 0;
+    while (k < ta.n && ta.rows[k].cr == 0.0) {
+        same += tr.rows[k].x == ta.rows[k].x && tr.rows[k].y == ta.rows[k].y && tr.rows[k].us == ta.rows[k].us;
+        ++k;
+    }
+    printf("\n    identical for the first %zu iterations (CR first > 0 at %zu)", same, k);
+    CU_ASSERT(k > 10);
+    CU_ASSERT_EQUAL(same, k);
+    dp_trace_free(&tr);
+    dp_trace_free(&ta);
+}
+
+/* The qualitative result in small: adaptive runs get less feedback and anticipate. */
+static void test_adaptive_learns(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    double us[2] = {0, 0};
+    long ant = 0;
+    for (int c = 0; c < 2; ++c)
+        for (uint32_t s = 1; s <= 3; ++s) {
+            char err[256];
+            dp_run_t *r = dp_run_create(&cfg, (dp_condition_t)c, s, err, sizeof err);
+            CU_ASSERT_FATAL(r != NULL);
+            dp_run_execute(r, NULL, NULL);
+            dp_metrics_t m;
+            CU_ASSERT(dp_metrics_compute(dp_run_trace(r), &cfg, &m) == 0);
+            us[c] += m.us_frac_last;
+            if (c == 1)
+                ant += m.anticipations > 0;
+            else
+                CU_ASSERT_EQUAL(m.anticipations, 0);
+            dp_run_destroy(r);
+        }
+    printf("\n    us_frac_last: reactive %.4f, adaptive %.4f (3 runs each)", us[0] / 3, us[1] / 3);
+    CU_ASSERT(us[1] <= 0.5 * us[0]);
+    CU_ASSERT_EQUAL(ant, 3);
+}
+
+static void test_bad_configs(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    char err[256] = "";
+    cfg.ws_origin[0] = 0.40; /* beyond the arm's reach */
+    CU_ASSERT_PTR_NULL(dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, err, sizeof err));
+    CU_ASSERT(strstr(err, "reachable") != NULL);
+    dp_config_default(&cfg);
+    cfg.tau_rise[0] = 1e-6;
+    CU_ASSERT_PTR_NULL(dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, err, sizeof err));
+    CU_ASSERT(strstr(err, "tau") != NULL);
+}
+
+/* ---- paint_sim, as a user runs it ---- */
+
+static char bin[512];
+
+/* Runs a shell command; returns its exit status and the first line of its stderr in line. */
+static int sh(const char *cmd, char *line, size_t n)
+{
+    char full[2048];
+    snprintf(full, sizeof full, "%s 2>/tmp/dp_exp_stderr >/dev/null", cmd);
+    int st = system(full);
+    if (line) {
+        line[0] = '\0';
+        FILE *f = fopen("/tmp/dp_exp_stderr", "r");
+        if (f) {
+            if (!fgets(line, (int)n, f))
+                line[0] = '\0';
+            fclose(f);
+        }
+    }
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static void test_paint_sim_bad_usage(void)
+{
+    char cmd[1024], line[512];
+    const char *bad[] = {"--runs 0", "--runs x", "--iterations -3", "--seed 99999999999", "--condition both2",
+                         "--frobnicate", "--config", "--config /nonexistent.yaml"};
+    for (unsigned i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+        snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out /tmp/dp_exp_never %s", bin, bad[i]);
+        CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
+        CU_ASSERT(strncmp(line, "paint_sim: ", 11) == 0);
+    }
+    /* A config error names file:line:column. */
+    FILE *f = fopen("/tmp/dp_exp_bad.yaml", "w");
+    CU_ASSERT_FATAL(f != NULL);
+    fputs("experiment:\n  runs: 2\ncerebellum:\n  eta: lots\n", f);
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out /tmp/dp_exp_never --config /tmp/dp_exp_bad.yaml",
+             bin);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
+    CU_ASSERT(strncmp(line, "paint_sim: /tmp/dp_exp_bad.yaml:4:8: ", 37) == 0);
+    printf("\n    %s", line);
+    struct stat st;
+    CU_ASSERT(stat("/tmp/dp_exp_never", &st) != 0); /* nothing was created */
+    remove("/tmp/dp_exp_bad.yaml");
+}
+
+static void test_paint_sim_unwritable(void)
+{
+    char cmd[1024], line[512];
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out /proc/dp_exp_nowhere", bin);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 1);
+    CU_ASSERT(strstr(line, "paint_sim: /proc/dp_exp_nowhere") == line);
+    printf("\n    %s", line);
+}
+
+static void test_paint_sim_outputs(void)
+{
+    char cmd[1024], line[512];
+    const char *dir = "/tmp/dp_exp_out";
+    snprintf(cmd, sizeof cmd,
+             "rm -rf %s && %s/paint_sim --quiet --no-render --runs 2 --iterations 400 --out %s --save-weights %s/w.bin",
+             dir, bin, dir, dir);
+    CU_ASSERT_EQUAL_FATAL(sh(cmd, line, sizeof line), 0);
+    const char *files[] = {"summary.csv", "config.yaml", "trace_reactive_0.csv", "trace_reactive_1.csv",
+                           "trace_adaptive_0.csv", "trace_adaptive_1.csv", "w.bin"};
+    char path[512];
+    for (unsigned i = 0; i < sizeof files / sizeof files[0]; ++i) {
+        snprintf(path, sizeof path, "%s/%s", dir, files[i]);
+        CU_ASSERT(access(path, R_OK) == 0);
+    }
+    snprintf(path, sizeof path, "%s/summary.csv", dir);
+    FILE *f = fopen(path, "r");
+    CU_ASSERT_FATAL(f != NULL);
+    char header[512];
+    CU_ASSERT(fgets(header, sizeof header, f) != NULL);
+    CU_ASSERT_STRING_EQUAL(header, "condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac,"
+                                   "us_frac_first,us_frac_last,outside_frac,coverage,spill,anticipations,"
+                                   "first_anticipation\n");
+    int rows = 0;
+    while (fgets(header, sizeof header, f))
+        ++rows;
+    fclose(f);
+    CU_ASSERT_EQUAL(rows, 4);
+    /* The effective config reads back; a second run from it gives the same summary. */
+    uint32_t h1 = file_hash(path);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --config %s/config.yaml --out %s/again", bin, dir, dir);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 0);
+    snprintf(path, sizeof path, "%s/again/summary.csv", dir);
+    CU_ASSERT_EQUAL(file_hash(path), h1);
+    /* The saved weights load; a file of another config is refused with exit 2. */
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --runs 1 --iterations 100 --load-weights %s/w.bin --out %s/cont",
+             bin, dir, dir);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 0);
+    FILE *y = fopen("/tmp/dp_exp_other.yaml", "w");
+    CU_ASSERT_FATAL(y != NULL);
+    fputs("cerebellum:\n  replicas: 4\n", y);
+    fclose(y);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --config /tmp/dp_exp_other.yaml --load-weights %s/w.bin --out %s/x",
+             bin, dir, dir);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
+    CU_ASSERT(strstr(line, "w.bin") != NULL);
+    remove("/tmp/dp_exp_other.yaml");
+    /* No temporary is left behind. */
+    snprintf(cmd, sizeof cmd, "ls %s | grep -q tmp", dir);
+    CU_ASSERT_NOT_EQUAL(system(cmd), 0);
+}
+
+int main(void)
+{
+    const char *b = getenv("DP_BIN");
+    snprintf(bin, sizeof bin, "%s", b ? b : "build/bin");
+    if (CU_initialize_registry() != CUE_SUCCESS)
+        return 1;
+    CU_pSuite s = CU_add_suite("experiment", NULL, NULL);
+    CU_add_test(s, "metrics: feedback, thirds, anticipations", test_metrics_feedback);
+    CU_add_test(s, "metrics: coverage and spill", test_metrics_coverage);
+    CU_add_test(s, "closed loop: golden hash, identical runs", test_closed_loop_determinism);
+    CU_add_test(s, "reactive and adaptive share the seed", test_conditions_share_seed);
+    CU_add_test(s, "adaptive runs learn (3 runs)", test_adaptive_learns);
+    CU_add_test(s, "configs that cannot run are refused", test_bad_configs);
+    CU_add_test(s, "paint_sim: bad usage exits 2 with one line", test_paint_sim_bad_usage);
+    CU_add_test(s, "paint_sim: unwritable output folder", test_paint_sim_unwritable);
+    CU_add_test(s, "paint_sim: outputs, config round trip, weights", test_paint_sim_outputs);
+    return dp_cu_run();
+}
