@@ -237,8 +237,9 @@ int main(int argc, char **argv)
         cfg.run_adaptive = strcmp(o.condition, "reactive") != 0;
     }
     if (dp_config_check(&cfg, &err) != 0) {
-        fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", o.config ? err.file : "(built-in default + options)", err.line,
-                err.column, err.message);
+        /* The file alone was valid: the clash comes with the command-line options. */
+        fprintf(stderr, PROG ": %s:0:0: %s (with the command-line options)\n", o.config ? o.config : "(built-in default)",
+                err.message);
         return 2;
     }
     /* The config must also build a run (reachable area, valid shapes) before any file is written. */

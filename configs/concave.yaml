@@ -5,6 +5,8 @@ experiment:
   iterations: 3000          # per run
   runs: 10                  # per condition
   conditions: [reactive, adaptive]
+workspace:
+  home: [-0.03, 0.0]        # m, workspace coordinates: in the base of the U (the area's centre lies in the notch)
 shape:                      # workspace coordinates, m; area 0.0124 m^2
   type: polygon
   vertices:                 # counter-clockwise

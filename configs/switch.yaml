@@ -10,6 +10,7 @@ experiment:
       type: square
       center: [0.02, 0.10]      # m, workspace coordinates
       size: 0.09                # m, side
+    home: [0.02, 0.10]          # m, workspace coordinates: go_home leads to the new shape's centre
 shape:                      # the circle: x, y in [-0.05, 0.05] m
   type: circle
   center: [0.0, 0.0]        # m, the centre of the working area

@@ -384,6 +384,9 @@ static void test_round_trip(void)
     c.stop_at = 3000;
     c.switch_shape = files[2].shape;
     c.switch_shape.vertices[3][0] = -0.01 - 1e-15;
+    c.has_switch_home = true; /* the concave shape's notch holds the area's centre */
+    c.switch_home[0] = -0.03 + 1e-16;
+    c.switch_home[1] = 0.001;
     c.render_size[0] = 8192;
     c.render_size[1] = 64;
     dp_config_error_t err;
@@ -723,9 +726,9 @@ static void test_cross_field(void)
     EXPECT_ERROR("cerebellum:\n  replicas: 3\n  tau_decay: [0.05, 0.001, 1.0]\n", 3, 21,
                  "cerebellum.tau_decay[1] = 0.001 s");
     EXPECT_ERROR("cerebellum:\n  tau_rise_ratio: 0.01\n", 2, 3, "cerebellum.tau_rise[0] = 0.0005 s is outside");
-    /* Edges are inside: a square filling the whole depth, home on the border, tau at 1000 periods. */
+    /* Edges are inside: a square filling the whole depth, tau at 1000 periods. */
     dp_config_t edge =
-        LOAD_OK("shape: {size: 0.15}\nworkspace: {home: [0.075, -0.15]}\n"
+        LOAD_OK("shape: {size: 0.15}\nworkspace: {home: [0.07, -0.07]}\n"
                 "experiment: {period: 0.001}\narm: {physics_rate: 1000}\ncerebellum: {delta: 0.1, tau_rise_ratio: 1}\n"
                 "reactive: {move_time: 0.001}\n");
     CU_ASSERT(edge.shape.size == 0.15 && edge.tau_decay[9] == 1.0);

@@ -626,7 +626,16 @@ static void test_all_pictures(void)
     CU_ASSERT(count_near(img, 1600, 1000, DP_RENDER_RGB_CR, 0) > 2000);
     CU_ASSERT(count_near(img, 1600, 1000, DP_RENDER_RGB_CS, 0) > 2000);
     CU_ASSERT(count_near(img, 1600, 1000, DP_RENDER_RGB_HOME_GRASP, 0) > 1000);
-    CU_ASSERT_EQUAL(dp_render_fig_trace(R, &s, &reactive[0], NULL, NULL), -1);
+    CU_ASSERT_EQUAL(dp_render_fig_trace(R, &s, NULL, NULL, NULL), -1);
+    /* one condition only: one row, no CR */
+    out_path(path, sizeof path, "fig_trace_reactive.png");
+    CU_ASSERT_EQUAL(dp_render_fig_trace(R, &s, &reactive[0], NULL, path), 0);
+    CU_ASSERT(count_near(dp_render_frame(R), 1600, 1000, DP_RENDER_RGB_CR, 0) < 800); /* the two legend keys only */
+    /* at the default size too */
+    CU_ASSERT_EQUAL_FATAL(dp_render_set_size(R, W, H), 0);
+    out_path(path, sizeof path, "fig_trace_small.png");
+    CU_ASSERT_EQUAL(dp_render_fig_trace(R, &s, &reactive[0], &adaptive[0], path), 0);
+    check_png(path, W, H);
 
     CU_ASSERT_EQUAL_FATAL(dp_render_set_size(R, W, H), 0);
     out_path(path, sizeof path, "fig_feedback.png");
@@ -694,7 +703,7 @@ static void remove_outputs(void)
     static const char *const names[] = {"empty_null.png",       "empty_trace.png",     "round_trip.png",
                                         "same_a.png",           "same_b.png",          "same_c.png",
                                         "other.png",            "paint_adaptive_0.png", "paint_reactive_0.png",
-                                        "fig_trace.png",        "fig_feedback.png",    "fig_switch.png",
+                                        "fig_trace.png",        "fig_trace_reactive.png", "fig_trace_small.png", "fig_feedback.png",    "fig_switch.png",
                                         "fig_weights.png"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
         char p[512];

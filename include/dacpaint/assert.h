@@ -9,7 +9,11 @@
  * including any dacpaint header to replace the macro itself.
  */
 #ifndef DP_ASSERT
-void dp_assert_failed(const char *file, int line, const char *expr);
+#ifdef __cplusplus
+extern "C"
+#endif
+    void
+    dp_assert_failed(const char *file, int line, const char *expr);
 #define DP_ASSERT(c) ((c) ? (void)0 : dp_assert_failed(__FILE__, __LINE__, #c))
 #endif
 

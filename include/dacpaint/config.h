@@ -33,11 +33,13 @@ typedef struct {
     bool has_switch;       /* experiment.switch present */
     long switch_at;        /* iteration from which switch_shape is shown; 0..iterations */
     dp_shape_config_t switch_shape;
+    bool has_switch_home;  /* experiment.switch.home present */
+    double switch_home[2]; /* workspace coordinates; home from switch_at on; default workspace.home */
 
     /* workspace (shoulder frame, m) */
     double ws_origin[2];   /* centre of the working area; default [0.235, 0] */
     double ws_size[2];     /* depth, width; default [0.15, 0.30]; each (0, 0.5] */
-    double home[2];        /* workspace coordinates; default [0, 0]; inside the area */
+    double home[2];        /* workspace coordinates; default [0, 0]; inside the area and inside the shape */
 
     dp_shape_config_t shape;
 

@@ -85,6 +85,8 @@ typedef struct {
 } dp_reactive_out_t;
 
 dp_status_t dp_reactive_init(dp_reactive_t *r, const dp_reactive_config_t *cfg);
+/* Moves home (when the shape moves); DP_E_RANGE, home unchanged, when it lies outside the area. */
+dp_status_t dp_reactive_set_home(dp_reactive_t *r, const int32_t home_q24[2]);
 /*
  * One iteration (model.md §2.5 step 5): h = clamp(US + CR, 0, 1); go_home
  * when h > ε and none runs (or h rose by more than rehome over the one in

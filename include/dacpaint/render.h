@@ -74,6 +74,23 @@ void dp_render_xform_apply(const dp_render_xform_t *xf, double x, double y, doub
 /* w x h px, each 64..8192. NULL on failure (errno: EINVAL for the size, ENOMEM, or ENODEV without GL). */
 dp_render_t *dp_render_create(int w, int h);
 void dp_render_destroy(dp_render_t *r);
+/* The pictures, for dp_render_picture_size. */
+typedef enum {
+    DP_RENDER_PAINTING = 0,
+    DP_RENDER_FIG_TRACE = 1,
+    DP_RENDER_FIG_FEEDBACK = 2,
+    DP_RENDER_FIG_SWITCH = 3,
+    DP_RENDER_FIG_WEIGHTS = 4
+} dp_render_picture_t;
+
+/*
+ * The size a picture reads best at when paintings are w x h (config render.size): paintings,
+ * fig_feedback and fig_weights w x h; fig_trace 4/3 w x 5/3 h (1600 x 1000 from 1200 x 600);
+ * fig_switch 4/3 w x 0.9 h. Clamped to 64..8192. Every picture draws at any size, but text
+ * and panels are laid out for these.
+ */
+void dp_render_picture_size(dp_render_picture_t p, int w, int h, int *out_w, int *out_h);
+
 /* Later pictures are w x h; a new size makes a new context. 0 or -1. */
 int dp_render_set_size(dp_render_t *r, int w, int h);
 void dp_render_size(const dp_render_t *r, int *w, int *h);
@@ -97,7 +114,7 @@ void dp_render_painting_xform(const dp_render_scene_t *scene, const dp_render_pa
 
 /*
  * The paper's Fig. 3, one row per condition: CS level (active thresholds / 5), US bars and CR
- * over the iterations, and the painting. Reads best at about 1600 x 1000.
+ * over the iterations, and the painting. Either trace may be NULL (one row); not both.
  */
 int dp_render_fig_trace(dp_render_t *r, const dp_render_scene_t *scene, const dp_trace_t *reactive,
                         const dp_trace_t *adaptive, const char *png_path);

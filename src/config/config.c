@@ -117,6 +117,8 @@ void dp_config_default(dp_config_t *cfg)
     cfg->run_adaptive = true;
     cfg->period = 0.02;
     cfg->has_switch = false;
+    cfg->has_switch_home = false;
+    cfg->switch_home[0] = cfg->switch_home[1] = 0.0;
     cfg->switch_at = 0;
     default_shape(&cfg->switch_shape);
 
@@ -358,6 +360,15 @@ static int check_taus(const dp_config_t *cfg, const double *tau, const char *pat
     return 0;
 }
 
+/* Strictly inside (not on the border): a shape that fails dp_shape_init was reported before this. */
+static bool home_in_shape(const dp_shape_config_t *sc, const double home[2])
+{
+    dp_shape_t sh;
+    if (dp_shape_init(&sh, sc) != DP_SHAPE_OK)
+        return true;
+    return dp_shape_contains(&sh, home);
+}
+
 int dp_cfg_check(const dp_config_t *cfg, const dp_cfg_marks_t *marks, dp_cfg_errctx_t *e)
 {
     const dp_cfg_marks_t *m = marks ? marks : &no_marks;
@@ -412,6 +423,25 @@ int dp_cfg_check(const dp_config_t *cfg, const dp_cfg_marks_t *marks, dp_cfg_err
         shape_inside(&cfg->switch_shape, half, "experiment.switch.shape", &m->shape[1],
                      FIRST_MARK(&k[DP_CFG_KEY_SWITCH_SHAPE], &k[DP_CFG_KEY_SWITCH], &k[DP_CFG_KEY_WS_SIZE]), e))
         return -1;
+
+    /* go_home must lead back into the shape: home lies inside each shape it serves. */
+    if (!home_in_shape(&cfg->shape, cfg->home))
+        return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_HOME], &k[DP_CFG_KEY_SHAPE]),
+                           "workspace.home = [%.10g, %.10g] is not inside the shape: go_home would lead the pen out "
+                           "of it",
+                           cfg->home[0], cfg->home[1]);
+    if (cfg->has_switch) {
+        const double *h2 = cfg->has_switch_home ? cfg->switch_home : cfg->home;
+        if (fabs(h2[0]) > half[0] + DP_CFG_AREA_TOL || fabs(h2[1]) > half[1] + DP_CFG_AREA_TOL)
+            return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_WS_SIZE]),
+                               "experiment.switch.home = [%.10g, %.10g] lies outside the working area", h2[0], h2[1]);
+        if (!home_in_shape(&cfg->switch_shape, h2))
+            return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_SWITCH_SHAPE],
+                                             &k[DP_CFG_KEY_HOME]),
+                               "the home after the switch, [%.10g, %.10g], is not inside experiment.switch.shape "
+                               "(set experiment.switch.home)",
+                               h2[0], h2[1]);
+    }
 
     double steps = cfg->physics_rate * cfg->period;
     double whole = floor(steps + 0.5);

@@ -480,8 +480,8 @@ static int read_shape(loader_t *L, const char *path, dp_shape_config_t *shape, d
 
 static int read_switch(loader_t *L, const char *path)
 {
-    enum { K_AT, K_SHAPE, K_N };
-    static const char *const names[K_N] = {"at", "shape"};
+    enum { K_AT, K_SHAPE, K_HOME, K_N };
+    static const char *const names[K_N] = {"at", "shape", "home"};
     if (expect_map(L, path))
         return -1;
     dp_cfg_mark_t map_mark = here(L);
@@ -495,6 +495,16 @@ static int read_switch(loader_t *L, const char *path)
                 return -1;
             L->work.switch_at = (long)v;
             L->marks.key[DP_CFG_KEY_SWITCH_AT] = seen[K_AT];
+        } else if (i == K_HOME) {
+            L->marks.key[DP_CFG_KEY_SWITCH_HOME] = seen[K_HOME];
+            size_t count = 0;
+            dp_cfg_mark_t at = here(L);
+            if (read_double_list(L, "experiment.switch.home", &dp_cfg_range_coord, L->work.switch_home, 2, &count,
+                                 NULL))
+                return -1;
+            if (count != 2)
+                return FAIL(L, at, "experiment.switch.home: expected 2 values, got %zu", count);
+            L->work.has_switch_home = true;
         } else {
             L->marks.key[DP_CFG_KEY_SWITCH_SHAPE] = seen[K_SHAPE];
             if (read_shape(L, "experiment.switch.shape", &L->work.switch_shape, &L->marks.shape[1]))
@@ -503,9 +513,10 @@ static int read_switch(loader_t *L, const char *path)
     }
     if (r < 0)
         return -1;
-    for (int k = 0; k < K_N; k++)
+    for (int k = 0; k < K_HOME; k++)
         if (!seen[k].line)
-            return FAIL(L, map_mark, "%s: needs '%s' (the switch is {at: iteration, shape: {...}})", path, names[k]);
+            return FAIL(L, map_mark, "%s: needs '%s' (the switch is {at: iteration, shape: {...}, home: [x, y]})",
+                        path, names[k]);
     L->work.has_switch = true;
     return 0;
 }

@@ -98,6 +98,12 @@ static void put_field(writer_t *w, const dp_config_t *cfg, const dp_cfg_field_t 
             return;
         fprintf(w->f, "  switch:  # %s\n    at: %ld\n    shape:\n", f->comment, cfg->switch_at);
         put_shape(w, &cfg->switch_shape, "      ");
+        if (cfg->has_switch_home) {
+            char x[40], y[40];
+            dp_num_format_double(cfg->switch_home[0], x, sizeof x);
+            dp_num_format_double(cfg->switch_home[1], y, sizeof y);
+            fprintf(w->f, "    home: [%s, %s]  # workspace coordinates, m, home from the switch on\n", x, y);
+        }
         return;
     case DP_CFG_SHAPE:
         return; /* a section of its own, written by the caller */

@@ -28,6 +28,7 @@ struct dp_run {
     dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
     uint8_t cs_ring[DP_CEREB_MAX_DELAY];
     int32_t cr_ring[DP_CEREB_MAX_DELAY];
+    int32_t switch_home_q24[2]; /* home from the switch on */
     dp_trace_t trace;
 };
 
@@ -68,6 +69,13 @@ dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t se
     const char *reason = NULL;
     if (dp_coeffs_cereb(cfg, &cc, &reason) != DP_OK || dp_coeffs_reactive(cfg, seed, &rc, &reason) != DP_OK)
         return fail(r, err, err_len, reason ? reason : "controller config refused");
+    const double *h2 = cfg->has_switch_home ? cfg->switch_home : cfg->home;
+    if (dp_q24_from_double(h2[0], &r->switch_home_q24[0]) != DP_OK ||
+        dp_q24_from_double(h2[1], &r->switch_home_q24[1]) != DP_OK)
+        return fail(r, err, err_len, "experiment.switch.home: not a position");
+    for (int a = 0; a < 2; ++a)
+        if (r->switch_home_q24[a] < rc.area_min_q24[a] || r->switch_home_q24[a] > rc.area_max_q24[a])
+            return fail(r, err, err_len, "experiment.switch.home: outside the working area");
     dp_cereb_mem_t mem = {r->basis, DP_CEREB_MAX_BASES, r->cs_ring, r->cr_ring, DP_CEREB_MAX_DELAY};
     if (dp_ctrl_init(&r->ctrl, &cc, mem, &rc, cond == DP_COND_ADAPTIVE) != DP_OK)
         return fail(r, err, err_len, "controller config refused by the core");
@@ -129,6 +137,8 @@ int dp_run_step(dp_run_t *r)
     const dp_config_t *cfg = &r->cfg;
     const int si = (cfg->has_switch && r->k >= cfg->switch_at) ? 1 : 0;
     const dp_shape_t *shape = &r->shape[si];
+    if (si == 1 && r->k == cfg->switch_at)
+        (void)dp_reactive_set_home(&r->ctrl.reactive, r->switch_home_q24); /* checked at creation */
 
     /* 1. the table measures the pen where physics left it */
     double tip_sh[2], tip_ws[2], q[3];

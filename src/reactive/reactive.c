@@ -34,6 +34,17 @@ dp_status_t dp_reactive_init(dp_reactive_t *r, const dp_reactive_config_t *cfg)
     return DP_OK;
 }
 
+dp_status_t dp_reactive_set_home(dp_reactive_t *r, const int32_t home_q24[2])
+{
+    DP_ASSERT(r != NULL && home_q24 != NULL);
+    for (unsigned a = 0; a < 2; ++a)
+        if (home_q24[a] < r->cfg.area_min_q24[a] || home_q24[a] > r->cfg.area_max_q24[a])
+            return DP_E_RANGE;
+    r->cfg.home_q24[0] = home_q24[0];
+    r->cfg.home_q24[1] = home_q24[1];
+    return DP_OK;
+}
+
 static int32_t clip(int64_t v, int32_t lo, int32_t hi, uint32_t *count)
 {
     if (v < lo || v > hi) {

@@ -102,20 +102,42 @@ static void signal_panel(dp_canvas_t *cv, const dp_theme_t *th, const dp_trace_t
     dp_axes_draw(cv, th, &ax, 10, 2, "iteration", "level");
 }
 
+static int has_cr(const dp_trace_t *t)
+{
+    for (size_t i = 0; i < t->n; ++i)
+        if (t->rows[i].cr > 0.0)
+            return 1;
+    return 0;
+}
+
 int dp_render_fig_trace(dp_render_t *r, const dp_render_scene_t *scene, const dp_trace_t *reactive,
                         const dp_trace_t *adaptive, const char *png_path)
 {
-    if (!reactive || !adaptive)
-        return dp_render_fail(r, "fig_trace needs a reactive and an adaptive trace");
+    const dp_trace_t *given[2] = {reactive, adaptive};
+    static const char *const names[2] = {"reactive", "adaptive"};
+    const dp_trace_t *runs[2];
+    const char *run_names[2];
+    int n_rows = 0;
+    for (int i = 0; i < 2; ++i) {
+        if (given[i]) {
+            runs[n_rows] = given[i];
+            run_names[n_rows++] = names[i];
+        }
+    }
+    if (n_rows == 0)
+        return dp_render_fail(r, "fig_trace: no trace");
     dp_canvas_t *cv = dp_render_begin(r);
     if (!cv)
         return -1;
     dp_theme_t th;
-    /* the figure has four panels: size text by the panel, not by the whole picture */
+    /* the figure has up to four panels: size text by the panel, not by the whole picture */
     dp_theme_for(&th, r->w * 3 / 4, r->h * 3 / 4);
     dp_rgba_t ink = dp_rgb(INK);
     double y = th.pad;
-    dp_cv_text(cv, th.pad, y, "Reactive (A, B) and adaptive (C, D) runs: signals over the iterations, and the paintings",
+    dp_cv_text(cv, th.pad, y,
+               n_rows == 2 ? "Reactive (A, B) and adaptive (C, D) runs: signals over the iterations, and paintings"
+                           : n_rows == 1 && reactive ? "A reactive run: signals over the iterations, and its painting"
+                                                     : "An adaptive run: signals over the iterations, and its painting",
                th.fs_title, ink, DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
     y += 8.0 * th.fs_title + th.pad;
     static const dp_legend_item_t signals[] = {
@@ -134,20 +156,20 @@ int dp_render_fig_trace(dp_render_t *r, const dp_render_scene_t *scene, const dp
     dp_box_t b = dp_legend_draw(cv, &th, split + th.pad, y, strokes, 4, 1, r->w - split - 2.0 * th.pad);
     y += fmax(a.h, b.h) + th.pad;
     double row_h = (r->h - y - th.pad) / 2.0;
-    const dp_trace_t *runs[2] = {reactive, adaptive};
-    static const char *const letters[2][2] = {{"A", "B"}, {"C", "D"}};
-    static const char *const names[2] = {"reactive", "adaptive"};
+    if (n_rows == 1)
+        row_h = fmin(row_h * 2.0, (r->w - split) * 0.75);
+    static const char *const letters[4] = {"A", "B", "C", "D"};
     dp_render_painting_opts_t o;
     dp_render_painting_opts_default(&o);
-    for (int i = 0; i < 2; ++i) {
+    for (int i = 0; i < n_rows; ++i) {
         char caption[96];
         dp_box_t left = {th.pad, y + i * row_h, split - 2.0 * th.pad, row_h - th.pad};
-        snprintf(caption, sizeof caption, "%s: CS, US%s over the iterations", names[i],
-                 i == 1 ? " and CR" : "");
-        signal_panel(cv, &th, runs[i], left, letters[i][0], caption);
+        snprintf(caption, sizeof caption, "%s: CS, US%s over the iterations", run_names[i],
+                 has_cr(runs[i]) ? " and CR" : "");
+        signal_panel(cv, &th, runs[i], left, letters[2 * i], caption);
         dp_box_t right = {split + th.pad, y + i * row_h, r->w - split - 2.0 * th.pad, row_h - th.pad};
-        snprintf(caption, sizeof caption, "%s: painting", names[i]);
-        compact_painting(cv, &th, scene, runs[i], &o, right, letters[i][1], caption);
+        snprintf(caption, sizeof caption, "%s: painting", run_names[i]);
+        compact_painting(cv, &th, scene, runs[i], &o, right, letters[2 * i + 1], caption);
     }
     return dp_render_end(r, png_path);
 }
@@ -306,7 +328,8 @@ int dp_render_fig_switch(dp_render_t *r, const dp_render_scene_t *scene, const d
     if (!cv)
         return -1;
     dp_theme_t th;
-    dp_theme_for(&th, r->w * 3 / 4, r->h * 3 / 4);
+    /* two panels side by side: size text by the panel's width */
+    dp_theme_for(&th, r->w * 3 / 4, r->w * 3 / 8);
     dp_rgba_t ink = dp_rgb(INK);
     dp_cv_text(cv, th.pad, th.pad, "Shape switch: the painting before (A) and after (B) the shape changes",
                th.fs_title, ink, DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);

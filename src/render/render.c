@@ -126,6 +126,25 @@ int dp_render_set_size(dp_render_t *r, int w, int h)
     return make_target(r, w, h);
 }
 
+static int clamp_px(double v)
+{
+    return v < RENDER_MIN_PX ? RENDER_MIN_PX : v > RENDER_MAX_PX ? RENDER_MAX_PX : (int)(v + 0.5);
+}
+
+void dp_render_picture_size(dp_render_picture_t p, int w, int h, int *out_w, int *out_h)
+{
+    double fw = 1.0, fh = 1.0;
+    if (p == DP_RENDER_FIG_TRACE) {
+        fw = 4.0 / 3.0;
+        fh = 5.0 / 3.0;
+    } else if (p == DP_RENDER_FIG_SWITCH) {
+        fw = 4.0 / 3.0;
+        fh = 0.9;
+    }
+    *out_w = clamp_px(w * fw);
+    *out_h = clamp_px(h * fh);
+}
+
 void dp_render_size(const dp_render_t *r, int *w, int *h)
 {
     *w = r->w;
