@@ -19,3 +19,16 @@ if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_cereb" ]; the
   echo "BENCH cereb_step_instructions $per instr/step"
   echo "BENCH cereb_step_instructions_per_basis $(awk "BEGIN{printf \"%.1f\", $per/50}") instr/basis"
 fi
+
+# The default protocol end to end (10 + 10 runs of 3000 iterations), as a user runs it.
+if [ -x "$BUILD/bin/paint_sim" ]; then
+  tmp=$(mktemp -d)
+  for mode in no-render render; do
+    flag=""; [ "$mode" = no-render ] && flag="--no-render"
+    t0=$(date +%s.%N)
+    "$BUILD/bin/paint_sim" --quiet $flag --out "$tmp/$mode"
+    t1=$(date +%s.%N)
+    echo "BENCH default_protocol_${mode}_wall_s $(awk "BEGIN{printf \"%.2f\", $t1-$t0}") s"
+  done
+  rm -rf "$tmp"
+fi

@@ -139,31 +139,83 @@ static dp_rgba_t mode_colour(dp_mode_t m)
     }
 }
 
+#define STROKE_MIN_STEP_PX 1.0 /* rows closer than this to the last point drawn are merged into the next */
+#define STROKE_JOIN_COS 0.99    /* a round join where the path turns by more than ~8 degrees */
+
 /*
- * The stroke in time order, so that later paint covers earlier paint: a segment per pair of
- * consecutive rows drawn, in the later row's colour, and a disc at each row for round joins.
+ * The stroke in time order, so that later paint covers earlier paint: segments between the rows
+ * drawn, each in its later row's colour, with round caps at the ends and round joins where the
+ * path turns or changes colour. The pen mostly moves along straight minimum-jerk paths, so
+ * merging sub-pixel steps and skipping joins on straight runs draws the same picture with a
+ * tenth of the triangles.
  */
 static void draw_stroke(dp_canvas_t *cv, const dp_render_scene_t *s, const dp_trace_t *t, int shape_index,
                         const dp_render_xform_t *xf)
 {
     double half = s->stroke_width * xf->scale * 0.5;
-    int have_prev = 0;
-    double px = 0.0, py = 0.0;
-    for (size_t i = 0; i < t->n; ++i) {
-        const dp_trace_row_t *r = &t->rows[i];
-        if (!row_drawn(r, shape_index)) {
-            have_prev = 0;
+    int open = 0;              /* a stroke is under way: (px, py) is its last point drawn */
+    double px = 0.0, py = 0.0; /* last point drawn */
+    double dx = 0.0, dy = 0.0; /* unit direction of the last segment drawn; 0 before the first */
+    dp_rgba_t pc = {0, 0, 0, 0};
+    int pending = 0; /* a merged row waits at (qx, qy) in colour qc */
+    double qx = 0.0, qy = 0.0;
+    dp_rgba_t qc = pc;
+    for (size_t i = 0; i <= t->n; ++i) {
+        const dp_trace_row_t *r = i < t->n ? &t->rows[i] : NULL;
+        int drawn = r && row_drawn(r, shape_index);
+        double x = 0.0, y = 0.0;
+        dp_rgba_t c = pc;
+        if (drawn) {
+            dp_render_xform_apply(xf, r->x, r->y, &x, &y);
+            c = mode_colour(r->mode);
+        }
+        if (drawn && !open) {
+            dp_cv_disc(cv, x, y, half, c);
+            open = 1;
+            px = x;
+            py = y;
+            pc = c;
+            dx = dy = 0.0;
             continue;
         }
-        double x, y;
-        dp_render_xform_apply(xf, r->x, r->y, &x, &y);
-        dp_rgba_t c = mode_colour(r->mode);
-        if (have_prev)
-            dp_cv_line(cv, px, py, x, y, 2.0 * half, c);
-        dp_cv_disc(cv, x, y, half, c);
+        if (!open)
+            continue;
+        int same = drawn && memcmp(&c, &pc, sizeof c) == 0;
+        if (drawn && same && hypot(x - px, y - py) < STROKE_MIN_STEP_PX) {
+            pending = 1;
+            qx = x;
+            qy = y;
+            qc = c;
+            continue;
+        }
+        if (!drawn) {
+            /* the stroke ends (a gap in the rows drawn, or the last row): flush, round cap */
+            if (pending && hypot(qx - px, qy - py) > 0.0) {
+                dp_cv_line(cv, px, py, qx, qy, 2.0 * half, qc);
+                px = qx;
+                py = qy;
+            }
+            dp_cv_disc(cv, px, py, half, pending ? qc : pc);
+            open = 0;
+            pending = 0;
+            continue;
+        }
+        double len = hypot(x - px, y - py);
+        if (len <= 0.0) {
+            pc = c;
+            continue;
+        }
+        double ux = (x - px) / len, uy = (y - py) / len;
+        /* the join belongs to the row at (px, py): its colour, under the new segment */
+        if (!same || ux * dx + uy * dy < STROKE_JOIN_COS)
+            dp_cv_disc(cv, px, py, half, pc);
+        dp_cv_line(cv, px, py, x, y, 2.0 * half, c);
         px = x;
         py = y;
-        have_prev = 1;
+        dx = ux;
+        dy = uy;
+        pc = c;
+        pending = 0;
     }
 }
 

@@ -1,0 +1,2 @@
+experiment:
+  conditions: [passive]

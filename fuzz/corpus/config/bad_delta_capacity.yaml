@@ -1,0 +1,2 @@
+cerebellum:
+  delta: 2.5

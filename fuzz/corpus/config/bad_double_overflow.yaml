@@ -1,0 +1,2 @@
+cerebellum:
+  eta: 1e400

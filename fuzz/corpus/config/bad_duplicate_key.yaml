@@ -1,0 +1,3 @@
+experiment:
+  runs: 2
+  runs: 3

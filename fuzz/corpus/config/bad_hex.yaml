@@ -1,0 +1,2 @@
+experiment:
+  seed: 0x10

@@ -1,0 +1,2 @@
+workspace:
+  home: [0.2, 0.0]

@@ -1,0 +1,2 @@
+cerebellum:
+  k_noi: .inf

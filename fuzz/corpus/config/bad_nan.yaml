@@ -1,0 +1,2 @@
+cerebellum:
+  eta: .nan

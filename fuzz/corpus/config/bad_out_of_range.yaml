@@ -1,0 +1,2 @@
+cerebellum:
+  eta: 0.6

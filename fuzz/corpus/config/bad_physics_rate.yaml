@@ -1,0 +1,2 @@
+arm:
+  physics_rate: 333

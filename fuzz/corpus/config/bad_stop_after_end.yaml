@@ -1,0 +1,4 @@
+experiment:
+  iterations: 100
+teacher:
+  stop_at: 200

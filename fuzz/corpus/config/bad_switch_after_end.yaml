@@ -1,0 +1,5 @@
+experiment:
+  iterations: 100
+  switch:
+    at: 200
+    shape: {type: circle, size: 0.05}

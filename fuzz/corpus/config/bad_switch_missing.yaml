@@ -1,0 +1,3 @@
+experiment:
+  switch:
+    at: 10

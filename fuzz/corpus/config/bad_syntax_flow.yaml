@@ -1,0 +1,1 @@
+experiment: {runs: 2

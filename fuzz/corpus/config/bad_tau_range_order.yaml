@@ -1,0 +1,2 @@
+cerebellum:
+  tau_decay: [1.0, 0.05]

@@ -1,0 +1,2 @@
+cerebellum:
+  tau_decay: [0.0001, 1.0]

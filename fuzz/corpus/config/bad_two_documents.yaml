@@ -1,0 +1,3 @@
+experiment: {runs: 2}
+---
+experiment: {runs: 3}

@@ -1,0 +1,2 @@
+cerebellum:
+  etta: 0.1

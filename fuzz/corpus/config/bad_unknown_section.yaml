@@ -1,0 +1,2 @@
+experimnt:
+  runs: 2

@@ -1,0 +1,2 @@
+workspace:
+  size: 0.1

@@ -1,0 +1,3 @@
+experiment:
+  runs: 4
+  period: 1e-2

@@ -1,0 +1,3 @@
+cerebellum:
+  replicas: 1
+  tau_decay: [0.3]

@@ -1,0 +1,2 @@
+cerebellum:
+  replicas: 32
