@@ -19,9 +19,11 @@ static void fail(const char *what, const dp_config_error_t *err)
 }
 
 /*
- * A rejection must be one line naming a place the input has. Line: libyaml counts a line break
- * at every LF, CR, NEL (C2 85) and LS/PS (E2 80 A8/A9); UTF-16 input has a byte per break at least,
- * so the number of bytes bounds the lines in every case. Column: at most one per byte of a line.
+ * A rejection must be one line naming a place the input has. libyaml starts a line at every LF,
+ * CR, NEL (C2 85) and LS/PS (E2 80 A8/A9), so counting those bytes bounds the line number of
+ * UTF-8 text; a column is at most one per byte since the last LF. At the end of a text whose last
+ * line has no line break libyaml adds one, so "end of input" may be the line after the last, column
+ * 1. UTF-16 input (a BOM) is only bounded by its size.
  */
 static void check_error(const dp_config_error_t *err, const uint8_t *data, size_t size, const char *name)
 {
@@ -37,7 +39,18 @@ static void check_error(const dp_config_error_t *err, const uint8_t *data, size_
             fail("a column without a line", err);
         return;
     }
-    if (err->line > size + 1 || err->column == 0 || err->column > size + 1)
+    size_t breaks = 0, longest = 0, run = 0;
+    for (size_t i = 0; i < size; ++i) {
+        breaks += data[i] == '\n' || data[i] == '\r' || data[i] == 0x85 || data[i] == 0xE2;
+        run = data[i] == '\n' ? 0 : run + 1;
+        longest = run > longest ? run : longest;
+    }
+    const int utf16 = size >= 2 && ((data[0] == 0xFF && data[1] == 0xFE) || (data[0] == 0xFE && data[1] == 0xFF));
+    const size_t max_line = utf16 ? size + 1 : breaks + 1, max_column = utf16 ? size + 1 : longest + 1;
+    const int open_end = size > 0 && data[size - 1] != '\n' && data[size - 1] != '\r';
+    if (open_end && err->line == max_line + 1 && err->column == 1)
+        return;
+    if (err->column == 0 || err->line > max_line || err->column > max_column)
         fail("line or column outside the input", err);
 }
 

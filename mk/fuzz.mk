@@ -26,6 +26,7 @@ FUZZ_CORE_CFLAGS := $(FUZZ_COMMON) $(CORE_WARN) -ffreestanding
 FUZZ_LIB_SRCS := src/config/config.c src/config/config_load.c src/config/config_write.c src/num/num.c \
   src/coeffs/coeffs.c src/sim2d/shape.c src/sim2d/rng.c src/util/assert.c src/cereb/cereb.c src/replay/replay.c
 FUZZ_LIB_OBJS := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_LIB_SRCS))
+FUZZ_OBJS := $(FUZZ_LIB_OBJS) $(patsubst %,$(FUZZ_DIR)/obj/fuzz/fuzz_%.o,$(FUZZ_TARGETS))
 FUZZ_LIBS := $(shell pkg-config --libs yaml-0.1 2>/dev/null) -lm
 
 # libFuzzer options shared by the long and the short runs; the working corpus comes first (it is written).
@@ -33,6 +34,8 @@ FUZZ_OPTS = -timeout=5 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 \
   -artifact_prefix=$(FUZZ_DIR)/artifacts/$(1)- $(if $(wildcard fuzz/$(1).dict),-dict=fuzz/$(1).dict)
 
 .PHONY: fuzz fuzz-short fuzz-build
+# Built through pattern rules only: keep them, or make deletes them as intermediates after each link.
+.SECONDARY: $(FUZZ_OBJS)
 
 $(FUZZ_DIR)/obj/src/cereb/%.o: src/cereb/%.c
 	@mkdir -p $(@D)

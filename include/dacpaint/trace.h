@@ -5,6 +5,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Width of the painted stroke, m: the coverage metric and the paintings use the same. */
 #define DP_STROKE_WIDTH_M 0.005
 
@@ -46,13 +50,22 @@ int dp_trace_push(dp_trace_t *t, const dp_trace_row_t *row);
  * CSV: header `k,x,y,d,inside,cs0,cs1,cs2,cs3,cs4,us,cr,h,mode,cause,tx,ty,q0,q1,q2,shape`
  * (mode: explore|home; cause: none|grasp|anticipation). Writing is atomic:
  * a temporary file in the same folder, then rename. Returns 0 or -1 (errno set).
+ * Numbers read back to the same doubles (the shorter of %.15g and %.17g, C locale).
+ * Rows the reader would refuse (non-finite, d < 0, us/cr/h outside [0, 1], k not
+ * increasing, shape_index not 0/1) are refused with EINVAL and no file is written.
  */
 int dp_trace_write_csv(const dp_trace_t *t, const char *path);
 
 /*
  * Reads a CSV written by dp_trace_write_csv into an empty (zeroed) trace.
- * Returns 0, or -1 with a one-line message "line N: what is wrong" in err.
+ * Returns 0, or -1 with a one-line message "line N: what is wrong" in err
+ * (the trace is then left empty). Strict: the exact header, 21 fields, plain
+ * decimals (no spaces, nan, inf or hex), \n line ends, ranges as the writer's.
  */
 int dp_trace_read_csv(dp_trace_t *t, const char *path, char *err, size_t err_len);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

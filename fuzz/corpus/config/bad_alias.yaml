@@ -1,3 +1,2 @@
 experiment:
-  runs: &r 2
-  iterations: *r
+  runs: *r
