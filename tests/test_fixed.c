@@ -50,16 +50,22 @@ static void test_floor_and_round(void)
 
 static void test_mulhi(void)
 {
-    const uint32_t xs[] = {0, 1, 0xFFFF, 0x10000, 0x10001, (1u << 30) - 1, 1u << 30, 0x7FFFFFFFu};
+    const uint32_t xs[] = {0, 1, 0xFFFF, 0x10000, 0x10001, (1u << 30) - 1, 1u << 30, 0x7FFFFFFFu, 0xFFFFFFFFu};
     const uint16_t cs[] = {0, 1, 2, 0x7FFF, 0x8000, 0xFFFE, 0xFFFF};
     for (unsigned i = 0; i < sizeof xs / sizeof xs[0]; ++i)
-        for (unsigned j = 0; j < sizeof cs / sizeof cs[0]; ++j)
-            CU_ASSERT_EQUAL(dp_mulhi_u32_u16(xs[i], cs[j]), (uint32_t)(((uint64_t)xs[i] * cs[j]) >> 16));
+        for (unsigned j = 0; j < sizeof cs / sizeof cs[0]; ++j) {
+            uint32_t ref = (uint32_t)(((uint64_t)xs[i] * cs[j]) >> 16);
+            CU_ASSERT_EQUAL(dp_mulhi_u32_u16_split(xs[i], cs[j]), ref);
+            CU_ASSERT_EQUAL(dp_mulhi_u32_u16_wide(xs[i], cs[j]), ref);
+            CU_ASSERT_EQUAL(dp_mulhi_u32_u16(xs[i], cs[j]), ref);
+        }
     uint64_t st = 2;
     for (int n = 0; n < 500000; ++n) {
-        uint32_t x = (uint32_t)(lcg(&st) >> 33);
+        uint32_t x = (uint32_t)(lcg(&st) >> 32);
         uint16_t c = (uint16_t)(lcg(&st) >> 48);
-        CU_ASSERT_EQUAL_FATAL(dp_mulhi_u32_u16(x, c), (uint32_t)(((uint64_t)x * c) >> 16));
+        uint32_t ref = (uint32_t)(((uint64_t)x * c) >> 16);
+        CU_ASSERT_EQUAL_FATAL(dp_mulhi_u32_u16_split(x, c), ref);
+        CU_ASSERT_EQUAL_FATAL(dp_mulhi_u32_u16_wide(x, c), ref);
     }
 }
 
@@ -119,7 +125,7 @@ int main(void)
         return 1;
     CU_pSuite s = CU_add_suite("fixed", NULL, NULL);
     CU_add_test(s, "floor and round-half-up shifts", test_floor_and_round);
-    CU_add_test(s, "32 x 16 high product, exact", test_mulhi);
+    CU_add_test(s, "32 x 16 high product, both forms exact", test_mulhi);
     CU_add_test(s, "saturating add, clamp, Q30 multiply", test_saturating);
     CU_add_test(s, "double-to-fixed boundary", test_boundary);
     return dp_cu_run();

@@ -65,13 +65,32 @@ static inline int64_t dp_asr_round_s64(int64_t x, unsigned s)
 }
 
 /*
- * floor(x * c / 2^16) for x in [0, 2^31) and a 16-bit coefficient c: exact,
- * computed as two 16 x 16 products so that no 64-bit multiply is needed on
- * any target (Cortex-M0 has none). The result never exceeds x.
+ * floor(x * c / 2^16) for x < 2^32 and a 16-bit coefficient c, exact. Two
+ * implementations with the same result: one 32 x 32 -> 64 multiply (one
+ * instruction on Cortex-M3/M4/M7, two on RV32IM, one on x86-64), and two
+ * 16 x 16 multiplies for cores whose 64-bit multiply is a library call
+ * (Cortex-M0/M0+: __aeabi_lmul, ~40 instructions). dp_mulhi_u32_u16 is the
+ * one for the target; the tests hold both to a 64-bit reference.
  */
-static inline uint32_t dp_mulhi_u32_u16(uint32_t x, uint16_t c)
+static inline uint32_t dp_mulhi_u32_u16_wide(uint32_t x, uint16_t c)
+{
+    return (uint32_t)(((uint64_t)x * c) >> 16);
+}
+
+static inline uint32_t dp_mulhi_u32_u16_split(uint32_t x, uint16_t c)
 {
     return (x >> 16) * (uint32_t)c + (((x & 0xFFFFu) * (uint32_t)c) >> 16);
+}
+
+#if defined(__ARM_ARCH_6M__) || defined(__ARM_ARCH_8M_BASE__)
+#define DP_MUL64_IS_CALL 1 /* ARMv6-M / ARMv8-M baseline: no long multiply instruction */
+#else
+#define DP_MUL64_IS_CALL 0
+#endif
+
+static inline uint32_t dp_mulhi_u32_u16(uint32_t x, uint16_t c)
+{
+    return DP_MUL64_IS_CALL ? dp_mulhi_u32_u16_split(x, c) : dp_mulhi_u32_u16_wide(x, c);
 }
 
 /*

@@ -5,9 +5,6 @@
 
 #include "dacpaint/assert.h"
 
-/* A CS bit set feeds the filter with 1.0, i.e. (1 - a) * 2^30 = c_u16 << 14 in Q30. */
-#define DP_CS_GAIN_SHIFT 14u
-
 dp_status_t dp_cereb_init(dp_cereb_t *c, const dp_cereb_config_t *cfg, dp_cereb_mem_t mem)
 {
     DP_ASSERT(c != NULL && cfg != NULL);
@@ -72,21 +69,25 @@ uint8_t dp_cereb_cs_from_distance(const dp_cereb_config_t *cfg, int32_t d_q24)
 }
 
 /*
- * One unit-gain low-pass stage, x <- (1 - c) x + c in, for in in Q30 [0, 1].
- * Scaling: x (Q30, < 2^31) times the U16 coefficient gives Q46; the 16 low
- * bits are truncated (floor). The dropped part is < 1 LSB of Q30 (9e-10) per
- * step, far below every tolerance, and never lets x leave [0, 2^30]:
- * floor(x a) + floor(in c) <= 2^30 (a + c) / 2^16 = 2^30.
+ * One unit-gain low-pass stage, x <- x + c (in - x), for x, in in Q30 [0, 1]:
+ * x moves towards in by floor(c |in - x| / 2^16). Scaling: the Q30
+ * difference times the U16 gain is Q46 (< 2^46); its 16 low bits are
+ * truncated, so the step is short of the exact one by < 1 LSB of Q30
+ * (9e-10) per stage per step, far below every tolerance. The step never
+ * passes in, so x stays within [min(x, in), max(x, in)] and so in [0, 2^30].
+ * One multiply per stage, unsigned: no shift of a negative number.
  */
-static inline uint32_t lowpass_q30(uint32_t x, uint32_t in_q30, uint16_t a_u16, uint16_t c_u16)
+static inline uint32_t lowpass_q30(uint32_t x, uint32_t in_q30, uint16_t c_u16)
 {
-    return dp_mulhi_u32_u16(x, a_u16) + dp_mulhi_u32_u16(in_q30, c_u16);
+    const int up = in_q30 >= x;
+    const uint32_t m = dp_mulhi_u32_u16(up ? in_q30 - x : x - in_q30, c_u16);
+    return up ? x + m : x - m;
 }
 
-/* The first stage's input is binary, so its product is an exact shift. */
-static inline uint32_t lowpass_cs_q30(uint32_t x, unsigned bit, uint16_t a_u16, uint16_t c_u16)
+/* A CS bit as a Q30 input: 0 or 1.0. */
+static inline uint32_t cs_bit_q30(unsigned cs, unsigned i)
 {
-    return dp_mulhi_u32_u16(x, a_u16) + (bit ? ((uint32_t)c_u16 << DP_CS_GAIN_SHIFT) : 0u);
+    return ((cs >> i) & 1u) << 30;
 }
 
 /*
@@ -140,6 +141,64 @@ static int32_t error_q30(int32_t us_q30, int32_t k_noi_q30, int32_t cr_delayed_q
     return (int32_t)((int64_t)us_q30 - kc);
 }
 
+/*
+ * The bases' loop in its common case (D >= 1, learning on): both filter
+ * banks, the CR sum with w_k, and the update to w_{k+1}, fused in one pass
+ * over the basis structs (each weight is read for the sum before it is
+ * updated). Returns the CR accumulator, Q44.
+ */
+static int64_t bases_step_learn(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed, int32_t g_q31)
+{
+    const dp_cereb_config_t *cfg = &c->cfg;
+    const unsigned n = cfg->n_replicas;
+    const int32_t w_max = cfg->w_max_q28;
+    uint32_t *w_sat = &c->stats.w_sat;
+    int64_t acc = 0;
+    dp_cereb_basis_t *s = c->mem.basis;
+    for (unsigned i = 0; i < DP_CEREB_N_CS; ++i) {
+        const uint32_t in = cs_bit_q30(cs, i), in_d = cs_bit_q30(cs_delayed, i);
+        for (unsigned j = 0; j < n; ++j, ++s) {
+            const uint16_t c_r = cfg->c_rise_u16[j], c_d = cfg->c_decay_u16[j];
+            const uint32_t u = lowpass_q30(s->u, in, c_r);
+            const uint32_t p = lowpass_q30(s->p, u, c_d);
+            const uint32_t ud = lowpass_q30(s->ud, in_d, c_r);
+            const uint32_t pd = lowpass_q30(s->pd, ud, c_d);
+            const int32_t w = s->w;
+            acc += (int64_t)w * (int64_t)p_to_q16(p);
+            s->u = u;
+            s->p = p;
+            s->ud = ud;
+            s->pd = pd;
+            s->w = weight_update_q28(w, g_q31, pd, w_max, w_sat);
+        }
+    }
+    return acc;
+}
+
+/* The other cases (no delay, or learning off): the filters and the CR sum; the update, if any, follows. */
+static int64_t bases_step(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed)
+{
+    const dp_cereb_config_t *cfg = &c->cfg;
+    const unsigned n = cfg->n_replicas;
+    const int delayed_bank = cfg->delay > 0;
+    int64_t acc = 0;
+    dp_cereb_basis_t *s = c->mem.basis;
+    for (unsigned i = 0; i < DP_CEREB_N_CS; ++i) {
+        const uint32_t in = cs_bit_q30(cs, i), in_d = cs_bit_q30(cs_delayed, i);
+        for (unsigned j = 0; j < n; ++j, ++s) {
+            const uint16_t c_r = cfg->c_rise_u16[j], c_d = cfg->c_decay_u16[j];
+            s->u = lowpass_q30(s->u, in, c_r);
+            s->p = lowpass_q30(s->p, s->u, c_d);
+            acc += (int64_t)s->w * (int64_t)p_to_q16(s->p);
+            if (delayed_bank) {
+                s->ud = lowpass_q30(s->ud, in_d, c_r);
+                s->pd = lowpass_q30(s->pd, s->ud, c_d);
+            }
+        }
+    }
+    return acc;
+}
+
 void dp_cereb_step(dp_cereb_t *c, uint8_t cs, int32_t us_q30, dp_cereb_out_t *out)
 {
     DP_ASSERT(c != NULL && out != NULL);
@@ -166,25 +225,7 @@ void dp_cereb_step(dp_cereb_t *c, uint8_t cs, int32_t us_q30, dp_cereb_out_t *ou
     int32_t e_q30 = error_q30(us_q30, cfg->k_noi_q30, cr_delayed);
     int32_t g_q31 = learning_gain_q31(cfg->eta_q31, e_q30);
 
-    int64_t acc = 0;
-    dp_cereb_basis_t *s = c->mem.basis;
-    for (unsigned i = 0; i < DP_CEREB_N_CS; ++i) {
-        const unsigned bit = ((unsigned)cs >> i) & 1u;
-        const unsigned bit_d = ((unsigned)cs_delayed >> i) & 1u;
-        for (unsigned j = 0; j < n; ++j, ++s) {
-            const uint16_t cr_ = cfg->c_rise_u16[j], cd = cfg->c_decay_u16[j];
-            const uint16_t ar = (uint16_t)(0u - cr_), ad = (uint16_t)(0u - cd); /* 2^16 - c */
-            s->u = lowpass_cs_q30(s->u, bit, ar, cr_);
-            s->p = lowpass_q30(s->p, s->u, ad, cd);
-            acc += (int64_t)s->w * (int64_t)p_to_q16(s->p);
-            if (D > 0) {
-                s->ud = lowpass_cs_q30(s->ud, bit_d, ar, cr_);
-                s->pd = lowpass_q30(s->pd, s->ud, ad, cd);
-            }
-            if (fused)
-                s->w = weight_update_q28(s->w, g_q31, s->pd, cfg->w_max_q28, &st->w_sat);
-        }
-    }
+    int64_t acc = fused ? bases_step_learn(c, cs, cs_delayed, g_q31) : bases_step(c, cs, cs_delayed);
     int32_t cr = cr_from_acc_q44(acc, st);
 
     if (D == 0) {
@@ -192,7 +233,7 @@ void dp_cereb_step(dp_cereb_t *c, uint8_t cs, int32_t us_q30, dp_cereb_out_t *ou
         e_q30 = error_q30(us_q30, cfg->k_noi_q30, cr);
         g_q31 = learning_gain_q31(cfg->eta_q31, e_q30);
         if (learn) {
-            s = c->mem.basis;
+            dp_cereb_basis_t *s = c->mem.basis;
             for (size_t b = 0; b < (size_t)DP_CEREB_N_CS * n; ++b, ++s) {
                 s->ud = s->u;
                 s->pd = s->p;

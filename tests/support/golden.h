@@ -4,7 +4,11 @@
 
 #include <stdint.h>
 
+#include <stddef.h>
+
 #include "dacpaint/cereb.h"
+#include "dacpaint/reactive.h"
+#include "dacpaint/status.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -12,7 +16,7 @@ extern "C" {
 
 #define DP_GOLDEN_ITERATIONS 10000
 /* The committed hash: the host computes it in tests/test_cereb.c, every target under QEMU in make test. */
-#define DP_GOLDEN_CEREB_HASH 0x428bc535u
+#define DP_GOLDEN_CEREB_HASH 0x2249a7e9u
 
 /* The default config (model.md §2) in the core's formats, as a firmware image holds it (no host conversion). */
 extern const dp_cereb_config_t dp_golden_cereb_config;
@@ -24,6 +28,73 @@ extern const dp_cereb_config_t dp_golden_cereb_config;
  * final weights. Freestanding: no libc, no heap (state in a static buffer).
  */
 uint32_t dp_golden_cereb_hash(int iterations);
+
+/* ---- The whole controller (cerebellum + reactive layer) in a closed loop with a small integer plant ---- */
+
+#define DP_GOLDEN_CTRL_ITERATIONS 10000
+/* The committed hash of dp_golden_ctrl_hash(DP_GOLDEN_CTRL_ITERATIONS): host in tests/test_embedded.c, every target under QEMU. */
+#define DP_GOLDEN_CTRL_HASH 0x00000000u
+/* Deployment: the cerebellum saved after this many iterations is what the load images start from. */
+#define DP_GOLDEN_SAVE_ITERATIONS 5000
+/* The committed hash of a fresh stream continued for DP_GOLDEN_CTRL_ITERATIONS from that saved cerebellum. */
+#define DP_GOLDEN_LOAD_HASH 0x00000000u
+
+/* The default config's sizes: 5 CS x 10 replicas, D = 15. */
+#define DP_GOLDEN_N_BASIS 50
+#define DP_GOLDEN_DELAY 15
+/* Bytes dp_cereb_save writes for the default config. */
+#define DP_GOLDEN_SAVE_BYTES (DP_CEREB_SAVE_HEADER_BYTES + 4u * DP_CEREB_N_CS + 4u * 10u + 12u + 20u * DP_GOLDEN_N_BASIS + 5u * DP_GOLDEN_DELAY + 16u + 4u)
+
+/* The default reactive config (model.md §2.4, seed 1) in the core's formats, as a firmware image holds it. */
+extern const dp_reactive_config_t dp_golden_reactive_config;
+
+/*
+ * The plant: a pen that moves 1/8 of the way to the controller's target each
+ * iteration, and a square of half-side 5 cm centred on home. d is the
+ * (Chebyshev) distance to the square's border, from either side; the
+ * teacher gives US = 0.9 once the pen has been outside for 15 iterations.
+ * Integers only, so every target computes the same stream.
+ */
+typedef struct {
+    int32_t x_q24[2];
+    int32_t target_q24[2];
+    int32_t outside;   /* consecutive iterations outside the square */
+} dp_golden_plant_t;
+
+void dp_golden_plant_init(dp_golden_plant_t *p);
+/* The controller's input now: measured position (exact), distance, US. */
+void dp_golden_plant_input(const dp_golden_plant_t *p, dp_ctrl_in_t *in);
+/* One iteration of the plant towards the target the controller gave. */
+void dp_golden_plant_advance(dp_golden_plant_t *p, const dp_ctrl_out_t *out);
+
+/* The controller with memory for the default config (what a firmware image declares). */
+typedef struct {
+    dp_ctrl_t ctrl;
+    dp_cereb_basis_t basis[DP_GOLDEN_N_BASIS];
+    uint8_t cs_ring[DP_GOLDEN_DELAY];
+    int32_t cr_ring[DP_GOLDEN_DELAY];
+} dp_golden_ctrl_box_t;
+
+/* dp_ctrl_init of box with the two const configs, adaptive, learning on. */
+dp_status_t dp_golden_ctrl_init(dp_golden_ctrl_box_t *box);
+
+/*
+ * Runs a fresh controller (adaptive, learning on) in the closed loop for
+ * `iterations` and returns the FNV-1a hash of every output (targets, h, CR,
+ * e, cs, new_target, mode, cause), then of the final weights and of the
+ * saturation and event counters. Freestanding; state in a static buffer.
+ */
+uint32_t dp_golden_ctrl_hash(int iterations);
+
+/* The same run for `iterations`, then dp_cereb_save of its cerebellum into buf; returns the bytes written (0: cap too small). */
+size_t dp_golden_ctrl_save(int iterations, uint8_t *buf, size_t cap);
+
+/*
+ * A fresh controller whose cerebellum is loaded from saved (dp_cereb_load),
+ * then the stream as in dp_golden_ctrl_hash from a fresh plant and reactive
+ * layer; *hash is set when the load succeeded (its status is returned).
+ */
+dp_status_t dp_golden_ctrl_hash_loaded(const uint8_t *saved, size_t len, int iterations, uint32_t *hash);
 
 #ifdef __cplusplus
 }
