@@ -19,6 +19,10 @@ if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_cereb" ]; the
   echo "BENCH cereb_step_instructions $per instr/step"
   echo "BENCH cereb_step_instructions_per_basis $(awk "BEGIN{printf \"%.1f\", $per/50}") instr/basis"
 fi
+if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_reactive" ]; then
+  echo "BENCH reactive_step_instructions $(count_per_call "$BUILD/bench/bench_reactive" dp_reactive_step 20000) instr/step"
+  echo "BENCH ctrl_step_instructions $(count_per_call "$BUILD/bench/bench_reactive" dp_ctrl_step 20000) instr/step"
+fi
 
 # The default protocol end to end (10 + 10 runs of 3000 iterations), as a user runs it.
 if [ -x "$BUILD/bin/paint_sim" ]; then
