@@ -28,6 +28,17 @@ ifeq ($(origin CXX),default)
 CXX := g++
 endif
 
+# Packages first: every goal but clean and format needs them, and the pkg-config flags below are read
+# when this file is parsed, so the check runs here (once; sub-makes inherit DP_DEPS_CHECKED).
+ifeq ($(filter-out clean format deps,$(MAKECMDGOALS))$(if $(MAKECMDGOALS),,all),)
+else ifndef DP_DEPS_CHECKED
+DP_DEPS_STATUS := $(shell sh scripts/deps.sh >&2; echo $$?)
+ifneq ($(DP_DEPS_STATUS),0)
+$(error dacpaint: the packages above are missing)
+endif
+export DP_DEPS_CHECKED := 1
+endif
+
 HOST_PKGS := box2d osmesa yaml-0.1 libpng
 TEST_PKGS := cunit eigen3
 
@@ -73,7 +84,7 @@ LDLIBS := $(PKG_LIBS) -lstdc++ -lm
 
 all: $(CORE_LIB) $(HOST_LIB) $(APPS)
 
-# The first command on a fresh machine installs what it lacks (scripts/deps.sh checks each package).
+# Explicitly: install what the machine lacks (every other goal does it first, see the top of this file).
 deps:
 	$(Q)sh scripts/deps.sh
 
@@ -121,7 +132,7 @@ $(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(HOST_LIB) $(CORE_LIB)
 tests: $(TESTS) $(APPS)
 
 # Every bench program prints `BENCH <name> <value> <unit>` lines; scripts/bench.sh adds the instruction counts.
-bench: deps all $(BENCHES)
+bench: all $(BENCHES)
 	$(Q)BUILD=$(BUILD) sh scripts/bench.sh $(BENCHES)
 
 # Each suite runs from the top of the tree (tests find configs/ and build/bin/ from there).
@@ -134,14 +145,14 @@ run-tests: tests
 	  echo "== $$t"; DP_BIN=$(BUILD)/bin $$t || fail=1; done; \
 	  if [ $$fail -ne 0 ]; then echo "dacpaint: some suites failed ($(BUILD))"; exit 1; fi
 
-test-host: deps
+test-host:
 	$(Q)$(MAKE) --no-print-directory run-tests
-test-san: deps
+test-san:
 	$(Q)$(MAKE) --no-print-directory SAN=1 run-tests
 
 test: test-host test-san
 
-run: deps all
+run: all
 	$(Q)$(BUILD)/bin/paint_sim --out out
 
 clean:

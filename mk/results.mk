@@ -1,6 +1,6 @@
 # docs/results.md and its pictures, made from paint_sim's own outputs (never typed by hand).
 .PHONY: results
-results: deps all
+results: all
 	$(Q)$(BUILD)/bin/paint_sim --quiet --out out
 	$(Q)$(BUILD)/bin/paint_sim --quiet --config configs/switch.yaml --out out/switch
 	$(Q)mkdir -p docs/img
