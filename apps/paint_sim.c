@@ -13,7 +13,6 @@
 #include "dacpaint/trace.h"
 
 #define PROG "paint_sim"
-#define DP_FEEDBACK_WINDOW 100 /* iterations per point of fig_feedback */
 
 static const char usage[] =
     "usage: paint_sim [--config FILE.yaml] [--out DIR] [--runs N] [--seed S]\n"
@@ -398,23 +397,18 @@ int main(int argc, char **argv)
                                            path) != 0)
                         failed = 1;
                 }
-            if (!failed) {
-                snprintf(path, sizeof path, "%s/fig_trace.png", o.out);
-                failed = dp_render_fig_trace(rr, &scene, rx, ad, path) != 0;
-            }
-            if (!failed) {
-                snprintf(path, sizeof path, "%s/fig_feedback.png", o.out);
-                failed = dp_render_fig_feedback(rr, rx, rx ? (size_t)cfg.runs : 0, ad, ad ? (size_t)cfg.runs : 0,
-                                                DP_FEEDBACK_WINDOW, path) != 0;
-            }
-            if (!failed && cfg.has_switch) {
-                snprintf(path, sizeof path, "%s/fig_switch.png", o.out);
-                failed = dp_render_fig_switch(rr, &scene, ad ? ad : rx, path) != 0;
+            if (!failed && dp_render_figures(rr, &scene, cfg.render_size[0], cfg.render_size[1], rx,
+                                             rx ? (size_t)cfg.runs : 0, ad, ad ? (size_t)cfg.runs : 0, o.out) != 0) {
+                snprintf(path, sizeof path, "%s/fig_*.png", o.out);
+                failed = 1;
             }
             if (!failed && n_weights > 0) {
+                int fw, fh;
+                dp_render_picture_size(DP_RENDER_FIG_WEIGHTS, cfg.render_size[0], cfg.render_size[1], &fw, &fh);
                 snprintf(path, sizeof path, "%s/fig_weights.png", o.out);
-                failed = dp_render_fig_weights(rr, weights_last, cfg.thresholds, DP_CONFIG_N_THRESHOLDS,
-                                               cfg.tau_decay, (size_t)cfg.replicas, cfg.weight_limit, path) != 0;
+                failed = dp_render_set_size(rr, fw, fh) != 0 ||
+                         dp_render_fig_weights(rr, weights_last, cfg.thresholds, DP_CONFIG_N_THRESHOLDS, cfg.tau_decay,
+                                               (size_t)cfg.replicas, cfg.weight_limit, path) != 0;
             }
             if (failed)
                 fprintf(stderr, PROG ": %s: %s\n", path, dp_render_error(rr));

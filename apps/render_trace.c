@@ -10,7 +10,6 @@
 #include "dacpaint/trace.h"
 
 #define PROG "render_trace"
-#define FEEDBACK_WINDOW 100 /* iterations per point of fig_feedback, as paint_sim */
 
 static const char usage[] =
     "usage: render_trace [--out DIR] [--config FILE.yaml] trace_*.csv ...\n"
@@ -25,7 +24,7 @@ typedef struct {
     const char *path;
     char stem[256]; /* the file name without folder, "trace_" and ".csv" */
     int cond;
-    long run;       /* from the name; -1 when it has none */
+    long run; /* from the name; -1 when it has none */
     dp_trace_t t;
 } input_t;
 
@@ -101,13 +100,6 @@ static dp_trace_t *condition_traces(const input_t *in, size_t n_in, int cond, si
         t[i] = order[i]->t;
     free(order);
     return t;
-}
-
-static int picture_size(dp_render_t *r, const dp_config_t *cfg, dp_render_picture_t p)
-{
-    int w, h;
-    dp_render_picture_size(p, cfg->render_size[0], cfg->render_size[1], &w, &h);
-    return dp_render_set_size(r, w, h);
 }
 
 int main(int argc, char **argv)
@@ -224,21 +216,8 @@ int main(int argc, char **argv)
     size_t n_rx = 0, n_ad = 0;
     dp_trace_t *rx = rc == 0 ? condition_traces(in, n_in, COND_REACTIVE, &n_rx) : NULL;
     dp_trace_t *ad = rc == 0 ? condition_traces(in, n_in, COND_ADAPTIVE, &n_ad) : NULL;
-    if (rc == 0 && n_rx > 0 && n_ad > 0) {
-        snprintf(path, sizeof path, "%s/fig_trace.png", dir);
-        if (picture_size(r, &cfg, DP_RENDER_FIG_TRACE) != 0 || dp_render_fig_trace(r, &scene, rx, ad, path) != 0)
-            rc = 1;
-        snprintf(path, sizeof path, "%s/fig_feedback.png", dir);
-        if (rc == 0 && (picture_size(r, &cfg, DP_RENDER_FIG_FEEDBACK) != 0 ||
-                        dp_render_fig_feedback(r, rx, n_rx, ad, n_ad, FEEDBACK_WINDOW, path) != 0))
-            rc = 1;
-    }
-    if (rc == 0 && scene.n_shapes == 2) {
-        const dp_trace_t *t = n_ad > 0 ? &ad[0] : n_rx > 0 ? &rx[0] : &in[0].t;
-        snprintf(path, sizeof path, "%s/fig_switch.png", dir);
-        if (picture_size(r, &cfg, DP_RENDER_FIG_SWITCH) != 0 || dp_render_fig_switch(r, &scene, t, path) != 0)
-            rc = 1;
-    }
+    if (rc == 0 && dp_render_figures(r, &scene, cfg.render_size[0], cfg.render_size[1], rx, n_rx, ad, n_ad, dir) != 0)
+        rc = 1;
     /* every rc = 1 below the renderer's creation is a picture that failed */
     if (rc == 1 && r)
         fprintf(stderr, PROG ": %s\n", dp_render_error(r));

@@ -1,17 +1,16 @@
-/* Benchmark of the renderer: context creation, a 3000-iteration painting (with and without PNG), each figure. */
+/* Benchmark of the renderer on simulated runs: context creation, a 3000-iteration painting (with and without PNG), each
+ * figure. */
+#include "dacpaint/experiment.h"
 #include "dacpaint/render.h"
 
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
-#define N_ITER 3000 /* iterations per synthetic run */
-#define N_RUNS 10   /* runs per condition, as the paper */
-#define REPEATS 15  /* timed repetitions per picture; the median is printed */
-#define PI 3.14159265358979323846
+#define N_RUNS 10  /* runs per condition, as the paper; 3000 iterations each (the default) */
+#define REPEATS 15 /* timed repetitions per picture; the median is printed */
 
 static double now_ms(void)
 {
@@ -32,99 +31,29 @@ static double median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-static uint64_t rng;
-static double uniform(void)
+/* One simulated run of the default experiment; its trace lives as long as the run. */
+static dp_run_t *simulate(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed)
 {
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return (double)(rng >> 11) / 9007199254740992.0;
-}
-
-/*
- * A run shaped like the simulation's: 25-iteration moves of ~3 cm in random directions inside
- * the area, US while the pen is outside the 10 cm square and a CR near its border (adaptive),
- * going home on either. Only the drawing cost matters here, not the behaviour.
- */
-static int synth(dp_trace_t *t, int adaptive, long switch_at, uint64_t seed)
-{
-    if (dp_trace_init(t, N_ITER) != 0)
-        return -1;
-    rng = seed;
-    double x = 0.0, y = 0.0, sx = 0.0, sy = 0.0, gx = 0.0, gy = 0.0;
-    int left = 0;
-    for (long k = 0; k < N_ITER; ++k) {
-        if (left > 0) {
-            double s = 1.0 - left / 25.0, m = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
-            x = sx + (gx - sx) * m;
-            y = sy + (gy - sy) * m;
-            --left;
-        }
-        double ax = fabs(x), ay = fabs(y);
-        int inside = ax < 0.05 && ay < 0.05;
-        double d = inside ? fmin(0.05 - ax, 0.05 - ay) : hypot(fmax(ax - 0.05, 0.0), fmax(ay - 0.05, 0.0));
-        dp_trace_row_t r;
-        memset(&r, 0, sizeof r);
-        r.k = k;
-        r.x = x;
-        r.y = y;
-        r.d = d;
-        r.inside = inside;
-        for (int i = 0; i < 5; ++i)
-            if (d < 0.005 * (i + 1))
-                r.cs = (uint8_t)(r.cs | (1u << i));
-        r.us = inside ? 0.0 : 0.9;
-        r.cr = adaptive && d < 0.01 ? 0.5 * (double)k / N_ITER : 0.0;
-        r.h = fmin(1.0, r.us + r.cr);
-        if (left == 0) {
-            sx = x;
-            sy = y;
-            if (r.h > 0.1) {
-                gx = 0.0;
-                gy = 0.0;
-            } else {
-                double phi = 2.0 * PI * uniform();
-                gx = fmax(-0.07, fmin(0.07, x + 0.03 * cos(phi)));
-                gy = fmax(-0.14, fmin(0.14, y + 0.03 * sin(phi)));
-            }
-            left = 25;
-        }
-        r.mode = r.h > 0.1 ? (r.us > 0.0 ? DP_MODE_HOME_GRASP : DP_MODE_HOME_ANTICIP) : DP_MODE_EXPLORE;
-        r.tx = gx;
-        r.ty = gy;
-        r.q[0] = 0.3;
-        r.q[1] = 1.2;
-        r.q[2] = -1.5;
-        r.shape_index = switch_at >= 0 && k >= switch_at;
-        dp_trace_push(t, &r);
+    char err[256];
+    dp_run_t *run = dp_run_create(cfg, cond, seed, err, sizeof err);
+    if (!run) {
+        fprintf(stderr, "bench_render: %s\n", err);
+        exit(1);
     }
-    return 0;
-}
-
-static void scene_default(dp_render_scene_t *s)
-{
-    memset(s, 0, sizeof *s);
-    s->area_origin[0] = 0.235;
-    s->area_size[0] = 0.15;
-    s->area_size[1] = 0.30;
-    s->links[0] = 0.152;
-    s->links[1] = 0.141;
-    s->links[2] = 0.0625;
-    s->stroke_width = 0.005;
-    s->n_shapes = 2;
-    s->shapes[0].type = DP_SHAPE_SQUARE;
-    s->shapes[0].size = 0.10;
-    s->shapes[1].type = DP_SHAPE_CIRCLE;
-    s->shapes[1].size = 0.09;
-    s->shapes[1].center[1] = 0.08;
+    dp_run_execute(run, NULL, NULL);
+    return run;
 }
 
 enum { PIC_PAINTING, PIC_PAINTING_DRAW, PIC_TRACE, PIC_FEEDBACK, PIC_SWITCH, PIC_WEIGHTS };
 
 typedef struct {
-    dp_render_scene_t scene;
-    dp_trace_t rx[N_RUNS], ad[N_RUNS], sw;
-    double w[50], thr[5], tau[10];
+    dp_render_scene_t scene, switch_scene;
+    dp_run_t *runs[2][N_RUNS], *switch_run;
+    dp_trace_t rx[N_RUNS], ad[N_RUNS]; /* copies of the runs' trace headers; the rows stay the runs' */
+    double w[5 * DP_CONFIG_MAX_REPLICAS];
+    size_t n_w;
+    double thr[5], tau[DP_CONFIG_MAX_REPLICAS];
+    int n_tau;
     char dir[64];
 } bench_t;
 
@@ -145,10 +74,10 @@ static int draw(dp_render_t *r, const bench_t *b, int pic)
         return dp_render_fig_feedback(r, b->rx, N_RUNS, b->ad, N_RUNS, 100, path);
     case PIC_SWITCH:
         snprintf(path, sizeof path, "%s/fig_switch.png", b->dir);
-        return dp_render_fig_switch(r, &b->scene, &b->sw, path);
+        return dp_render_fig_switch(r, &b->switch_scene, dp_run_trace(b->switch_run), path);
     default:
         snprintf(path, sizeof path, "%s/fig_weights.png", b->dir);
-        return dp_render_fig_weights(r, b->w, b->thr, 5, b->tau, 10, 1.0, path);
+        return dp_render_fig_weights(r, b->w, b->thr, 5, b->tau, (size_t)b->n_tau, 1.0, path);
     }
 }
 
@@ -176,18 +105,34 @@ static double time_picture(dp_render_t *r, const bench_t *b, int pic, dp_render_
 int main(void)
 {
     static bench_t b;
-    scene_default(&b.scene);
-    for (int i = 0; i < N_RUNS; ++i)
-        if (synth(&b.rx[i], 0, -1, 1000u + (unsigned)i) || synth(&b.ad[i], 1, -1, 2000u + (unsigned)i))
-            return 1;
-    if (synth(&b.sw, 1, 325, 77))
-        return 1;
-    for (int i = 0; i < 5; ++i)
-        b.thr[i] = 0.005 * (i + 1);
-    for (int j = 0; j < 10; ++j)
-        b.tau[j] = 0.05 * pow(20.0, j / 9.0);
-    for (int i = 0; i < 50; ++i)
-        b.w[i] = sin(0.37 * i);
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_render_scene_from_config(&b.scene, &cfg);
+    for (int c = 0; c < 2; ++c)
+        for (int i = 0; i < N_RUNS; ++i)
+            b.runs[c][i] = simulate(&cfg, c ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, (uint32_t)(cfg.seed + (unsigned)i));
+    for (int i = 0; i < N_RUNS; ++i) {
+        b.rx[i] = *dp_run_trace(b.runs[0][i]);
+        b.ad[i] = *dp_run_trace(b.runs[1][i]);
+    }
+    b.n_w = dp_run_weights(b.runs[1][0], b.w, sizeof b.w / sizeof b.w[0]);
+    memcpy(b.thr, cfg.thresholds, sizeof b.thr);
+    memcpy(b.tau, cfg.tau_decay, sizeof b.tau);
+    b.n_tau = cfg.replicas;
+    /* the paper's Fig. 5: a circle, then from iteration 325 a square at another place */
+    dp_config_t sw = cfg;
+    sw.shape.type = DP_SHAPE_CIRCLE;
+    sw.has_switch = true;
+    sw.switch_at = 325;
+    sw.switch_shape.type = DP_SHAPE_SQUARE;
+    sw.switch_shape.center[0] = 0.02;
+    sw.switch_shape.center[1] = 0.10;
+    sw.switch_shape.size = 0.09;
+    sw.has_switch_home = true;
+    sw.switch_home[0] = 0.02;
+    sw.switch_home[1] = 0.10;
+    dp_render_scene_from_config(&b.switch_scene, &sw);
+    b.switch_run = simulate(&sw, DP_COND_ADAPTIVE, 1);
     snprintf(b.dir, sizeof b.dir, "/tmp/dp_bench_render_XXXXXX");
     if (!mkdtemp(b.dir)) {
         perror("bench_render: mkdtemp");
@@ -246,10 +191,9 @@ int main(void)
         remove(path);
     }
     rmdir(b.dir);
-    for (int i = 0; i < N_RUNS; ++i) {
-        dp_trace_free(&b.rx[i]);
-        dp_trace_free(&b.ad[i]);
-    }
-    dp_trace_free(&b.sw);
+    for (int c = 0; c < 2; ++c)
+        for (int i = 0; i < N_RUNS; ++i)
+            dp_run_destroy(b.runs[c][i]);
+    dp_run_destroy(b.switch_run);
     return 0;
 }

@@ -63,7 +63,7 @@ define fuzz_run
 	  $(FUZZ_DIR)/fuzz_$(1) $(call FUZZ_OPTS,$(1)) -max_total_time=$(2) \
 	    $(FUZZ_DIR)/corpus/$(1) fuzz/corpus/$(1) > $(FUZZ_DIR)/$(1).log 2>&1 \
 	  || { tail -n 60 $(FUZZ_DIR)/$(1).log; echo "fuzz_$(1): FAILED, the input is in $(FUZZ_DIR)/artifacts/"; exit 1; }; \
-	  echo "fuzz_$(1): $$(grep -E '^#[0-9]+ +DONE' $(FUZZ_DIR)/$(1).log | tail -n 1)"; \
+	  echo "fuzz_$(1): $$(grep -E '^#[0-9]+[[:space:]]+DONE' $(FUZZ_DIR)/$(1).log | tail -n 1)"; \
 	  echo "fuzz_$(1): $$(grep -E '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' \
 	    $(FUZZ_DIR)/$(1).log | tr '\n' ' ')"
 endef

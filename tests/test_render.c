@@ -90,8 +90,7 @@ static void default_scene(dp_render_scene_t *s, dp_shape_type_t type)
  * iterations outside and letting go after 10 inside, going home on the grasp, and (adaptive)
  * a CR that grows with k near the border and sends the pen home by itself.
  */
-static void synth_trace(dp_trace_t *t, const dp_render_scene_t *s, long n, int adaptive, long switch_at,
-                        uint64_t seed)
+static void synth_trace(dp_trace_t *t, const dp_render_scene_t *s, long n, int adaptive, long switch_at, uint64_t seed)
 {
     CU_ASSERT_EQUAL_FATAL(dp_trace_init(t, (size_t)n), 0);
     rng = seed;
@@ -137,8 +136,8 @@ static void synth_trace(dp_trace_t *t, const dp_render_scene_t *s, long n, int a
             mode = us_level > 0.0 ? DP_MODE_HOME_GRASP : DP_MODE_HOME_ANTICIP;
             sx = px;
             sy = py;
-            gx = px + h * (s->home[0] - px);
-            gy = py + h * (s->home[1] - py);
+            gx = px + h * (s->home[shape][0] - px);
+            gy = py + h * (s->home[shape][1] - py);
             move_left = move_len;
         } else if (move_left == 0) {
             mode = DP_MODE_EXPLORE;
@@ -280,8 +279,8 @@ static void test_known_line(void)
 {
     dp_render_scene_t s;
     default_scene(&s, DP_SHAPE_SQUARE);
-    s.home[0] = -0.05;
-    s.home[1] = 0.13;
+    s.home[0][0] = -0.05;
+    s.home[0][1] = 0.13;
     dp_trace_t t;
     CU_ASSERT_EQUAL_FATAL(dp_trace_init(&t, 241), 0);
     const double x_line = 0.025, y_from = 0.12, y_to = -0.12;
@@ -653,6 +652,7 @@ static void test_all_pictures(void)
     sw.shapes[1].type = DP_SHAPE_SQUARE;
     sw.shapes[1].center[1] = 0.04;
     sw.shapes[1].size = 0.08;
+    sw.home[1][1] = 0.04;
     dp_trace_t st;
     synth_trace(&st, &sw, N, 1, 325, 5);
     CU_ASSERT_EQUAL_FATAL(dp_render_set_size(R, 1600, 700), 0);
@@ -684,6 +684,34 @@ static void test_all_pictures(void)
     }
 }
 
+/* Every picture at the smallest size and at odd shapes: drawn, no failure, frame of that size. */
+static void test_odd_sizes(void)
+{
+    dp_render_scene_t s;
+    default_scene(&s, DP_SHAPE_CIRCLE);
+    s.n_shapes = 2;
+    s.shapes[1] = s.shapes[0];
+    dp_trace_t t;
+    synth_trace(&t, &s, 600, 1, 300, 3);
+    double w[10] = {0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7, -0.8, 0.9, -1.0}, thr[5] = {0.005, 0.01, 0.015, 0.02, 0.025},
+           tau[2] = {0.05, 1.0};
+    static const int sizes[][2] = {{64, 64}, {2000, 100}, {100, 1500}};
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; ++i) {
+        CU_ASSERT_EQUAL_FATAL(dp_render_set_size(R, sizes[i][0], sizes[i][1]), 0);
+        CU_ASSERT_EQUAL(dp_render_painting(R, &s, &t, NULL), 0);
+        CU_ASSERT_STRING_EQUAL(dp_render_error(R), "");
+        CU_ASSERT_EQUAL(dp_render_fig_trace(R, &s, &t, &t, NULL), 0);
+        CU_ASSERT_EQUAL(dp_render_fig_feedback(R, &t, 1, &t, 1, 100, NULL), 0);
+        CU_ASSERT_EQUAL(dp_render_fig_switch(R, &s, &t, NULL), 0);
+        CU_ASSERT_EQUAL(dp_render_fig_weights(R, w, thr, 5, tau, 2, 0.0, NULL), 0);
+        int fw, fh;
+        dp_render_size(R, &fw, &fh);
+        CU_ASSERT(fw == sizes[i][0] && fh == sizes[i][1]);
+    }
+    CU_ASSERT_EQUAL(dp_render_set_size(R, W, H), 0);
+    dp_trace_free(&t);
+}
+
 static void test_write_errors(void)
 {
     dp_render_scene_t s;
@@ -700,10 +728,20 @@ static void test_write_errors(void)
 
 static void remove_outputs(void)
 {
-    static const char *const names[] = {"empty_null.png",       "empty_trace.png",     "round_trip.png",
-                                        "same_a.png",           "same_b.png",          "same_c.png",
-                                        "other.png",            "paint_adaptive_0.png", "paint_reactive_0.png",
-                                        "fig_trace.png",        "fig_trace_reactive.png", "fig_trace_small.png", "fig_feedback.png",    "fig_switch.png",
+    static const char *const names[] = {"empty_null.png",
+                                        "empty_trace.png",
+                                        "round_trip.png",
+                                        "same_a.png",
+                                        "same_b.png",
+                                        "same_c.png",
+                                        "other.png",
+                                        "paint_adaptive_0.png",
+                                        "paint_reactive_0.png",
+                                        "fig_trace.png",
+                                        "fig_trace_reactive.png",
+                                        "fig_trace_small.png",
+                                        "fig_feedback.png",
+                                        "fig_switch.png",
                                         "fig_weights.png"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
         char p[512];
@@ -745,6 +783,7 @@ int main(void)
     CU_add_test(s, "mode colours, grasp rings, the arm's pen on the last row", test_modes_marks_arm);
     CU_add_test(s, "feedback stats: mean and standard error", test_feedback_stats);
     CU_add_test(s, "3000 iterations: painting and every figure", test_all_pictures);
+    CU_add_test(s, "tiny and odd picture sizes", test_odd_sizes);
     CU_add_test(s, "write errors and bad options", test_write_errors);
     int rc = dp_cu_run();
     dp_render_destroy(R);

@@ -69,9 +69,9 @@ static int same_row(const dp_trace_row_t *a, const dp_trace_row_t *b)
 {
     return a->k == b->k && same_double(a->x, b->x) && same_double(a->y, b->y) && same_double(a->d, b->d) &&
            a->inside == b->inside && a->cs == b->cs && same_double(a->us, b->us) && same_double(a->cr, b->cr) &&
-           same_double(a->h, b->h) && a->mode == b->mode && same_double(a->tx, b->tx) &&
-           same_double(a->ty, b->ty) && same_double(a->q[0], b->q[0]) && same_double(a->q[1], b->q[1]) &&
-           same_double(a->q[2], b->q[2]) && a->shape_index == b->shape_index;
+           same_double(a->h, b->h) && a->mode == b->mode && same_double(a->tx, b->tx) && same_double(a->ty, b->ty) &&
+           same_double(a->q[0], b->q[0]) && same_double(a->q[1], b->q[1]) && same_double(a->q[2], b->q[2]) &&
+           a->shape_index == b->shape_index;
 }
 
 static void test_capacity(void)
@@ -219,6 +219,21 @@ static void test_write_refuses(void)
     CU_ASSERT_EQUAL(dp_trace_write_csv(&t, path), -1);
     CU_ASSERT_EQUAL(errno, EINVAL);
     CU_ASSERT_NOT_EQUAL(access(path, F_OK), 0);
+    /* what the reader would refuse, the writer refuses */
+    t.rows[1].cr = 0.5;
+    t.rows[1].us = 1.5;
+    CU_ASSERT_EQUAL(dp_trace_write_csv(&t, path), -1);
+    t.rows[1].us = 0.5;
+    t.rows[1].k = t.rows[0].k;
+    CU_ASSERT_EQUAL(dp_trace_write_csv(&t, path), -1);
+    t.rows[1].k = t.rows[0].k + 1;
+    t.rows[1].shape_index = 2;
+    CU_ASSERT_EQUAL(dp_trace_write_csv(&t, path), -1);
+    t.rows[1].shape_index = 1;
+    CU_ASSERT_EQUAL(errno, EINVAL);
+    CU_ASSERT_NOT_EQUAL(access(path, F_OK), 0);
+    CU_ASSERT_EQUAL(dp_trace_write_csv(&t, path), 0);
+    remove(path);
     t.n = 1;
     CU_ASSERT_EQUAL(dp_trace_write_csv(&t, "/nonexistent-dir/x/trace.csv"), -1);
     dp_trace_free(&t);
@@ -268,15 +283,11 @@ static void test_bad_rows(void)
                  "line 2: x: '0x10' is not a number");
     expect_error(HEADER "\n0,0,0,0.003,1,1,1,0,0,0,0,0,0,explore,none,0,0,1e999,0,0,0\n",
                  "line 2: q0: '1e999' is out of range");
-    expect_error(HEADER "\n0,0,0,0,1,1,1,0,0,0,0,0,0,explore,none,0,0,0,0,1e,0\n",
-                 "line 2: q2: '1e' is not a number");
+    expect_error(HEADER "\n0,0,0,0,1,1,1,0,0,0,0,0,0,explore,none,0,0,0,0,1e,0\n", "line 2: q2: '1e' is not a number");
     expect_error(HEADER "\n0,0,0,0,1,1,1,0,0,0,0,0,0,explore,none,0,0,0,0,0,\n", "line 2: shape: '' is not an integer");
-    expect_error(HEADER "\n0,0,0,-0.001,1,1,1,0,0,0,0,0,0,explore,none,0,0,0,0,0,0\n",
-                 "line 2: d: -0.001 is negative");
-    expect_error(HEADER "\n0,0,0,0,2,1,1,0,0,0,0,0,0,explore,none,0,0,0,0,0,0\n",
-                 "line 2: inside: '2' is not 0 or 1");
-    expect_error(HEADER "\n0,0,0,0,1,1,1,0,0,01,0,0,0,explore,none,0,0,0,0,0,0\n",
-                 "line 2: cs4: '01' is not 0 or 1");
+    expect_error(HEADER "\n0,0,0,-0.001,1,1,1,0,0,0,0,0,0,explore,none,0,0,0,0,0,0\n", "line 2: d: -0.001 is negative");
+    expect_error(HEADER "\n0,0,0,0,2,1,1,0,0,0,0,0,0,explore,none,0,0,0,0,0,0\n", "line 2: inside: '2' is not 0 or 1");
+    expect_error(HEADER "\n0,0,0,0,1,1,1,0,0,01,0,0,0,explore,none,0,0,0,0,0,0\n", "line 2: cs4: '01' is not 0 or 1");
     expect_error(HEADER "\n0,0,0,0,1,1,1,0,0,0,1.5,0,0,explore,none,0,0,0,0,0,0\n",
                  "line 2: us: 1.5 is outside [0, 1]");
     expect_error(HEADER "\n0,0,0,0,1,1,1,0,0,0,0,-0.1,0,explore,none,0,0,0,0,0,0\n",
@@ -301,7 +312,8 @@ static void test_last_line_without_newline(void)
 {
     char path[512], err[256];
     path_in_tmp(path, sizeof path, "nonl.csv");
-    write_text(path, HEADER "\n" GOOD0 "1,0.01,-0.02,0.003,0,1,1,0,0,0,0.9,0.25,1,home,anticipation,0.5,0.03,0.1,0.5,-0.2,1");
+    write_text(path,
+               HEADER "\n" GOOD0 "1,0.01,-0.02,0.003,0,1,1,0,0,0,0.9,0.25,1,home,anticipation,0.5,0.03,0.1,0.5,-0.2,1");
     dp_trace_t t = {0};
     CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&t, path, err, sizeof err), 0);
     CU_ASSERT_EQUAL_FATAL(t.n, 2);

@@ -26,9 +26,9 @@ typedef struct dp_render dp_render_t;
 typedef struct {
     double area_origin[2]; /* m, centre of the working area in the shoulder frame; the shoulder is at -area_origin */
     double area_size[2];   /* m, depth (x, forward) and width (y, the robot's left) of the working area */
-    double home[2];        /* m, workspace coordinates of home */
+    double home[2][2];     /* m, workspace coordinates of home while shapes[i] is shown */
     double links[3];       /* m, upper arm, forearm, wrist to pen */
-    double stroke_width;   /* m, width of the painted stroke; 0.005 */
+    double stroke_width;   /* m, width of the painted stroke; DP_STROKE_WIDTH_M (trace.h) */
     size_t n_shapes;       /* 1, or 2 when the shape switches: rows with shape_index i belong to shapes[i] */
     dp_shape_config_t shapes[2];
 } dp_render_scene_t;
@@ -58,18 +58,18 @@ typedef struct {
 void dp_render_xform_apply(const dp_render_xform_t *xf, double x, double y, double *px, double *py);
 
 /* Colours (0xRRGGBB) of the pictures; docs/pictures.md explains them. */
-#define DP_RENDER_RGB_BACKGROUND 0xFFFFFFu /* outside the working area */
-#define DP_RENDER_RGB_AREA 0xF3F1EAu       /* the working area (the table) */
-#define DP_RENDER_RGB_SHAPE 0x111111u      /* the shape's outline */
-#define DP_RENDER_RGB_EXPLORE 0x4C72B0u    /* stroke while exploring */
-#define DP_RENDER_RGB_HOME_GRASP 0x2CA02Cu /* stroke while going home after a grasp (US) */
+#define DP_RENDER_RGB_BACKGROUND 0xFFFFFFu   /* outside the working area */
+#define DP_RENDER_RGB_AREA 0xF3F1EAu         /* the working area (the table) */
+#define DP_RENDER_RGB_SHAPE 0x111111u        /* the shape's outline */
+#define DP_RENDER_RGB_EXPLORE 0x4C72B0u      /* stroke while exploring */
+#define DP_RENDER_RGB_HOME_GRASP 0x2CA02Cu   /* stroke while going home after a grasp (US) */
 #define DP_RENDER_RGB_HOME_ANTICIP 0xFF7F0Eu /* stroke while going home on the CR alone */
-#define DP_RENDER_RGB_GRASP_MARK 0xB2182Bu /* ring where a grasp began */
-#define DP_RENDER_RGB_CS 0x1F4FBFu         /* fig_trace: CS level */
-#define DP_RENDER_RGB_US 0x2CA02Cu         /* fig_trace: US bars */
-#define DP_RENDER_RGB_CR 0xFF7F0Eu         /* fig_trace: CR */
-#define DP_RENDER_RGB_REACTIVE 0xD62728u   /* fig_feedback */
-#define DP_RENDER_RGB_ADAPTIVE 0x1F77B4u   /* fig_feedback */
+#define DP_RENDER_RGB_GRASP_MARK 0xB2182Bu   /* ring where a grasp began */
+#define DP_RENDER_RGB_CS 0x1F4FBFu           /* fig_trace: CS level */
+#define DP_RENDER_RGB_US 0x2CA02Cu           /* fig_trace: US bars */
+#define DP_RENDER_RGB_CR 0xFF7F0Eu           /* fig_trace: CR */
+#define DP_RENDER_RGB_REACTIVE 0xD62728u     /* fig_feedback */
+#define DP_RENDER_RGB_ADAPTIVE 0x1F77B4u     /* fig_feedback */
 
 /* w x h px, each 64..8192. NULL on failure (errno: EINVAL for the size, ENOMEM, or ENODEV without GL). */
 dp_render_t *dp_render_create(int w, int h);
@@ -96,7 +96,7 @@ int dp_render_set_size(dp_render_t *r, int w, int h);
 void dp_render_size(const dp_render_t *r, int *w, int *h);
 /* The last picture drawn: h rows of w RGB pixels (3 bytes), top row first; NULL before the first. */
 const uint8_t *dp_render_frame(const dp_render_t *r);
-/* Why the last call failed, one line. */
+/* Why the last picture or resize failed, one line; "" after a picture that succeeded. */
 const char *dp_render_error(const dp_render_t *r);
 
 /*
@@ -139,11 +139,24 @@ int dp_render_fig_switch(dp_render_t *r, const dp_render_scene_t *scene, const d
 
 /*
  * Learned weights as a grid, a row per CS threshold and a column per time constant:
- * w[i * n_tau + j] for threshold i (m) and tau_decay j (s), in a diverging map from -w_limit
- * (blue) through 0 (white) to +w_limit (red), with a colour bar. w_limit <= 0: the largest |w|.
+ * w[i * n_tau + j] for threshold i (m) and tau_decay j (s), in a diverging map from -L (blue)
+ * through 0 (white) to +L (red), with a colour bar: L is the largest |w| rounded up to 1, 2,
+ * 2.5 or 5 x 10^k, at most w_limit when w_limit > 0.
  */
 int dp_render_fig_weights(dp_render_t *r, const double *w, const double *thresholds, size_t n_thresholds,
                           const double *tau_decay, size_t n_tau, double w_limit, const char *png_path);
+
+/* Iterations per point of fig_feedback, as paint_sim and render_trace draw it. */
+#define DP_RENDER_FEEDBACK_WINDOW 100
+
+/*
+ * The figures of a set of runs, into dir: fig_trace.png (run 0 of each condition given),
+ * fig_feedback.png, and fig_switch.png when the scene has two shapes (from adaptive run 0, else
+ * reactive run 0). Each at dp_render_picture_size of w x h (config render.size); the renderer is
+ * left at its last size. Either condition may be absent (NULL, 0). 0, or -1 with dp_render_error.
+ */
+int dp_render_figures(dp_render_t *r, const dp_render_scene_t *scene, int w, int h, const dp_trace_t *reactive,
+                      size_t n_reactive, const dp_trace_t *adaptive, size_t n_adaptive, const char *dir);
 
 /* Writes h rows of w RGB pixels (top row first) as a PNG, atomically. 0, or -1 with errno. */
 int dp_render_write_png(const char *path, const uint8_t *rgb, int w, int h);

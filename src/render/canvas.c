@@ -84,6 +84,11 @@ void dp_cv_clip(dp_canvas_t *cv, dp_box_t box)
     dp_cv_flush(cv);
     int x0 = (int)floor(box.x), x1 = (int)ceil(box.x + box.w);
     int y0 = (int)floor(box.y), y1 = (int)ceil(box.y + box.h);
+    /* an empty box (a picture too small for its layout) clips everything away */
+    if (x1 < x0)
+        x1 = x0;
+    if (y1 < y0)
+        y1 = y0;
     glEnable(GL_SCISSOR_TEST);
     /* GL counts scissor rows from the bottom */
     glScissor(x0, cv->h - y1, x1 - x0, y1 - y0);
@@ -174,8 +179,8 @@ void dp_cv_ring(dp_canvas_t *cv, double x, double y, double radius, double width
     for (int i = 0; i < n; ++i) {
         double a0 = 2.0 * PI * i / n, a1 = 2.0 * PI * (i + 1) / n;
         double c0 = cos(a0), s0 = sin(a0), c1 = cos(a1), s1 = sin(a1);
-        quad(cv, x + ro * c0, y + ro * s0, x + ro * c1, y + ro * s1, x + ri * c1, y + ri * s1, x + ri * c0,
-             y + ri * s0, c);
+        quad(cv, x + ro * c0, y + ro * s0, x + ro * c1, y + ro * s1, x + ri * c1, y + ri * s1, x + ri * c0, y + ri * s0,
+             c);
     }
 }
 
@@ -261,8 +266,8 @@ double dp_cv_text_width(const char *s, int scale)
     return n == 0 ? 0.0 : (double)((n * DP_FONT_ADVANCE - 1) * (size_t)scale);
 }
 
-double dp_cv_text(dp_canvas_t *cv, double x, double y, const char *s, int scale, dp_rgba_t c, int halign,
-                  int valign, int vertical)
+double dp_cv_text(dp_canvas_t *cv, double x, double y, const char *s, int scale, dp_rgba_t c, int halign, int valign,
+                  int vertical)
 {
     double len = dp_cv_text_width(s, scale);
     double along = halign == DP_ALIGN_CENTER ? -len * 0.5 : halign == DP_ALIGN_RIGHT ? -len : 0.0;

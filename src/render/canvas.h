@@ -1,4 +1,5 @@
-/* The renderer's drawing layer: triangles batched in pixel coordinates (origin top left, y down), lines, discs, text. */
+/* The renderer's drawing layer: triangles batched in pixel coordinates (origin top left, y down), lines, discs, text.
+ */
 #ifndef DP_RENDER_CANVAS_H
 #define DP_RENDER_CANVAS_H
 
@@ -70,8 +71,8 @@ void dp_cv_dashed(dp_canvas_t *cv, const double *xy, size_t n, int closed, doubl
  * runs along the text (upwards from y) and valign across it (x is the tops of the glyphs, ...).
  * Returns the text's length in px.
  */
-double dp_cv_text(dp_canvas_t *cv, double x, double y, const char *s, int scale, dp_rgba_t c, int halign,
-                  int valign, int vertical);
+double dp_cv_text(dp_canvas_t *cv, double x, double y, const char *s, int scale, dp_rgba_t c, int halign, int valign,
+                  int vertical);
 double dp_cv_text_width(const char *s, int scale);
 
 #endif

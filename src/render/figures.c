@@ -1,4 +1,5 @@
-/* The paper's figures from recorded traces: Fig. 3 (signals and paintings), Fig. 4 (feedback), Fig. 5 (switch), weights. */
+/* The paper's figures from recorded traces: Fig. 3 (signals and paintings), Fig. 4 (feedback), Fig. 5 (switch),
+ * weights. */
 #include "painting.h"
 
 #include <math.h>
@@ -8,8 +9,8 @@
 
 #define INK 0x222222u
 #define SUBTLE 0x555555u
-#define US_ALPHA 150   /* US bars: translucent, so that the CS line shows through */
-#define BAND_ALPHA 56  /* fig_feedback: the mean +- s.e. band */
+#define US_ALPHA 150  /* US bars: translucent, so that the CS line shows through */
+#define BAND_ALPHA 56 /* fig_feedback: the mean +- s.e. band */
 #define N_CS 5
 
 static void panel_label(dp_canvas_t *cv, const dp_theme_t *th, double x, double y, const char *letter,
@@ -17,8 +18,8 @@ static void panel_label(dp_canvas_t *cv, const dp_theme_t *th, double x, double 
 {
     dp_rgba_t ink = dp_rgb(INK);
     double w = dp_cv_text(cv, x, y, letter, th->fs_title, ink, DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
-    dp_cv_text(cv, x + w + 4.0 * th->fs, y + 7.0 * th->fs_title, caption, th->fs, ink, DP_ALIGN_LEFT,
-               DP_ALIGN_BASELINE, 0);
+    dp_cv_text(cv, x + w + 4.0 * th->fs, y + 7.0 * th->fs_title, caption, th->fs, ink, DP_ALIGN_LEFT, DP_ALIGN_BASELINE,
+               0);
 }
 
 static double panel_label_height(const dp_theme_t *th)
@@ -28,8 +29,7 @@ static double panel_label_height(const dp_theme_t *th)
 
 /* A painting inside box, without ticks: panel label, area, and a scale bar under it. */
 static void compact_painting(dp_canvas_t *cv, const dp_theme_t *th, const dp_render_scene_t *s, const dp_trace_t *t,
-                             const dp_render_painting_opts_t *o, dp_box_t box, const char *letter,
-                             const char *caption)
+                             const dp_render_painting_opts_t *o, dp_box_t box, const char *letter, const char *caption)
 {
     panel_label(cv, th, box.x, box.y, letter, caption);
     double top = box.y + panel_label_height(th) + th->pad * 0.5;
@@ -45,8 +45,8 @@ static void compact_painting(dp_canvas_t *cv, const dp_theme_t *th, const dp_ren
 }
 
 /* CS level, US bars and (when any is non-zero) CR over the iterations of t. */
-static void signal_panel(dp_canvas_t *cv, const dp_theme_t *th, const dp_trace_t *t, dp_box_t box,
-                         const char *letter, const char *caption)
+static void signal_panel(dp_canvas_t *cv, const dp_theme_t *th, const dp_trace_t *t, dp_box_t box, const char *letter,
+                         const char *caption)
 {
     panel_label(cv, th, box.x, box.y, letter, caption);
     double left = 28.0 * th->fs, bottom = 30.0 * th->fs;
@@ -136,8 +136,8 @@ int dp_render_fig_trace(dp_render_t *r, const dp_render_scene_t *scene, const dp
     double y = th.pad;
     dp_cv_text(cv, th.pad, y,
                n_rows == 2 ? "Reactive (A, B) and adaptive (C, D) runs: signals over the iterations, and paintings"
-                           : n_rows == 1 && reactive ? "A reactive run: signals over the iterations, and its painting"
-                                                     : "An adaptive run: signals over the iterations, and its painting",
+               : n_rows == 1 && reactive ? "A reactive run: signals over the iterations, and its painting"
+                                         : "An adaptive run: signals over the iterations, and its painting",
                th.fs_title, ink, DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
     y += 8.0 * th.fs_title + th.pad;
     static const dp_legend_item_t signals[] = {
@@ -263,8 +263,11 @@ int dp_render_fig_feedback(dp_render_t *r, const dp_trace_t *reactive, size_t n_
 
     size_t most = nw[0] > nw[1] ? nw[0] : nw[1];
     double ymax = top > 0.0 ? fmin(1.0, top * 1.15) : 1.0;
-    dp_axes_t ax = {{left, y, r->w - left - 2.0 * th.pad, r->h - y - 32.0 * th.fs}, 0.0,
-                    most ? (double)most * (double)window : 1.0, 0.0, ymax};
+    dp_axes_t ax = {{left, y, r->w - left - 2.0 * th.pad, r->h - y - 32.0 * th.fs},
+                    0.0,
+                    most ? (double)most * (double)window : 1.0,
+                    0.0,
+                    ymax};
     /* light horizontal guides at the y ticks */
     double ticks[32], step;
     size_t nt = dp_nice_ticks(0.0, ymax, 5, ticks, 32, &step);
@@ -331,8 +334,8 @@ int dp_render_fig_switch(dp_render_t *r, const dp_render_scene_t *scene, const d
     /* two panels side by side: size text by the panel's width */
     dp_theme_for(&th, r->w * 3 / 4, r->w * 3 / 8);
     dp_rgba_t ink = dp_rgb(INK);
-    dp_cv_text(cv, th.pad, th.pad, "Shape switch: the painting before (A) and after (B) the shape changes",
-               th.fs_title, ink, DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
+    dp_cv_text(cv, th.pad, th.pad, "Shape switch: the painting before (A) and after (B) the shape changes", th.fs_title,
+               ink, DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
     double y = th.pad + 8.0 * th.fs_title + th.pad;
     static const dp_legend_item_t strokes[] = {
         {DP_KEY_THICK, DP_RGBA_OF(DP_RENDER_RGB_EXPLORE), "exploring"},
@@ -370,14 +373,13 @@ int dp_render_fig_weights(dp_render_t *r, const double *w, const double *thresho
     for (size_t i = 0; i < n_thresholds * n_tau; ++i)
         if (!isfinite(w[i]))
             return dp_render_fail(r, "fig_weights: weight %zu is not finite", i);
-    double lim = w_limit;
-    if (!(lim > 0.0)) {
-        lim = 0.0;
-        for (size_t i = 0; i < n_thresholds * n_tau; ++i)
-            lim = fmax(lim, fabs(w[i]));
-        if (lim == 0.0)
-            lim = 1.0;
-    }
+    /* the colours span the weights there are, not the limit they could reach: +-(largest |w|, rounded up) */
+    double largest = 0.0;
+    for (size_t i = 0; i < n_thresholds * n_tau; ++i)
+        largest = fmax(largest, fabs(w[i]));
+    double lim = largest > 0.0 ? dp_nice_ceil(largest) : 1.0;
+    if (w_limit > 0.0 && lim > w_limit)
+        lim = w_limit;
     dp_canvas_t *cv = dp_render_begin(r);
     if (!cv)
         return -1;
@@ -400,7 +402,8 @@ int dp_render_fig_weights(dp_render_t *r, const double *w, const double *thresho
             dp_rgba_t c = dp_diverging(v / lim);
             double x = grid.x + j * cw, y = grid.y + i * ch;
             dp_cv_rect(cv, x, y, cw, ch, c);
-            snprintf(label, sizeof label, "%.2f", v);
+            int decimals = lim < 0.2 ? 3 : 2; /* two significant digits of the largest */
+            snprintf(label, sizeof label, "%.*f", decimals, fabs(v) < 0.5 * pow(10.0, -decimals) ? 0.0 : v);
             if (dp_cv_text_width(label, th.fs) + 4.0 * th.fs < cw && 10.0 * th.fs < ch) {
                 double lum = 0.299 * c.r + 0.587 * c.g + 0.114 * c.b;
                 dp_cv_text(cv, x + cw * 0.5, y + ch * 0.5, label, th.fs, dp_rgb(lum < 128.0 ? 0xFFFFFF : INK),
@@ -424,10 +427,11 @@ int dp_render_fig_weights(dp_render_t *r, const double *w, const double *thresho
     }
     dp_cv_text(cv, grid.x + grid.w * 0.5, grid.y + grid.h + 15.0 * th.fs,
                "\xcf\x84 decay of the basis (s), slow \xe2\x86\x92", th.fs, ink, DP_ALIGN_CENTER, DP_ALIGN_TOP, 0);
-    dp_cv_text(cv, th.pad, grid.y + grid.h * 0.5, "CS threshold \xce\xb8", th.fs, ink, DP_ALIGN_CENTER,
-               DP_ALIGN_TOP, 1);
+    dp_cv_text(cv, th.pad, grid.y + grid.h * 0.5, "CS threshold \xce\xb8", th.fs, ink, DP_ALIGN_CENTER, DP_ALIGN_TOP,
+               1);
     /* colour bar: +lim at the top */
     double bx = right + bar_gap, steps = 128.0;
+    dp_cv_text(cv, bx + bar_w * 0.5, grid.y - 3.0 * th.fs, "w", th.fs, ink, DP_ALIGN_CENTER, DP_ALIGN_BASELINE, 0);
     for (int k = 0; k < (int)steps; ++k) {
         double t0 = 1.0 - 2.0 * k / steps;
         dp_cv_rect(cv, bx, grid.y + grid.h * k / steps, bar_w, grid.h / steps + 0.5, dp_diverging(t0 - 1.0 / steps));

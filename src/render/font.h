@@ -1,4 +1,5 @@
-/* The renderer's built-in bitmap font: 5 x 8 glyphs (7 rows above the baseline, 1 below) for ASCII and a few symbols. */
+/* The renderer's built-in bitmap font: 5 x 8 glyphs (7 rows above the baseline, 1 below) for ASCII and a few symbols.
+ */
 #ifndef DP_RENDER_FONT_H
 #define DP_RENDER_FONT_H
 

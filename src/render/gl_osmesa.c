@@ -1,8 +1,8 @@
 /* The GL backend on OSMesa (Mesa's off-screen library, llvmpipe): context, framebuffer and read-back. */
 #include "gl_backend.h"
 
-#include <GL/osmesa.h>
 #include <GL/gl.h>
+#include <GL/osmesa.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -29,9 +29,19 @@ dp_glb_t *dp_glb_create(int w, int h, char *err, size_t err_len)
         free(b);
         return NULL;
     }
-    const int attribs[] = {OSMESA_FORMAT,       OSMESA_RGBA, OSMESA_DEPTH_BITS,  0, OSMESA_STENCIL_BITS, 0,
-                           OSMESA_ACCUM_BITS,   0,           OSMESA_PROFILE,     OSMESA_COMPAT_PROFILE,
-                           OSMESA_CONTEXT_MAJOR_VERSION, 3, 0};
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           0,
+                           OSMESA_STENCIL_BITS,
+                           0,
+                           OSMESA_ACCUM_BITS,
+                           0,
+                           OSMESA_PROFILE,
+                           OSMESA_COMPAT_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           3,
+                           0};
     b->ctx = OSMesaCreateContextAttribs(attribs, NULL);
     if (!b->ctx) {
         snprintf(err, err_len, "OSMesa: no GL 3 compatibility context");

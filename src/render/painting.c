@@ -9,7 +9,7 @@
 #define CM 0.01                 /* m */
 #define MAX_OUTLINE_POINTS 1024 /* a circle's outline; polygons have at most DP_CONFIG_MAX_VERTICES */
 #define AREA_BORDER 0x8A8A8Au
-#define GRID_INK 0xE2DED3u      /* 1 cm grid on the table */
+#define GRID_INK 0xE2DED3u /* 1 cm grid on the table */
 #define ARM_INK 0x4D4D4Du
 #define HOME_INK 0x333333u
 #define BODY_FILL 0xD5D5D5u
@@ -20,9 +20,10 @@ void dp_render_scene_from_config(dp_render_scene_t *s, const dp_config_t *cfg)
     memset(s, 0, sizeof *s);
     memcpy(s->area_origin, cfg->ws_origin, sizeof s->area_origin);
     memcpy(s->area_size, cfg->ws_size, sizeof s->area_size);
-    memcpy(s->home, cfg->home, sizeof s->home);
+    memcpy(s->home[0], cfg->home, sizeof s->home[0]);
+    memcpy(s->home[1], cfg->has_switch_home ? cfg->switch_home : cfg->home, sizeof s->home[1]);
     memcpy(s->links, cfg->links, sizeof s->links);
-    s->stroke_width = 0.005;
+    s->stroke_width = DP_STROKE_WIDTH_M;
     s->n_shapes = 1;
     s->shapes[0] = cfg->shape;
     if (cfg->has_switch) {
@@ -140,7 +141,7 @@ static dp_rgba_t mode_colour(dp_mode_t m)
 }
 
 #define STROKE_MIN_STEP_PX 1.0 /* rows closer than this to the last point drawn are merged into the next */
-#define STROKE_JOIN_COS 0.99    /* a round join where the path turns by more than ~8 degrees */
+#define STROKE_JOIN_COS 0.99   /* a round join where the path turns by more than ~8 degrees */
 
 /*
  * The stroke in time order, so that later paint covers earlier paint: segments between the rows
@@ -153,13 +154,12 @@ static void draw_stroke(dp_canvas_t *cv, const dp_render_scene_t *s, const dp_tr
                         const dp_render_xform_t *xf)
 {
     double half = s->stroke_width * xf->scale * 0.5;
-    int open = 0;              /* a stroke is under way: (px, py) is its last point drawn */
-    double px = 0.0, py = 0.0; /* last point drawn */
-    double dx = 0.0, dy = 0.0; /* unit direction of the last segment drawn; 0 before the first */
-    dp_rgba_t pc = {0, 0, 0, 0};
-    int pending = 0; /* a merged row waits at (qx, qy) in colour qc */
+    int open = 0;                /* a stroke is under way: (px, py) is its last point drawn */
+    double px = 0.0, py = 0.0;   /* last point drawn */
+    double dx = 0.0, dy = 0.0;   /* unit direction of the last segment drawn; 0 before the first */
+    dp_rgba_t pc = {0, 0, 0, 0}; /* colour of the last point drawn */
+    int pending = 0;             /* a merged row (of colour pc) waits at (qx, qy) */
     double qx = 0.0, qy = 0.0;
-    dp_rgba_t qc = pc;
     for (size_t i = 0; i <= t->n; ++i) {
         const dp_trace_row_t *r = i < t->n ? &t->rows[i] : NULL;
         int drawn = r && row_drawn(r, shape_index);
@@ -185,17 +185,16 @@ static void draw_stroke(dp_canvas_t *cv, const dp_render_scene_t *s, const dp_tr
             pending = 1;
             qx = x;
             qy = y;
-            qc = c;
             continue;
         }
         if (!drawn) {
             /* the stroke ends (a gap in the rows drawn, or the last row): flush, round cap */
             if (pending && hypot(qx - px, qy - py) > 0.0) {
-                dp_cv_line(cv, px, py, qx, qy, 2.0 * half, qc);
+                dp_cv_line(cv, px, py, qx, qy, 2.0 * half, pc);
                 px = qx;
                 py = qy;
             }
-            dp_cv_disc(cv, px, py, half, pending ? qc : pc);
+            dp_cv_disc(cv, px, py, half, pc);
             open = 0;
             pending = 0;
             continue;
@@ -206,8 +205,9 @@ static void draw_stroke(dp_canvas_t *cv, const dp_render_scene_t *s, const dp_tr
             continue;
         }
         double ux = (x - px) / len, uy = (y - py) / len;
-        /* the join belongs to the row at (px, py): its colour, under the new segment */
-        if (!same || ux * dx + uy * dy < STROKE_JOIN_COS)
+        /* the join belongs to the row at (px, py): its colour, under the new segment; the first has a cap */
+        int first = dx == 0.0 && dy == 0.0;
+        if (!first && (!same || ux * dx + uy * dy < STROKE_JOIN_COS))
             dp_cv_disc(cv, px, py, half, pc);
         dp_cv_line(cv, px, py, x, y, 2.0 * half, c);
         px = x;
@@ -302,11 +302,19 @@ void dp_painting_draw(dp_canvas_t *cv, const dp_theme_t *th, const dp_render_sce
     const dp_trace_t empty = {0};
     if (!t)
         t = &empty;
+    /* the pen stays in the area; a wild row must not paint over the axes or the legend */
+    double margin = s->stroke_width * xf->scale + 4.0 * th->u;
+    dp_box_t paintable = {area.x - margin, area.y - margin, area.w + 2.0 * margin, area.h + 2.0 * margin};
+    dp_cv_clip(cv, paintable);
     draw_stroke(cv, s, t, o->shape_index, xf);
 
-    double hx, hy;
-    dp_render_xform_apply(xf, s->home[0], s->home[1], &hx, &hy);
-    dp_draw_cross(cv, hx, hy, 5.0 * th->u + 2.0, fmax(1.0, 1.5 * th->u), dp_rgb(HOME_INK));
+    for (size_t i = 0; i < s->n_shapes && i < 2; ++i) {
+        if (o->shape_index >= 0 && (size_t)o->shape_index != i)
+            continue;
+        double hx, hy;
+        dp_render_xform_apply(xf, s->home[i][0], s->home[i][1], &hx, &hy);
+        dp_draw_cross(cv, hx, hy, 5.0 * th->u + 2.0, fmax(1.0, 1.5 * th->u), dp_rgb(HOME_INK));
+    }
 
     double outline = fmax(1.5, 2.5 * th->u);
     for (size_t i = 0; i < s->n_shapes && i < 2; ++i)
@@ -315,6 +323,7 @@ void dp_painting_draw(dp_canvas_t *cv, const dp_theme_t *th, const dp_render_sce
 
     double half = s->stroke_width * xf->scale * 0.5;
     draw_grasps(cv, t, o->shape_index, xf, fmax(half + 2.0 * th->u, 4.0 * th->u), fmax(1.0, 2.0 * th->u));
+    dp_cv_unclip(cv);
 
     const dp_trace_row_t *last = last_row(t, o->shape_index);
     if (o->show_arm && last) {
@@ -325,8 +334,8 @@ void dp_painting_draw(dp_canvas_t *cv, const dp_theme_t *th, const dp_render_sce
     }
 }
 
-void dp_painting_scale_bar(dp_canvas_t *cv, const dp_theme_t *th, const dp_render_xform_t *xf, double x,
-                           double y, double max_px)
+void dp_painting_scale_bar(dp_canvas_t *cv, const dp_theme_t *th, const dp_render_xform_t *xf, double x, double y,
+                           double max_px)
 {
     static const double lengths_cm[] = {10.0, 5.0, 2.0, 1.0, 0.5};
     double cm = lengths_cm[4];
@@ -352,7 +361,7 @@ void dp_painting_scale_bar(dp_canvas_t *cv, const dp_theme_t *th, const dp_rende
  * shape, at the top of box. Returns the bottom of what it drew.
  */
 static double draw_inset(dp_canvas_t *cv, const dp_theme_t *th, const dp_render_scene_t *s,
-                       const dp_render_painting_opts_t *o, const dp_trace_row_t *last, dp_box_t box)
+                         const dp_render_painting_opts_t *o, const dp_trace_row_t *last, dp_box_t box)
 {
     const double body_w = 0.21, body_d = 0.07, head_r = 0.045; /* m, a schematic iCub torso and head */
     double sx = -s->area_origin[0], sy = -s->area_origin[1];
@@ -394,8 +403,15 @@ static const dp_legend_item_t legend_items[] = {
     {DP_KEY_LINE, DP_RGBA_OF(DP_RENDER_RGB_SHAPE), "shape"},
     {DP_KEY_CROSS, DP_RGBA_OF(HOME_INK), "home"},
     {DP_KEY_LINE, DP_RGBA_OF(ARM_INK), "arm, last pose"},
+    {DP_KEY_DASHED, DP_RGBA_OF(DP_RENDER_RGB_SHAPE), "shape after the switch"},
 };
 #define N_LEGEND (sizeof legend_items / sizeof legend_items[0])
+
+/* The legend's items: the dashed second shape only when it is drawn. */
+static size_t legend_count(const dp_render_scene_t *s, const dp_render_painting_opts_t *o)
+{
+    return s->n_shapes == 2 && o->shape_index < 0 ? N_LEGEND : N_LEGEND - 1;
+}
 
 /*
  * Where the pieces of a stand-alone painting go at w x h: title on top, the area with its
@@ -410,8 +426,7 @@ typedef struct {
     dp_box_t side;
 } layout_t;
 
-static void painting_layout(const dp_render_scene_t *s, const dp_render_painting_opts_t *o, int w, int h,
-                            layout_t *L)
+static void painting_layout(const dp_render_scene_t *s, const dp_render_painting_opts_t *o, int w, int h, layout_t *L)
 {
     dp_theme_t *th = &L->th;
     dp_theme_for(th, w, h);
@@ -426,7 +441,7 @@ static void painting_layout(const dp_render_scene_t *s, const dp_render_painting
     double right = w - side_w - th->pad;
     L->legend_x = th->pad;
     L->legend_w = right - th->pad;
-    dp_box_t lg = dp_legend_measure(th, legend_items, N_LEGEND, 1, L->legend_w);
+    dp_box_t lg = dp_legend_measure(th, legend_items, legend_count(s, o), 1, L->legend_w);
     dp_box_t region = {left, top + th->line, right - left, h - top - th->line - axis_h - lg.h - 2.0 * th->pad};
     dp_painting_fit(s, region, &L->xf);
     /* the area at the top of its region, the ticks and the legend right under it */
@@ -475,7 +490,7 @@ int dp_render_painting_ex(dp_render_t *r, const dp_render_scene_t *scene, const 
     dp_axes_t ax = {area, scene->area_size[1] * 50.0, -scene->area_size[1] * 50.0, -scene->area_size[0] * 50.0,
                     scene->area_size[0] * 50.0};
     dp_axes_draw(cv, th, &ax, 6, 4, "\xe2\x86\x90 y (cm): the robot's left", "x (cm): forward \xe2\x86\x92");
-    dp_legend_draw(cv, th, L.legend_x, L.legend_y, legend_items, N_LEGEND, 1, L.legend_w);
+    dp_legend_draw(cv, th, L.legend_x, L.legend_y, legend_items, legend_count(scene, opts), 1, L.legend_w);
 
     double y = L.side.y;
     dp_painting_scale_bar(cv, th, &L.xf, L.side.x + 4.0 * th->fs, y, L.side.w * 0.8);
@@ -484,8 +499,8 @@ int dp_render_painting_ex(dp_render_t *r, const dp_render_scene_t *scene, const 
     dp_box_t inset = {L.side.x, y, L.side.w, L.side.y + L.side.h - y - caption_h};
     if (inset.h > 40.0 * th->u) {
         double bottom = draw_inset(cv, th, scene, opts, t ? last_row(t, opts->shape_index) : NULL, inset);
-        dp_cv_text(cv, inset.x + inset.w * 0.5, bottom + 3.0 * th->fs, "seen from above", th->fs,
-                   dp_rgb(0x555555), DP_ALIGN_CENTER, DP_ALIGN_TOP, 0);
+        dp_cv_text(cv, inset.x + inset.w * 0.5, bottom + 3.0 * th->fs, "seen from above", th->fs, dp_rgb(0x555555),
+                   DP_ALIGN_CENTER, DP_ALIGN_TOP, 0);
     }
     return dp_render_end(r, png_path);
 }

@@ -6,7 +6,10 @@
 #include "render_internal.h"
 
 /* A colour constant from 0xRRGGBB, usable in static initialisers. */
-#define DP_RGBA_OF(hex) {(uint8_t)((hex) >> 16), (uint8_t)((hex) >> 8), (uint8_t)(hex), 255}
+#define DP_RGBA_OF(hex)                                                                                                \
+    {                                                                                                                  \
+        (uint8_t)((hex) >> 16), (uint8_t)((hex) >> 8), (uint8_t)(hex), 255                                             \
+    }
 
 /* The transform that fits the working area, centred, into box. */
 void dp_painting_fit(const dp_render_scene_t *s, dp_box_t box, dp_render_xform_t *xf);

@@ -58,6 +58,16 @@ size_t dp_nice_ticks(double lo, double hi, int target, double *ticks, size_t max
     return n;
 }
 
+double dp_nice_ceil(double v)
+{
+    static const double mult[] = {1.0, 2.0, 2.5, 5.0, 10.0};
+    double mag = pow(10.0, floor(log10(v)));
+    for (size_t i = 0; i < sizeof mult / sizeof mult[0]; ++i)
+        if (mult[i] * mag >= v * (1.0 - 1e-12))
+            return mult[i] * mag;
+    return 10.0 * mag;
+}
+
 void dp_format_tick(char *buf, size_t len, double v, double step)
 {
     int decimals = 0;
@@ -68,8 +78,8 @@ void dp_format_tick(char *buf, size_t len, double v, double step)
     snprintf(buf, len, "%.*f", decimals, v);
 }
 
-void dp_axes_draw(dp_canvas_t *cv, const dp_theme_t *th, const dp_axes_t *a, int xticks, int yticks,
-                  const char *xlabel, const char *ylabel)
+void dp_axes_draw(dp_canvas_t *cv, const dp_theme_t *th, const dp_axes_t *a, int xticks, int yticks, const char *xlabel,
+                  const char *ylabel)
 {
     dp_rgba_t ink = dp_rgb(INK), tick_ink = dp_rgb(TICK_INK);
     double lw = th->line, tl = 4.0 * th->fs;
@@ -92,8 +102,8 @@ void dp_axes_draw(dp_canvas_t *cv, const dp_theme_t *th, const dp_axes_t *a, int
         double y = dp_ax_py(a, ticks[i]);
         dp_cv_line(cv, left - tl, y, left, y, lw, ink);
         dp_format_tick(label, sizeof label, ticks[i], step);
-        double wdt = dp_cv_text(cv, left - tl - 2.0 * th->fs, y, label, th->fs, tick_ink, DP_ALIGN_RIGHT,
-                                DP_ALIGN_MIDDLE, 0);
+        double wdt =
+            dp_cv_text(cv, left - tl - 2.0 * th->fs, y, label, th->fs, tick_ink, DP_ALIGN_RIGHT, DP_ALIGN_MIDDLE, 0);
         widest = fmax(widest, wdt);
     }
     if (xlabel)
@@ -115,8 +125,8 @@ static double item_width(const dp_theme_t *th, const dp_legend_item_t *it)
 }
 
 /* Lays the legend out, drawing it when cv is not NULL. */
-static dp_box_t legend_layout(dp_canvas_t *cv, const dp_theme_t *th, double x, double y,
-                              const dp_legend_item_t *items, size_t n, int horizontal, double max_w)
+static dp_box_t legend_layout(dp_canvas_t *cv, const dp_theme_t *th, double x, double y, const dp_legend_item_t *items,
+                              size_t n, int horizontal, double max_w)
 {
     double row = 12.0 * th->fs, kw = key_width(th), gap = 10.0 * th->fs;
     double cx = x, cy = y, right = x;
@@ -134,6 +144,11 @@ static dp_box_t legend_layout(dp_canvas_t *cv, const dp_theme_t *th, double x, d
             case DP_KEY_LINE:
                 dp_cv_line(cv, cx, my, cx + kw, my, fmax(1.5, 1.5 * th->fs), it->c);
                 break;
+            case DP_KEY_DASHED: {
+                double lw = fmax(1.5, 1.5 * th->fs), path[4] = {cx, my, cx + kw, my};
+                dp_cv_dashed(cv, path, 2, 0, lw, 4.0 * lw, 2.5 * lw, it->c);
+                break;
+            }
             case DP_KEY_THICK:
                 dp_cv_line(cv, cx, my, cx + kw, my, 4.0 * th->fs, it->c);
                 break;
@@ -156,8 +171,8 @@ static dp_box_t legend_layout(dp_canvas_t *cv, const dp_theme_t *th, double x, d
             default:
                 break;
             }
-            dp_cv_text(cv, cx + kw + 4.0 * th->fs, my, it->label, th->fs, dp_rgb(INK), DP_ALIGN_LEFT,
-                       DP_ALIGN_MIDDLE, 0);
+            dp_cv_text(cv, cx + kw + 4.0 * th->fs, my, it->label, th->fs, dp_rgb(INK), DP_ALIGN_LEFT, DP_ALIGN_MIDDLE,
+                       0);
         }
         if (horizontal)
             cx += iw + gap;
@@ -175,8 +190,7 @@ dp_box_t dp_legend_draw(dp_canvas_t *cv, const dp_theme_t *th, double x, double 
     return legend_layout(cv, th, x, y, items, n, horizontal, max_w);
 }
 
-dp_box_t dp_legend_measure(const dp_theme_t *th, const dp_legend_item_t *items, size_t n, int horizontal,
-                           double max_w)
+dp_box_t dp_legend_measure(const dp_theme_t *th, const dp_legend_item_t *items, size_t n, int horizontal, double max_w)
 {
     return legend_layout(NULL, th, 0.0, 0.0, items, n, horizontal, max_w);
 }

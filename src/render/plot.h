@@ -28,14 +28,16 @@ double dp_ax_py(const dp_axes_t *a, double y);
 
 /* Ticks at multiples of a 1, 2, 2.5 or 5 x 10^k step giving about `target` of them in [lo, hi]. */
 size_t dp_nice_ticks(double lo, double hi, int target, double *ticks, size_t max, double *step);
+/* The smallest 1, 2, 2.5 or 5 x 10^k that is >= v (v > 0). */
+double dp_nice_ceil(double v);
 /* A tick value with as many decimals as its step needs; never "-0". */
 void dp_format_tick(char *buf, size_t len, double v, double step);
 
 /* Frame, ticks every `xticks`/`yticks` target, tick labels and axis labels (ylabel read upwards). */
-void dp_axes_draw(dp_canvas_t *cv, const dp_theme_t *th, const dp_axes_t *a, int xticks, int yticks,
-                  const char *xlabel, const char *ylabel);
+void dp_axes_draw(dp_canvas_t *cv, const dp_theme_t *th, const dp_axes_t *a, int xticks, int yticks, const char *xlabel,
+                  const char *ylabel);
 
-enum { DP_KEY_LINE, DP_KEY_THICK, DP_KEY_BOX, DP_KEY_RING, DP_KEY_CROSS, DP_KEY_BAND };
+enum { DP_KEY_LINE, DP_KEY_DASHED, DP_KEY_THICK, DP_KEY_BOX, DP_KEY_RING, DP_KEY_CROSS, DP_KEY_BAND };
 
 typedef struct {
     int kind;
@@ -50,8 +52,7 @@ typedef struct {
 dp_box_t dp_legend_draw(dp_canvas_t *cv, const dp_theme_t *th, double x, double y, const dp_legend_item_t *items,
                         size_t n, int horizontal, double max_w);
 /* The box dp_legend_draw would use, without drawing. */
-dp_box_t dp_legend_measure(const dp_theme_t *th, const dp_legend_item_t *items, size_t n, int horizontal,
-                           double max_w);
+dp_box_t dp_legend_measure(const dp_theme_t *th, const dp_legend_item_t *items, size_t n, int horizontal, double max_w);
 
 /* Diverging map: t in [-1, 1] from blue through white to red. */
 dp_rgba_t dp_diverging(double t);

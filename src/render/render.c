@@ -12,7 +12,7 @@
 
 #define RENDER_MIN_PX 64
 #define RENDER_MAX_PX 8192
-#define RENDER_SAMPLES 4          /* llvmpipe's largest multisample count */
+#define RENDER_SAMPLES 4            /* llvmpipe's largest multisample count */
 #define RENDER_BATCH_VERTICES 98304 /* vertices drawn per GL call; 1.2 MB */
 
 int dp_render_fail(dp_render_t *r, const char *fmt, ...)
@@ -172,6 +172,7 @@ dp_canvas_t *dp_render_begin(dp_render_t *r)
         return NULL;
     }
     r->have_frame = 0;
+    r->err[0] = '\0';
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
     dp_cv_begin(&r->cv, r->w, r->h, dp_rgb(DP_RENDER_RGB_BACKGROUND));
     return &r->cv;

@@ -8,11 +8,11 @@
 #include "gl_backend.h"
 
 struct dp_render {
-    int w, h;           /* px */
-    dp_glb_t *glb;      /* NULL after a failed resize: every picture then fails */
-    unsigned fbo, rbo;  /* the multisampled colour target pictures are drawn into */
-    int samples;        /* of rbo */
-    uint8_t *rgb;       /* the last frame, w * h * 3 bytes */
+    int w, h;          /* px */
+    dp_glb_t *glb;     /* NULL after a failed resize: every picture then fails */
+    unsigned fbo, rbo; /* the multisampled colour target pictures are drawn into */
+    int samples;       /* of rbo */
+    uint8_t *rgb;      /* the last frame, w * h * 3 bytes */
     int have_frame;
     dp_canvas_t cv;
     char err[256];

@@ -110,8 +110,8 @@ static int row_is_writable(const dp_trace_row_t *r)
         if (!isfinite(v[i]))
             return 0;
     return (r->mode == DP_MODE_EXPLORE || r->mode == DP_MODE_HOME_GRASP || r->mode == DP_MODE_HOME_ANTICIP) &&
-           r->cs < (1u << TRACE_N_CS) && r->k >= 0 && r->d >= 0.0 && r->us >= 0.0 && r->us <= 1.0 &&
-           r->cr >= 0.0 && r->cr <= 1.0 && r->h >= 0.0 && r->h <= 1.0 && (r->shape_index == 0 || r->shape_index == 1);
+           r->cs < (1u << TRACE_N_CS) && r->k >= 0 && r->d >= 0.0 && r->us >= 0.0 && r->us <= 1.0 && r->cr >= 0.0 &&
+           r->cr <= 1.0 && r->h >= 0.0 && r->h <= 1.0 && (r->shape_index == 0 || r->shape_index == 1);
 }
 
 /* One row as a CSV line (with '\n'); returns its length or -1. 21 fields of at most 24 chars fit in 640. */
@@ -123,9 +123,9 @@ static int format_row(char *line, size_t len, const dp_trace_row_t *r)
         if (format_double(num[i], sizeof num[i], v[i]) < 0)
             return -1;
     int n = snprintf(line, len, "%ld,%s,%s,%s,%d,%d,%d,%d,%d,%d,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%d\n", r->k, num[0],
-                     num[1], num[2], r->inside ? 1 : 0, r->cs & 1, (r->cs >> 1) & 1, (r->cs >> 2) & 1,
-                     (r->cs >> 3) & 1, (r->cs >> 4) & 1, num[3], num[4], num[5], mode_word(r->mode),
-                     cause_word(r->mode), num[6], num[7], num[8], num[9], num[10], r->shape_index);
+                     num[1], num[2], r->inside ? 1 : 0, r->cs & 1, (r->cs >> 1) & 1, (r->cs >> 2) & 1, (r->cs >> 3) & 1,
+                     (r->cs >> 4) & 1, num[3], num[4], num[5], mode_word(r->mode), cause_word(r->mode), num[6], num[7],
+                     num[8], num[9], num[10], r->shape_index);
     return (n < 0 || (size_t)n >= len) ? -1 : n;
 }
 
@@ -193,9 +193,9 @@ static int fail(reader_t *rd, const char *fmt, ...)
     return -1;
 }
 
-static const char *const field_names[TRACE_FIELDS] = {"k",  "x",  "y",  "d",    "inside", "cs0", "cs1",
-                                                      "cs2", "cs3", "cs4", "us",   "cr",     "h",   "mode",
-                                                      "cause", "tx", "ty", "q0", "q1",     "q2",  "shape"};
+static const char *const field_names[TRACE_FIELDS] = {"k",     "x",   "y",   "d",  "inside", "cs0", "cs1",
+                                                      "cs2",   "cs3", "cs4", "us", "cr",     "h",   "mode",
+                                                      "cause", "tx",  "ty",  "q0", "q1",     "q2",  "shape"};
 
 /* A decimal number as the writer prints it: [-+]digits[.digits][e[-+]digits]; no spaces, inf, nan or hex. */
 static int is_decimal(const char *s)

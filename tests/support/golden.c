@@ -78,3 +78,131 @@ uint32_t dp_golden_cereb_hash(int iterations)
         h = fnv1a_u32(h, (uint32_t)basis[b].w);
     return h;
 }
+
+/* ---- The controller's closed-loop stream ---- */
+
+/* dp_coeffs_reactive of the default config with seed 1 (test_embedded checks it field by field). */
+const dp_reactive_config_t dp_golden_reactive_config = {
+    .epsilon_q30 = 107374182,
+    .rehome_q30 = 107374182,
+    .home_q24 = {0, 0},
+    .area_min_q24 = {-1258291, -2516582},
+    .area_max_q24 = {1258291, 2516582},
+    .explore_mean_q24 = 503316,
+    .explore_std_q24 = 167772,
+    .move_iterations = 25,
+    .seed = 1,
+};
+
+#define GOLDEN_HALF_SIDE_Q24 838861 /* 5 cm: the square's half side */
+#define GOLDEN_US_Q30 966367642     /* 0.9 */
+#define GOLDEN_US_AFTER 15          /* iterations outside before the teacher grasps */
+
+static int32_t abs_q24(int32_t v)
+{
+    return v < 0 ? -v : v; /* |v| < 2^31: positions stay within the ±0.15 m area */
+}
+
+/* The plant of dp_golden_ctrl_run. */
+typedef struct {
+    int32_t x_q24[2];
+    int32_t outside; /* consecutive iterations outside the square */
+} golden_plant_t;
+
+static void plant_init(golden_plant_t *p)
+{
+    p->x_q24[0] = dp_golden_reactive_config.home_q24[0];
+    p->x_q24[1] = dp_golden_reactive_config.home_q24[1];
+    p->outside = 0;
+}
+
+static void plant_input(const golden_plant_t *p, dp_ctrl_in_t *in)
+{
+    int32_t ax = abs_q24(p->x_q24[0]), ay = abs_q24(p->x_q24[1]);
+    int32_t m = ax > ay ? ax : ay;
+    in->x_q24[0] = p->x_q24[0];
+    in->x_q24[1] = p->x_q24[1];
+    in->d_q24 = abs_q24(GOLDEN_HALF_SIDE_Q24 - m);
+    in->us_q30 = p->outside >= GOLDEN_US_AFTER ? GOLDEN_US_Q30 : 0;
+}
+
+static void plant_advance(golden_plant_t *p, const dp_ctrl_out_t *out)
+{
+    for (unsigned a = 0; a < 2; ++a) {
+        /* C99 division truncates toward zero: defined, and by a power of two, so no division instruction. */
+        p->x_q24[a] += (out->target_q24[a] - p->x_q24[a]) / 8;
+    }
+    int32_t m = abs_q24(p->x_q24[0]) > abs_q24(p->x_q24[1]) ? abs_q24(p->x_q24[0]) : abs_q24(p->x_q24[1]);
+    p->outside = m >= GOLDEN_HALF_SIDE_Q24 ? p->outside + 1 : 0;
+}
+
+dp_status_t dp_golden_ctrl_init(dp_golden_ctrl_box_t *box)
+{
+    dp_cereb_mem_t mem = {box->basis, DP_GOLDEN_N_BASIS, box->cs_ring, box->cr_ring, DP_GOLDEN_DELAY};
+    return dp_ctrl_init(&box->ctrl, &dp_golden_cereb_config, mem, &dp_golden_reactive_config, 1);
+}
+
+static uint32_t hash_out(uint32_t h, const dp_ctrl_out_t *o)
+{
+    h = fnv1a_u32(h, (uint32_t)o->target_q24[0]);
+    h = fnv1a_u32(h, (uint32_t)o->target_q24[1]);
+    h = fnv1a_u32(h, (uint32_t)o->h_q30);
+    h = fnv1a_u32(h, (uint32_t)o->cr_q30);
+    h = fnv1a_u32(h, (uint32_t)o->e_q30);
+    return fnv1a_u32(h, (uint32_t)o->cs | (uint32_t)o->new_target << 8 | (uint32_t)o->mode << 16 |
+                            (uint32_t)o->cause << 24);
+}
+
+uint32_t dp_golden_ctrl_run(dp_golden_ctrl_box_t *box, int iterations, dp_golden_step_fn step)
+{
+    golden_plant_t plant;
+    plant_init(&plant);
+    uint32_t h = 2166136261u;
+    for (int k = 0; k < iterations; ++k) {
+        dp_ctrl_in_t in;
+        dp_ctrl_out_t out;
+        plant_input(&plant, &in);
+        step(&box->ctrl, &in, &out);
+        h = hash_out(h, &out);
+        plant_advance(&plant, &out);
+    }
+    for (unsigned b = 0; b < DP_GOLDEN_N_BASIS; ++b)
+        h = fnv1a_u32(h, (uint32_t)box->basis[b].w);
+    const dp_cereb_stats_t *cs = &box->ctrl.cereb.stats;
+    const dp_reactive_stats_t *rs = &box->ctrl.reactive.stats;
+    const uint32_t counters[10] = {cs->w_sat,           cs->cr_low,           cs->cr_high,     cs->us_clamp,
+                                   rs->explore_clipped, rs->home_clipped,     rs->h_clamp,     rs->go_home,
+                                   rs->anticipations,   rs->explorations};
+    for (unsigned i = 0; i < 10; ++i)
+        h = fnv1a_u32(h, counters[i]);
+    return h;
+}
+
+static dp_golden_ctrl_box_t golden_box;
+
+uint32_t dp_golden_ctrl_hash(int iterations)
+{
+    if (dp_golden_ctrl_init(&golden_box) != DP_OK)
+        return 0;
+    return dp_golden_ctrl_run(&golden_box, iterations, dp_ctrl_step);
+}
+
+size_t dp_golden_ctrl_save(int iterations, uint8_t *buf, size_t cap)
+{
+    if (dp_golden_ctrl_init(&golden_box) != DP_OK)
+        return 0;
+    (void)dp_golden_ctrl_run(&golden_box, iterations, dp_ctrl_step);
+    return dp_cereb_save(&golden_box.ctrl.cereb, buf, cap);
+}
+
+dp_status_t dp_golden_ctrl_hash_loaded(const uint8_t *saved, size_t len, int iterations, uint32_t *hash)
+{
+    dp_status_t st = dp_golden_ctrl_init(&golden_box);
+    if (st != DP_OK)
+        return st;
+    st = dp_cereb_load(&golden_box.ctrl.cereb, saved, len);
+    if (st != DP_OK)
+        return st;
+    *hash = dp_golden_ctrl_run(&golden_box, iterations, dp_ctrl_step);
+    return DP_OK;
+}

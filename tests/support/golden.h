@@ -48,25 +48,6 @@ uint32_t dp_golden_cereb_hash(int iterations);
 /* The default reactive config (model.md §2.4, seed 1) in the core's formats, as a firmware image holds it. */
 extern const dp_reactive_config_t dp_golden_reactive_config;
 
-/*
- * The plant: a pen that moves 1/8 of the way to the controller's target each
- * iteration, and a square of half-side 5 cm centred on home. d is the
- * (Chebyshev) distance to the square's border, from either side; the
- * teacher gives US = 0.9 once the pen has been outside for 15 iterations.
- * Integers only, so every target computes the same stream.
- */
-typedef struct {
-    int32_t x_q24[2];
-    int32_t target_q24[2];
-    int32_t outside;   /* consecutive iterations outside the square */
-} dp_golden_plant_t;
-
-void dp_golden_plant_init(dp_golden_plant_t *p);
-/* The controller's input now: measured position (exact), distance, US. */
-void dp_golden_plant_input(const dp_golden_plant_t *p, dp_ctrl_in_t *in);
-/* One iteration of the plant towards the target the controller gave. */
-void dp_golden_plant_advance(dp_golden_plant_t *p, const dp_ctrl_out_t *out);
-
 /* The controller with memory for the default config (what a firmware image declares). */
 typedef struct {
     dp_ctrl_t ctrl;
@@ -79,11 +60,21 @@ typedef struct {
 dp_status_t dp_golden_ctrl_init(dp_golden_ctrl_box_t *box);
 
 /*
- * Runs a fresh controller (adaptive, learning on) in the closed loop for
- * `iterations` and returns the FNV-1a hash of every output (targets, h, CR,
- * e, cs, new_target, mode, cause), then of the final weights and of the
- * saturation and event counters. Freestanding; state in a static buffer.
+ * The closed loop: a pen that moves 1/8 of the way to the controller's
+ * target each iteration, starting at home, and a square of half-side 5 cm
+ * centred on home. d is the (Chebyshev) distance to the square's border,
+ * from either side; the teacher gives US = 0.9 once the pen has been outside
+ * for 15 iterations. Integers only, so every target computes the same
+ * stream. Runs `iterations` on an initialised box, each through step
+ * (dp_ctrl_step, or a firmware's wrapper that records or measures it), and
+ * returns the FNV-1a hash of every output (targets, h, CR, e, cs,
+ * new_target, mode, cause), then of the final weights and of the saturation
+ * and event counters.
  */
+typedef void (*dp_golden_step_fn)(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out);
+uint32_t dp_golden_ctrl_run(dp_golden_ctrl_box_t *box, int iterations, dp_golden_step_fn step);
+
+/* dp_golden_ctrl_run of a fresh controller with dp_ctrl_step. Freestanding; state in a static buffer. */
 uint32_t dp_golden_ctrl_hash(int iterations);
 
 /* The same run for `iterations`, then dp_cereb_save of its cerebellum into buf; returns the bytes written (0: cap too small). */

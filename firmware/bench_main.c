@@ -1,0 +1,86 @@
+/*
+ * Instruction-count firmware: records the golden stream's inputs, then
+ * replays DP_BENCH_STEPS of them into one step function. Built twice with
+ * different DP_BENCH_STEPS; the difference of the two runs' executed
+ * instructions (QEMU trace, scripts/cross_bench.sh) is the cost of that
+ * many steps, start-up and recording cancelling.
+ * DP_BENCH_MODE: 1 dp_ctrl_step, 2 dp_cereb_step, 3 the float32 cerebellum.
+ */
+#include <stdint.h>
+
+#include "board.h"
+#include "cereb_f32.h"
+#include "fw_util.h"
+#include "support/golden.h"
+
+#ifndef DP_BENCH_MODE
+#error "DP_BENCH_MODE must be 1 (ctrl), 2 (cereb) or 3 (float32 cerebellum)"
+#endif
+#ifndef DP_BENCH_STEPS
+#error "DP_BENCH_STEPS must be given"
+#endif
+/* Recorded iterations: the same in every image, so that recording costs the same. */
+#define BENCH_RECORD 200
+#if DP_BENCH_STEPS > BENCH_RECORD
+#error "DP_BENCH_STEPS exceeds the recording"
+#endif
+
+typedef struct {
+    dp_ctrl_in_t in;
+    float us; /* the same US as a float, converted while recording */
+    uint8_t cs;
+} bench_rec_t;
+
+static bench_rec_t rec[BENCH_RECORD];
+static int n_rec;
+static dp_golden_ctrl_box_t box;
+
+static void record_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
+{
+    dp_ctrl_step(c, in, out);
+    if (n_rec < BENCH_RECORD) {
+        rec[n_rec].in = *in;
+        rec[n_rec].us = (float)in->us_q30 * (1.0f / 1073741824.0f);
+        rec[n_rec].cs = out->cs;
+        ++n_rec;
+    }
+}
+
+/* Written after every step so that no step can be optimised away. */
+static volatile int32_t sink;
+static volatile float sink_f32;
+
+int main(void)
+{
+    if (dp_golden_ctrl_init(&box) != DP_OK)
+        return 1;
+    (void)dp_golden_ctrl_run(&box, BENCH_RECORD, record_step);
+#if DP_BENCH_MODE == 1
+    if (dp_golden_ctrl_init(&box) != DP_OK)
+        return 1;
+    for (int k = 0; k < DP_BENCH_STEPS; ++k) {
+        dp_ctrl_out_t out;
+        dp_ctrl_step(&box.ctrl, &rec[k].in, &out);
+        sink = out.cr_q30;
+    }
+#elif DP_BENCH_MODE == 2
+    if (dp_golden_ctrl_init(&box) != DP_OK)
+        return 1;
+    for (int k = 0; k < DP_BENCH_STEPS; ++k) {
+        dp_cereb_out_t out;
+        dp_cereb_step(&box.ctrl.cereb, rec[k].cs, rec[k].in.us_q30, &out);
+        sink = out.cr_q30;
+    }
+#elif DP_BENCH_MODE == 3
+    static dp_f32_cereb_t f;
+    dp_f32_cereb_init(&f, &dp_golden_cereb_config);
+    for (int k = 0; k < DP_BENCH_STEPS; ++k) {
+        float e;
+        float cr = dp_f32_cereb_step(&f, rec[k].cs, rec[k].us, &e);
+        sink_f32 = cr;
+        (void)e;
+    }
+#endif
+    dp_fw_write("DPDONE\n");
+    return 0;
+}

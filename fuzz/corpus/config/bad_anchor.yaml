@@ -1,0 +1,3 @@
+experiment:
+  runs: &r 2
+  iterations: *r

@@ -1,0 +1,3 @@
+experiment:
+  runs: 2
+ seed: 3

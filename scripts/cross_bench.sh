@@ -1,0 +1,58 @@
+#!/bin/sh
+# Executed instructions per step on each emulated target (make bench): every line of build/cross/bench/manifest
+# names a target, a level, a mode (ctrl: dp_ctrl_step, cereb: dp_cereb_step, f32: the float32 cerebellum) and
+# two run lengths; both images run under QEMU with one "Trace" line per executed instruction
+# (scripts/cross_qemu.sh), and the difference of the counts over the difference of the lengths is one step's
+# cost (start-up, the recording of the inputs and the output cancel). Per basis: divided by the 50 bases.
+set -eu
+XC=build/cross
+manifest=$XC/bench/manifest
+[ -f "$manifest" ] || { echo "cross_bench.sh: no $manifest (make cross-bench)" >&2; exit 1; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# Instructions one image executes: the trace goes through a FIFO into the counter, never to disk.
+count() { # target image
+  mkfifo "$tmp/fifo"
+  grep -c '^Trace' < "$tmp/fifo" > "$tmp/n" &
+  reader=$!
+  if ! DP_QEMU_TIMEOUT=600 sh scripts/cross_qemu.sh "$1" "$2" "$tmp/fifo" 2> "$tmp/err"; then
+    wait $reader || true
+    rm -f "$tmp/fifo"
+    echo "cross_bench.sh: $2 failed: $(cat "$tmp/err")" >&2
+    return 1
+  fi
+  wait $reader || true
+  rm -f "$tmp/fifo"
+  grep -q DPDONE "$tmp/err" || { echo "cross_bench.sh: $2 did not finish" >&2; return 1; }
+  cat "$tmp/n"
+}
+
+while read -r target opt mode k1 k2; do
+  n1=$(count "$target" "$XC/$target-$opt/bench-$mode-$k1.elf")
+  n2=$(count "$target" "$XC/$target-$opt/bench-$mode-$k2.elf")
+  name=$target; [ "$opt" = O2 ] || name=${target}_$opt
+  per=$(awk -v a="$n1" -v b="$n2" -v k1="$k1" -v k2="$k2" 'BEGIN { printf "%.1f", (b - a) / (k2 - k1) }')
+  basis=$(awk -v p="$per" 'BEGIN { printf "%.1f", p / 50 }')
+  case $mode in
+    ctrl)
+      echo "BENCH ${name}_ctrl_step_instructions $per instr/step"
+      echo "BENCH ${name}_instructions_per_basis $basis instr/basis" ;;
+    cereb)
+      echo "BENCH ${name}_cereb_step_instructions $per instr/step"
+      echo "BENCH ${name}_cereb_instructions_per_basis $basis instr/basis"
+      echo "$target $per" >> "$tmp/fixed" ;;
+    f32)
+      echo "BENCH ${name}_f32_cereb_step_instructions $per instr/step"
+      echo "BENCH ${name}_f32_instructions_per_basis $basis instr/basis"
+      echo "$target $per" >> "$tmp/float" ;;
+  esac
+done < "$manifest"
+
+# Fixed point against float32, the cerebellum step alone, both at -O2.
+if [ -f "$tmp/float" ]; then
+  while read -r target f; do
+    x=$(awk -v t="$target" '$1 == t { v = $2 } END { print v }' "$tmp/fixed")
+    [ -z "$x" ] || echo "BENCH ${target}_f32_over_fixed $(awk -v f="$f" -v x="$x" 'BEGIN { printf "%.1f", f / x }') x"
+  done < "$tmp/float"
+fi
