@@ -90,12 +90,9 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": %s:0:0: %s\n", config ? config : "(built-in default)", why);
         return 2;
     }
-    static dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
-    static uint8_t cs_ring[DP_CEREB_MAX_DELAY];
-    static int32_t cr_ring[DP_CEREB_MAX_DELAY];
-    dp_cereb_mem_t mem = {basis, DP_CEREB_MAX_BASES, cs_ring, cr_ring, DP_CEREB_MAX_DELAY};
+    static dp_cereb_storage_t mem;
     static dp_cereb_t c;
-    if (dp_cereb_init(&c, &cc, mem) != DP_OK) {
+    if (dp_cereb_init(&c, &cc, dp_cereb_storage_mem(&mem)) != DP_OK) {
         fprintf(stderr, PROG ": the cerebellum refused the config\n");
         return 2;
     }

@@ -1,5 +1,7 @@
 /* Host cost of one cerebellum step (default config): wall time here, instructions under callgrind (scripts/bench.sh). */
 #include <stdio.h>
+
+#include "bench_clock.h"
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -7,13 +9,6 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
-
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 int main(int argc, char **argv)
 {
@@ -29,15 +24,13 @@ int main(int argc, char **argv)
     dp_cereb_config_t cc;
     if (dp_coeffs_cereb(&cfg, &cc, NULL) != DP_OK)
         return 1;
-    static dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
-    static uint8_t csr[DP_CEREB_MAX_DELAY];
-    static int32_t crr[DP_CEREB_MAX_DELAY];
-    dp_cereb_mem_t mem = {basis, DP_CEREB_MAX_BASES, csr, crr, DP_CEREB_MAX_DELAY};
+    static dp_cereb_storage_t storage;
+    dp_cereb_mem_t mem = dp_cereb_storage_mem(&storage);
     static dp_cereb_t c;
     if (dp_cereb_init(&c, &cc, mem) != DP_OK)
         return 1;
     uint32_t s = 1, sum = 0;
-    double t0 = now_s();
+    double t0 = dp_bench_now_s();
     for (long k = 0; k < steps; ++k) {
         s ^= s << 13, s ^= s >> 17, s ^= s << 5;
         uint8_t cs = (uint8_t)(0x1Fu >> (s % 6u));
@@ -46,7 +39,7 @@ int main(int argc, char **argv)
         dp_cereb_step(&c, cs, us, &out);
         sum += (uint32_t)out.cr_q30;
     }
-    double dt = now_s() - t0;
+    double dt = dp_bench_now_s() - t0;
     if (timing) {
         printf("BENCH cereb_step_ns %.1f ns\n", 1e9 * dt / (double)steps);
         printf("BENCH cereb_steps_per_s %.0f steps/s\n", (double)steps / dt);

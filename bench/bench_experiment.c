@@ -1,16 +1,11 @@
 /* Closed-loop speed: iterations per second of an adaptive run (physics, kinematics, core, teacher), no rendering. */
 #include <stdio.h>
+
+#include "bench_clock.h"
 #include <time.h>
 
 #include "dacpaint/config.h"
 #include "dacpaint/experiment.h"
-
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 int main(void)
 {
@@ -26,12 +21,12 @@ int main(void)
             fprintf(stderr, "bench_experiment: %s\n", err);
             return 1;
         }
-        double t0 = now_s();
+        double t0 = dp_bench_now_s();
         dp_run_execute(run, NULL, NULL);
-        double t1 = now_s();
+        double t1 = dp_bench_now_s();
         dp_metrics_t m;
         dp_metrics_compute(dp_run_trace(run), &cfg, &m);
-        metrics_time += now_s() - t1;
+        metrics_time += dp_bench_now_s() - t1;
         run_time += t1 - t0;
         iters += (long)dp_run_trace(run)->n;
         dp_run_destroy(run);

@@ -1,6 +1,8 @@
 /* Wall-clock rate of the analytic IK of the planar iCub arm over random points of the working area. */
 #include <stdint.h>
 #include <stdio.h>
+
+#include "bench_clock.h"
 #include <stdlib.h>
 #include <time.h>
 
@@ -8,13 +10,6 @@
 
 #define N_POINTS 4096  /* distinct random targets, cycled */
 #define N_SOLVES 400000
-
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 int main(void)
 {
@@ -32,7 +27,7 @@ int main(void)
        apart it is admissible about half the time; the other half takes the full search over the limit angles. */
     double q[3] = {0.0, 0.0, 0.0}, phi = 0.0, sum = 0.0;
     long fast = 0, failed = 0;
-    double t0 = now_s();
+    double t0 = dp_bench_now_s();
     for (long n = 0; n < N_SOLVES; n++) {
         const double *p = pts[n % N_POINTS];
         if (dp_kin_ik(&arm, p, phi, q) != DP_KIN_OK)
@@ -42,7 +37,7 @@ int main(void)
         phi = phi_new;
         sum += q[1];
     }
-    double dt = now_s() - t0;
+    double dt = dp_bench_now_s() - t0;
     printf("BENCH icub_kin_ik_per_s %.0f solves/s\n", (double)N_SOLVES / dt);
     fprintf(stderr, "bench_icub_kin: %d solves, %.1f%% kept the previous hand angle, %ld failed, checksum %.6f\n",
             N_SOLVES, 100.0 * (double)fast / N_SOLVES, failed, sum);

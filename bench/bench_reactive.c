@@ -1,5 +1,7 @@
 /* Host cost of the reactive layer's step and of the whole controller step (default config), for callgrind. */
 #include <stdio.h>
+
+#include "bench_clock.h"
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -7,13 +9,6 @@
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
 #include "dacpaint/reactive.h"
-
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 int main(int argc, char **argv)
 {
@@ -29,17 +24,15 @@ int main(int argc, char **argv)
     dp_reactive_config_t rc;
     if (dp_coeffs_cereb(&cfg, &cc, NULL) != DP_OK || dp_coeffs_reactive(&cfg, 1, &rc, NULL) != DP_OK)
         return 1;
-    static dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
-    static uint8_t csr[DP_CEREB_MAX_DELAY];
-    static int32_t crr[DP_CEREB_MAX_DELAY];
-    dp_cereb_mem_t mem = {basis, DP_CEREB_MAX_BASES, csr, crr, DP_CEREB_MAX_DELAY};
+    static dp_cereb_storage_t storage;
+    dp_cereb_mem_t mem = dp_cereb_storage_mem(&storage);
     static dp_ctrl_t c;
     if (dp_ctrl_init(&c, &cc, mem, &rc, 1) != DP_OK)
         return 1;
     /* The pen follows its target an eighth of the way per step; the distance is to a 10 cm square. */
     int32_t x[2] = {0, 0};
     uint32_t sum = 0;
-    double t0 = now_s();
+    double t0 = dp_bench_now_s();
     for (long k = 0; k < steps; ++k) {
         int32_t ax = x[0] < 0 ? -x[0] : x[0], ay = x[1] < 0 ? -x[1] : x[1];
         int32_t m = ax > ay ? ax : ay, half = 838861; /* 5 cm, Q24 */
@@ -50,7 +43,7 @@ int main(int argc, char **argv)
         x[1] += (out.target_q24[1] - x[1]) / 8;
         sum += (uint32_t)out.h_q30;
     }
-    double dt = now_s() - t0;
+    double dt = dp_bench_now_s() - t0;
     if (timing)
         printf("BENCH ctrl_step_ns %.1f ns\n", 1e9 * dt / (double)steps);
     else

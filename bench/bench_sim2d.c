@@ -1,16 +1,11 @@
 /* Benchmark of the simulated arm: physics iterations (one period, 10 Box2D substeps) per second. */
 #include <math.h>
 #include <stdio.h>
+
+#include "bench_clock.h"
 #include <time.h>
 
 #include "dacpaint/sim2d.h"
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 int main(void)
 {
@@ -24,7 +19,7 @@ int main(void)
     /* A joint-space sweep that keeps all three motors working, well inside the limits. */
     const long iters = 100000;
     double checksum = 0.0;
-    double t0 = now_s();
+    double t0 = dp_bench_now_s();
     for (long k = 0; k < iters; k++) {
         double t = (double)k * def.period, q_ref[3], qdot_ref[3];
         for (int i = 0; i < 3; i++) {
@@ -37,7 +32,7 @@ int main(void)
         dp_arm2d_tip(arm, tip);
         checksum += tip[0];
     }
-    double dt = now_s() - t0;
+    double dt = dp_bench_now_s() - t0;
     dp_arm2d_destroy(arm);
     printf("BENCH sim2d_arm_iter_per_s %.0f iter/s\n", (double)iters / dt);
     /* The checksum keeps the loop from being optimised away and shows the run was the usual one. */

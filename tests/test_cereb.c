@@ -15,9 +15,7 @@
 /* A cerebellum with its own maximum-capacity memory. */
 typedef struct {
     dp_cereb_t c;
-    dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
-    uint8_t cs_ring[DP_CEREB_MAX_DELAY];
-    int32_t cr_ring[DP_CEREB_MAX_DELAY];
+    dp_cereb_storage_t m;
 } cereb_box_t;
 
 static void box_init(cereb_box_t *b, const dp_config_t *cfg)
@@ -25,8 +23,7 @@ static void box_init(cereb_box_t *b, const dp_config_t *cfg)
     dp_cereb_config_t fc;
     const char *why = NULL;
     CU_ASSERT_FATAL(dp_coeffs_cereb(cfg, &fc, &why) == DP_OK);
-    dp_cereb_mem_t mem = {b->basis, DP_CEREB_MAX_BASES, b->cs_ring, b->cr_ring, DP_CEREB_MAX_DELAY};
-    CU_ASSERT_FATAL(dp_cereb_init(&b->c, &fc, mem) == DP_OK);
+    CU_ASSERT_FATAL(dp_cereb_init(&b->c, &fc, dp_cereb_storage_mem(&b->m)) == DP_OK);
 }
 
 static void set_log_taus(dp_config_t *cfg, int n, double lo, double hi, double ratio)
@@ -391,7 +388,7 @@ static void test_init_rejects(void)
     static cereb_box_t b;
     box_init(&b, &cfg);
     dp_cereb_config_t fc = b.c.cfg;
-    dp_cereb_mem_t mem = {b.basis, 49, b.cs_ring, b.cr_ring, DP_CEREB_MAX_DELAY};
+    dp_cereb_mem_t mem = {b.m.basis, 49, b.m.cs_ring, b.m.cr_ring, DP_CEREB_MAX_DELAY};
     dp_cereb_t c;
     CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_CAPACITY);
     mem.n_basis = 50;
@@ -458,7 +455,7 @@ static void test_save_load(void)
             diff += oa.cr_q30 != ob.cr_q30 || oa.e_q30 != ob.e_q30;
         }
         CU_ASSERT_EQUAL(diff, 0);
-        CU_ASSERT_EQUAL(memcmp(a.basis, b.basis, sizeof a.basis), 0);
+        CU_ASSERT_EQUAL(memcmp(a.m.basis, b.m.basis, sizeof a.m.basis), 0);
 
         /* Refusals leave the target unchanged. */
         size_t m = dp_cereb_save(&a.c, img, sizeof img);
@@ -476,7 +473,7 @@ static void test_save_load(void)
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_FORMAT);
         CU_ASSERT_EQUAL(fresh.c.k, 0u);
         for (unsigned i = 0; i < 5u * fresh.c.cfg.n_replicas; ++i)
-            CU_ASSERT_EQUAL(fresh.basis[i].w, 0);
+            CU_ASSERT_EQUAL(fresh.m.basis[i].w, 0);
         /* Another config: refused. */
         dp_config_t other = cfg;
         other.eta *= 2;

@@ -12,6 +12,7 @@
 #include "dacpaint/experiment.h"
 #include "dacpaint/trace.h"
 #include "support/cu_run.h"
+#include "support/run_cmd.h"
 
 /* The trace golden hash of the short closed-loop run below; update it only for an intended change of behaviour. */
 #define GOLDEN_TRACE_HASH 0x77cee1b6u
@@ -233,24 +234,10 @@ static void test_bad_configs(void)
 
 /* ---- paint_sim, as a user runs it ---- */
 
-static char bin[512];
-
-/* Runs a shell command; returns its exit status and the first line of its stderr in line. */
+/* Runs a shell command; its exit status, and the first line of its stderr in line. */
 static int sh(const char *cmd, char *line, size_t n)
 {
-    char full[2048];
-    snprintf(full, sizeof full, "%s 2>/tmp/dp_exp_stderr >/dev/null", cmd);
-    int st = system(full);
-    if (line) {
-        line[0] = '\0';
-        FILE *f = fopen("/tmp/dp_exp_stderr", "r");
-        if (f) {
-            if (!fgets(line, (int)n, f))
-                line[0] = '\0';
-            fclose(f);
-        }
-    }
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return dp_test_sh(cmd, line, n, NULL);
 }
 
 static void test_paint_sim_bad_usage(void)
@@ -259,7 +246,7 @@ static void test_paint_sim_bad_usage(void)
     const char *bad[] = {"--runs 0", "--runs x", "--iterations -3", "--seed 99999999999", "--condition both2",
                          "--frobnicate", "--config", "--config /nonexistent.yaml"};
     for (unsigned i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
-        snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out /tmp/dp_exp_never %s", bin, bad[i]);
+        snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out /tmp/dp_exp_never %s", dp_test_bin(), bad[i]);
         CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
         CU_ASSERT(strncmp(line, "paint_sim: ", 11) == 0);
     }
@@ -269,7 +256,7 @@ static void test_paint_sim_bad_usage(void)
     fputs("experiment:\n  runs: 2\ncerebellum:\n  eta: lots\n", f);
     fclose(f);
     snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out /tmp/dp_exp_never --config /tmp/dp_exp_bad.yaml",
-             bin);
+             dp_test_bin());
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
     CU_ASSERT(strncmp(line, "paint_sim: /tmp/dp_exp_bad.yaml:4:8: ", 37) == 0);
     printf("\n    %s", line);
@@ -281,7 +268,7 @@ static void test_paint_sim_bad_usage(void)
 static void test_paint_sim_unwritable(void)
 {
     char cmd[1024], line[512];
-    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out /proc/dp_exp_nowhere", bin);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out /proc/dp_exp_nowhere", dp_test_bin());
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 1);
     CU_ASSERT(strstr(line, "paint_sim: /proc/dp_exp_nowhere") == line);
     printf("\n    %s", line);
@@ -293,7 +280,7 @@ static void test_paint_sim_outputs(void)
     const char *dir = "/tmp/dp_exp_out";
     snprintf(cmd, sizeof cmd,
              "rm -rf %s && %s/paint_sim --quiet --no-render --runs 2 --iterations 400 --out %s --save-weights %s/w.bin",
-             dir, bin, dir, dir);
+             dir, dp_test_bin(), dir, dir);
     CU_ASSERT_EQUAL_FATAL(sh(cmd, line, sizeof line), 0);
     const char *files[] = {"summary.csv", "config.yaml", "trace_reactive_0.csv", "trace_reactive_1.csv",
                            "trace_adaptive_0.csv", "trace_adaptive_1.csv", "w.bin"};
@@ -317,20 +304,20 @@ static void test_paint_sim_outputs(void)
     CU_ASSERT_EQUAL(rows, 4);
     /* The effective config reads back; a second run from it gives the same summary. */
     uint32_t h1 = file_hash(path);
-    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --config %s/config.yaml --out %s/again", bin, dir, dir);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --config %s/config.yaml --out %s/again", dp_test_bin(), dir, dir);
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 0);
     snprintf(path, sizeof path, "%s/again/summary.csv", dir);
     CU_ASSERT_EQUAL(file_hash(path), h1);
     /* The saved weights load; a file of another config is refused with exit 2. */
     snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --runs 1 --iterations 100 --load-weights %s/w.bin --out %s/cont",
-             bin, dir, dir);
+             dp_test_bin(), dir, dir);
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 0);
     FILE *y = fopen("/tmp/dp_exp_other.yaml", "w");
     CU_ASSERT_FATAL(y != NULL);
     fputs("cerebellum:\n  replicas: 4\n", y);
     fclose(y);
     snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --config /tmp/dp_exp_other.yaml --load-weights %s/w.bin --out %s/x",
-             bin, dir, dir);
+             dp_test_bin(), dir, dir);
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
     CU_ASSERT(strstr(line, "w.bin") != NULL);
     remove("/tmp/dp_exp_other.yaml");
@@ -341,8 +328,6 @@ static void test_paint_sim_outputs(void)
 
 int main(void)
 {
-    const char *b = getenv("DP_BIN");
-    snprintf(bin, sizeof bin, "%s", b ? b : "build/bin");
     if (CU_initialize_registry() != CUE_SUCCESS)
         return 1;
     CU_pSuite s = CU_add_suite("experiment", NULL, NULL);

@@ -292,10 +292,8 @@ static void run_ctrl(int adaptive, uint32_t seed, int32_t *targets, int n)
     dp_config_default(&cfg);
     dp_cereb_config_t cc;
     CU_ASSERT_FATAL(dp_coeffs_cereb(&cfg, &cc, NULL) == DP_OK);
-    static dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
-    static uint8_t csr[DP_CEREB_MAX_DELAY];
-    static int32_t crr[DP_CEREB_MAX_DELAY];
-    dp_cereb_mem_t mem = {basis, DP_CEREB_MAX_BASES, csr, crr, DP_CEREB_MAX_DELAY};
+    static dp_cereb_storage_t storage;
+    dp_cereb_mem_t mem = dp_cereb_storage_mem(&storage);
     dp_reactive_config_t rc;
     CU_ASSERT_FATAL(dp_coeffs_reactive(&cfg, seed, &rc, NULL) == DP_OK);
     static dp_ctrl_t c;

@@ -5,15 +5,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 
 #include "dacpaint/config.h"
 #include "dacpaint/num.h"
 #include "dacpaint/replay.h"
 #include "support/cereb_ref.h"
 #include "support/cu_run.h"
-
-static char bin[512];
+#include "support/run_cmd.h"
 
 static int parse(const char *line, dp_replay_row_t *r, char *err)
 {
@@ -71,17 +69,9 @@ static void test_parser(void)
 static int replay(const char *config, const char *in_path, const char *out_path, char *line, size_t n)
 {
     char cmd[2048];
-    snprintf(cmd, sizeof cmd, "%s/cereb_replay %s %s < %s > %s 2>/tmp/dp_replay_err", bin, config ? "--config" : "",
+    snprintf(cmd, sizeof cmd, "%s/cereb_replay %s %s < %s > %s", dp_test_bin(), config ? "--config" : "",
              config ? config : "", in_path, out_path);
-    int st = system(cmd);
-    line[0] = '\0';
-    FILE *f = fopen("/tmp/dp_replay_err", "r");
-    if (f) {
-        if (!fgets(line, (int)n, f))
-            line[0] = '\0';
-        fclose(f);
-    }
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return dp_test_sh(cmd, line, n, NULL);
 }
 
 /* Writes the structured stream of CS (from a wandering distance) and US (following the CS) as replay input. */
@@ -213,8 +203,6 @@ static void test_bad_input(void)
 
 int main(void)
 {
-    const char *b = getenv("DP_BIN");
-    snprintf(bin, sizeof bin, "%s", b ? b : "build/bin");
     if (CU_initialize_registry() != CUE_SUCCESS)
         return 1;
     CU_pSuite s = CU_add_suite("replay", NULL, NULL);

@@ -46,6 +46,22 @@ typedef struct {
     size_t n_ring;
 } dp_cereb_mem_t;
 
+/*
+ * Memory for the largest config (DP_CEREB_MAX_*, 3.7 KiB), for a host that does not size it per
+ * config; a firmware image declares just what its config needs instead.
+ */
+typedef struct {
+    dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
+    uint8_t cs_ring[DP_CEREB_MAX_DELAY];
+    int32_t cr_ring[DP_CEREB_MAX_DELAY];
+} dp_cereb_storage_t;
+
+static inline dp_cereb_mem_t dp_cereb_storage_mem(dp_cereb_storage_t *s)
+{
+    dp_cereb_mem_t m = {s->basis, DP_CEREB_MAX_BASES, s->cs_ring, s->cr_ring, DP_CEREB_MAX_DELAY};
+    return m;
+}
+
 /* Saturation and clamp counters: every clamp the core makes is counted in exactly one of these. */
 typedef struct {
     uint32_t w_sat;     /* weight updates clamped to ±w_max */

@@ -25,9 +25,7 @@ struct dp_run {
     dp_mjc_t mjc;
     dp_arm2d_t *arm;
     dp_ctrl_t ctrl;
-    dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];
-    uint8_t cs_ring[DP_CEREB_MAX_DELAY];
-    int32_t cr_ring[DP_CEREB_MAX_DELAY];
+    dp_cereb_storage_t cereb_mem;
     int32_t switch_home_q24[2]; /* home from the switch on */
     dp_trace_t trace;
 };
@@ -76,8 +74,7 @@ dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t se
     for (int a = 0; a < 2; ++a)
         if (r->switch_home_q24[a] < rc.area_min_q24[a] || r->switch_home_q24[a] > rc.area_max_q24[a])
             return fail(r, err, err_len, "experiment.switch.home: outside the working area");
-    dp_cereb_mem_t mem = {r->basis, DP_CEREB_MAX_BASES, r->cs_ring, r->cr_ring, DP_CEREB_MAX_DELAY};
-    if (dp_ctrl_init(&r->ctrl, &cc, mem, &rc, cond == DP_COND_ADAPTIVE) != DP_OK)
+    if (dp_ctrl_init(&r->ctrl, &cc, dp_cereb_storage_mem(&r->cereb_mem), &rc, cond == DP_COND_ADAPTIVE) != DP_OK)
         return fail(r, err, err_len, "controller config refused by the core");
 
     /* The person, and the table's sensor noise, on streams of their own. */
@@ -213,7 +210,7 @@ size_t dp_run_weights(const dp_run_t *r, double *w, size_t cap)
 {
     size_t n = (size_t)DP_CEREB_N_CS * r->ctrl.cereb.cfg.n_replicas;
     for (size_t b = 0; b < n && b < cap; ++b)
-        w[b] = dp_q28_to_double(r->basis[b].w);
+        w[b] = dp_q28_to_double(r->cereb_mem.basis[b].w);
     return n;
 }
 
