@@ -201,6 +201,7 @@ int main(int argc, char **argv)
     printf("The paper's numbers are from one person and a real iCub, ours from the simulated teacher and arm\n"
            "(docs/simulation.md), %d reactive and %d adaptive runs with the default config (configs/default.yaml).\n\n",
            count(&def, 0), count(&def, 1));
+    printf("Why the numbers agree where they do and differ where they do: [comparison.md](comparison.md).\n\n");
     printf("## The paper's figures (model.md §4) and ours\n\n");
     printf("| what | paper (10 runs each, real iCub) | this simulation |\n|---|---|---|\n");
     printf("| US episode width, reactive | 40.4 ± 33.0 iterations | %.1f ± %.1f iterations |\n", wr, wrs);

@@ -114,8 +114,6 @@ static void t_replicas_max(dp_config_t *c)
 {
     /* 160 bases at 7.99 each: the largest sum the CR accumulator has to hold. */
     c->replicas = DP_CONFIG_MAX_REPLICAS;
-    dp_config_t d;
-    dp_config_default(&d);
     for (int j = 0; j < c->replicas; ++j) {
         c->tau_decay[j] = 0.05 * pow(20.0, j / (double)(c->replicas - 1));
         c->tau_rise[j] = 0.2 * c->tau_decay[j];
@@ -490,7 +488,8 @@ static void test_soak(void)
         CU_ASSERT(t.us_out > 0 && t.h_out > 0);
         CU_ASSERT(rs->explore_clipped > 0 && rs->home_clipped > 0); /* the extreme positions did reach the clips */
         CU_ASSERT_EQUAL(box.ctrl.cereb.k, (uint32_t)per_case);
-        if (box.ctrl.cereb.cfg.eta_q31 > 0) {
+        /* Learning needs a rate and a CS that can come on (with every threshold at 0 none does). */
+        if (box.ctrl.cereb.cfg.eta_q31 > 0 && box.ctrl.cereb.cfg.threshold_q24[DP_CEREB_N_CS - 1] > 0) {
             /* The drive regime pushes the weights into +w_max, and the clamp is counted. */
             CU_ASSERT(cs->w_sat > 0);
             CU_ASSERT_EQUAL(t.w_max_seen, box.ctrl.cereb.cfg.w_max_q28);
@@ -840,7 +839,7 @@ static void test_programs_bad_configs(void)
     int refused = 0, accepted = 0, failures = 0;
     for (int i = 0; i < n; ++i) {
         char path[300], args[800], expect[700];
-        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        snprintf(path, sizeof path, "%.40s/%.127s", dir, names[i]);
         dp_config_t cfg;
         dp_config_default(&cfg);
         dp_config_error_t err;
@@ -895,7 +894,7 @@ static void test_replay_bad_rows(void)
     int bad_files = 0, good_files = 0, failures = 0;
     for (int i = 0; i < n; ++i) {
         char path[300];
-        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        snprintf(path, sizeof path, "%.40s/%.127s", dir, names[i]);
         size_t len = slurp(path, text, sizeof text);
         /* The library's verdict, line by line. */
         long bad_line = 0, rows = 0;
@@ -1106,8 +1105,8 @@ static void test_paint_sim_killed(void)
         if (!strcmp(names_k[i], ".") || !strcmp(names_k[i], ".."))
             continue;
         char a[400], b[400];
-        snprintf(a, sizeof a, "%s/%s", dir, names_k[i]);
-        snprintf(b, sizeof b, "%s/%s", ref, names_k[i]);
+        snprintf(a, sizeof a, "%.200s/%.127s", dir, names_k[i]);
+        snprintf(b, sizeof b, "%.200s/%.127s", ref, names_k[i]);
         if (is_temporary_of(names_k[i], (long)pid)) {
             ++temporaries;
         } else if (exists(b) && same_bytes(a, b)) {
@@ -1136,8 +1135,8 @@ static void test_paint_sim_killed(void)
             continue;
         }
         char a[400], b[400];
-        snprintf(a, sizeof a, "%s/%s", dir, names_dir[i]);
-        snprintf(b, sizeof b, "%s/%s", ref, names_dir[i]);
+        snprintf(a, sizeof a, "%.200s/%.127s", dir, names_dir[i]);
+        snprintf(b, sizeof b, "%.200s/%.127s", ref, names_dir[i]);
         ++finals;
         if (!same_bytes(a, b)) {
             ++differ;
