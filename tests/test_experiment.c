@@ -325,6 +325,43 @@ static void test_paint_sim_outputs(void)
     CU_ASSERT_NOT_EQUAL(system(cmd), 0);
 }
 
+/* The closed loop with its pictures: a 3000-iteration run of each condition, rendered; then re-rendered
+ * from the saved traces, byte for byte. */
+static void test_paint_sim_pictures(void)
+{
+    char cmd[2048], line[512];
+    const char *dir = "/tmp/dp_exp_pic";
+    snprintf(cmd, sizeof cmd, "rm -rf %s && %s/paint_sim --quiet --runs 1 --out %s", dir, dp_test_bin(), dir);
+    CU_ASSERT_EQUAL_FATAL(sh(cmd, line, sizeof line), 0);
+    const char *pngs[] = {"paint_reactive_0.png", "paint_adaptive_0.png", "fig_trace.png", "fig_feedback.png",
+                          "fig_weights.png"};
+    char path[512];
+    for (unsigned i = 0; i < sizeof pngs / sizeof pngs[0]; ++i) {
+        snprintf(path, sizeof path, "%s/%s", dir, pngs[i]);
+        FILE *f = fopen(path, "rb");
+        CU_ASSERT_PTR_NOT_NULL_FATAL(f);
+        unsigned char sig[8] = {0};
+        CU_ASSERT_EQUAL(fread(sig, 1, 8, f), 8u);
+        fclose(f);
+        CU_ASSERT(memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0);
+    }
+    snprintf(path, sizeof path, "%s/trace_adaptive_0.csv", dir);
+    dp_trace_t t = {0};
+    char err[128];
+    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&t, path, err, sizeof err), 0);
+    CU_ASSERT_EQUAL(t.n, 3000u);
+    dp_trace_free(&t);
+    snprintf(cmd, sizeof cmd, "%s/render_trace --out %s/again %s/trace_reactive_0.csv %s/trace_adaptive_0.csv",
+             dp_test_bin(), dir, dir, dir);
+    CU_ASSERT_EQUAL_FATAL(sh(cmd, line, sizeof line), 0);
+    for (unsigned i = 0; i < 4; ++i) {
+        char again[600];
+        snprintf(path, sizeof path, "%s/%s", dir, pngs[i]);
+        snprintf(again, sizeof again, "%s/again/%s", dir, pngs[i]);
+        CU_ASSERT_EQUAL(file_hash(path), file_hash(again));
+    }
+}
+
 int main(void)
 {
     if (CU_initialize_registry() != CUE_SUCCESS)
@@ -339,5 +376,6 @@ int main(void)
     CU_add_test(s, "paint_sim: bad usage exits 2 with one line", test_paint_sim_bad_usage);
     CU_add_test(s, "paint_sim: unwritable output folder", test_paint_sim_unwritable);
     CU_add_test(s, "paint_sim: outputs, config round trip, weights", test_paint_sim_outputs);
+    CU_add_test(s, "paint_sim: pictures of a 3000-iteration run, re-rendered identically", test_paint_sim_pictures);
     return dp_cu_run();
 }
