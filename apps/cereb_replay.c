@@ -16,13 +16,16 @@ static const char usage[] = "usage: cereb_replay [--config FILE.yaml] < in.csv >
                             "output header " DP_REPLAY_OUT_HEADER ", one row per input row.\n"
                             "Uses the cerebellum and experiment.period sections of the config.\n";
 
-/* Reads one line into buf (without the newline). 1: a line; 0: end of input; -1: too long (rest skipped). */
-static int read_line(FILE *in, char *buf, size_t cap, size_t *len)
+/*
+ * Reads one line into buf (without the newline; buf holds max + 1 bytes). 1: a line; 0: end of
+ * input; -1: longer than max bytes (the rest of it skipped).
+ */
+static int read_line(FILE *in, char *buf, size_t max, size_t *len)
 {
     size_t n = 0;
     int c, too_long = 0;
     while ((c = getc(in)) != EOF && c != '\n') {
-        if (n + 1 < cap)
+        if (n < max)
             buf[n++] = (char)c;
         else
             too_long = 1;
@@ -97,10 +100,10 @@ int main(int argc, char **argv)
         return 2;
     }
 
-    char line[DP_REPLAY_MAX_LINE + 2], msg[160];
+    char line[DP_REPLAY_MAX_LINE + 1], msg[160];
     size_t len = 0;
     unsigned long n = 1;
-    int got = read_line(stdin, line, sizeof line, &len);
+    int got = read_line(stdin, line, DP_REPLAY_MAX_LINE, &len);
     if (got == 0) {
         fprintf(stderr, PROG ": line 1: no header (empty input)\n");
         return 2;
@@ -116,7 +119,7 @@ int main(int argc, char **argv)
         return oom();
     if (out_append(&ob, DP_REPLAY_OUT_HEADER "\n") != 0)
         return oom();
-    while ((got = read_line(stdin, line, sizeof line, &len)) != 0) {
+    while ((got = read_line(stdin, line, DP_REPLAY_MAX_LINE, &len)) != 0) {
         ++n;
         dp_replay_row_t row;
         if (got < 0) {

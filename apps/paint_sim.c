@@ -3,12 +3,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include "dacpaint/atomic_file.h"
 #include "dacpaint/config.h"
 #include "dacpaint/experiment.h"
+#include "dacpaint/num.h"
 #include "dacpaint/render.h"
 #include "dacpaint/trace.h"
 
@@ -36,15 +39,11 @@ static int bad_usage(const char *fmt, const char *arg)
     return 2;
 }
 
-/* A whole decimal number in [lo, hi]; the option's value is checked before any work. */
+/* A whole decimal number in [lo, hi], in the config's strict syntax; checked before any work. */
 static int parse_long(const char *s, long long lo, long long hi, long long *out)
 {
-    if (!s || !*s)
-        return -1;
-    errno = 0;
-    char *end = NULL;
-    long long v = strtoll(s, &end, 10);
-    if (errno || *end || v < lo || v > hi)
+    long long v;
+    if (!s || dp_num_parse_integer(s, strlen(s), &v) != DP_NUM_OK || v < lo || v > hi)
         return -1;
     *out = v;
     return 0;
@@ -106,6 +105,31 @@ static int parse_options(int argc, char **argv, options_t *o)
     return 0;
 }
 
+/*
+ * A run killed before its rename leaves "<name>.tmp.<pid>" (atomic_file.h); remove those whose
+ * process is gone, so that a folder holds only whole results after the next run.
+ */
+static void remove_stale_temporaries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        const char *t = strstr(e->d_name, ".tmp.");
+        if (!t || t == e->d_name)
+            continue;
+        char *end = NULL;
+        long pid = strtol(t + 5, &end, 10);
+        if (pid <= 0 || *end != '\0' || (kill((pid_t)pid, 0) == 0 || errno != ESRCH))
+            continue;
+        char path[8192];
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        remove(path);
+    }
+    closedir(d);
+}
+
 /* The output folder exists and takes a file, before any work is done. */
 static int prepare_out_dir(const char *dir)
 {
@@ -127,6 +151,7 @@ static int prepare_out_dir(const char *dir)
             }
             path[i] = c;
         }
+    remove_stale_temporaries(dir);
     snprintf(path, sizeof path, "%s/.paint_sim.probe.%ld", dir, (long)getpid());
     FILE *f = fopen(path, "wb");
     if (!f) {

@@ -2,6 +2,7 @@
 #
 #   make fuzz                 each target for FUZZ_SECONDS (default 60 s), then a summary (runs, cov, exec/s)
 #   make fuzz-short           replays the seed corpus, then FUZZ_SHORT_SECONDS (default 10 s) each; part of `make test`
+#   make fuzz-cov             line coverage (llvm-cov) of the sources over the corpora
 #   make build/fuzz/fuzz_config    one target only
 #
 # The project's sources are compiled again here (not taken from libdacpaint.a) so that the loader and
@@ -35,7 +36,7 @@ FUZZ_OPTS = -timeout=5 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 \
 
 .PHONY: fuzz fuzz-short fuzz-build
 # Built through pattern rules only: keep them, or make deletes them as intermediates after each link.
-.SECONDARY: $(FUZZ_OBJS)
+.SECONDARY: $(FUZZ_OBJS) $(patsubst %,$(FUZZ_DIR)/cov/fuzz_%,$(FUZZ_TARGETS))
 
 $(FUZZ_DIR)/obj/src/cereb/%.o: src/cereb/%.c
 	@mkdir -p $(@D)
@@ -76,6 +77,32 @@ fuzz-short-%: $(FUZZ_DIR)/fuzz_% deps
 
 fuzz: $(patsubst %,fuzz-long-%,$(FUZZ_TARGETS))
 fuzz-short: $(patsubst %,fuzz-short-%,$(FUZZ_TARGETS))
+
+# Line coverage of what the corpora reach (seeds plus what fuzzing added), with clang's source-based coverage.
+FUZZ_COV_DIR := $(FUZZ_DIR)/cov
+FUZZ_COV_SRCS_config := src/config/config.c src/config/config_load.c src/config/config_write.c src/num/num.c \
+  src/sim2d/shape.c
+FUZZ_COV_SRCS_replay := src/replay/replay.c src/num/num.c src/cereb/cereb.c
+$(FUZZ_COV_DIR)/fuzz_%: fuzz/fuzz_%.c $(FUZZ_LIB_SRCS)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  LD    $@ (coverage)")
+	$(Q)$(FUZZ_CC) -O0 -g -std=c11 -D_POSIX_C_SOURCE=200809L -Iinclude -ffp-contract=off -fsanitize=fuzzer \
+	  -fprofile-instr-generate -fcoverage-mapping -o $@ $^ $(FUZZ_LIBS)
+# One process per input, so that an input that fails a check (it aborts) costs only its own profile.
+fuzz-cov-%: $(FUZZ_COV_DIR)/fuzz_% deps
+	@mkdir -p $(FUZZ_DIR)/corpus/$*
+	$(Q)rm -f $(FUZZ_COV_DIR)/$*-*.profraw; failing=0; total=0; \
+	  for f in $(FUZZ_DIR)/corpus/$*/* fuzz/corpus/$*/*; do \
+	    [ -f "$$f" ] || continue; total=$$((total + 1)); \
+	    LLVM_PROFILE_FILE=$(FUZZ_COV_DIR)/$*-%p.profraw $< "$$f" > /dev/null 2>&1 || failing=$$((failing + 1)); \
+	  done; \
+	  llvm-profdata merge -sparse $(FUZZ_COV_DIR)/$*-*.profraw -o $(FUZZ_COV_DIR)/$*.profdata && \
+	  rm -f $(FUZZ_COV_DIR)/$*-*.profraw && \
+	  echo "== fuzz_$*: line coverage over $$total inputs ($$failing fail a check)" && \
+	  llvm-cov report $< -instr-profile=$(FUZZ_COV_DIR)/$*.profdata -show-region-summary=false \
+	    -show-branch-summary=false -show-instantiation-summary=false $(FUZZ_COV_SRCS_$*) | grep -v '^---'
+fuzz-cov: $(patsubst %,fuzz-cov-%,$(FUZZ_TARGETS))
+.PHONY: fuzz-cov
 
 test: fuzz-short
 

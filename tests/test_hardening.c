@@ -59,6 +59,7 @@ static int32_t rnd_range(uint64_t *s, int32_t lo, int32_t hi)
 typedef struct {
     const char *name;
     void (*tweak)(dp_config_t *cfg);
+    int saturates; /* the drive regime must push weights into ±w_max (and w_sat count it) */
 } soak_case_t;
 
 static void t_default(dp_config_t *c)
@@ -132,20 +133,24 @@ static void t_replicas_one(dp_config_t *c)
     c->delta = 0.0;
 }
 
+/*
+ * Without learning (eta 0, or no CS ever on) the weights stay 0. With k_noi = 1 and a small eta
+ * the error US - CR_{k-D} falls to 0 once CR reaches 1, before any weight reaches w_max: no clamp.
+ */
 static const soak_case_t soak_cases[] = {
-    {"default", t_default},
-    {"equal thresholds", t_equal_thresholds},
-    {"zero thresholds", t_zero_thresholds},
-    {"delta 0", t_delta_zero},
-    {"delta at capacity", t_delta_capacity},
-    {"eta 0", t_eta_zero},
-    {"eta 0.5", t_eta_max},
-    {"k_noi 0, epsilon 0", t_knoi_zero},
-    {"k_noi 1, epsilon 0.999", t_knoi_one},
-    {"w_max 1 LSB", t_wmax_tiny},
-    {"w_max 7.99, eta 0.5", t_wmax_max},
-    {"32 replicas, all at max", t_replicas_max},
-    {"1 replica, delta 0", t_replicas_one},
+    {"default", t_default, 1},
+    {"equal thresholds", t_equal_thresholds, 1},
+    {"zero thresholds", t_zero_thresholds, 0},
+    {"delta 0", t_delta_zero, 1},
+    {"delta at capacity", t_delta_capacity, 1},
+    {"eta 0", t_eta_zero, 0},
+    {"eta 0.5", t_eta_max, 1},
+    {"k_noi 0, epsilon 0", t_knoi_zero, 1},
+    {"k_noi 1, epsilon 0.999", t_knoi_one, 0},
+    {"w_max 1 LSB", t_wmax_tiny, 1},
+    {"w_max 7.99, eta 0.5", t_wmax_max, 1},
+    {"32 replicas, all at max", t_replicas_max, 1},
+    {"1 replica, delta 0", t_replicas_one, 1},
 };
 #define N_SOAK_CASES (sizeof soak_cases / sizeof soak_cases[0])
 
@@ -486,17 +491,24 @@ static void test_soak(void)
         CU_ASSERT(rs->explore_clipped <= 2u * rs->explorations);
         CU_ASSERT(rs->home_clipped <= 2u * rs->go_home);
         CU_ASSERT(t.us_out > 0 && t.h_out > 0);
-        CU_ASSERT(rs->explore_clipped > 0 && rs->home_clipped > 0); /* the extreme positions did reach the clips */
+        CU_ASSERT(rs->explore_clipped > 0); /* the extreme positions did reach the clips */
+        /* A go_home clips only with h < 1 (h = 1 leads home exactly): not with epsilon 0.999. */
+        if (cfg.epsilon < 0.99)
+            CU_ASSERT(rs->home_clipped > 0);
         CU_ASSERT_EQUAL(box.ctrl.cereb.k, (uint32_t)per_case);
-        /* Learning needs a rate and a CS that can come on (with every threshold at 0 none does). */
-        if (box.ctrl.cereb.cfg.eta_q31 > 0 && box.ctrl.cereb.cfg.threshold_q24[DP_CEREB_N_CS - 1] > 0) {
-            /* The drive regime pushes the weights into +w_max, and the clamp is counted. */
+        const int learns = box.ctrl.cereb.cfg.eta_q31 > 0 && box.ctrl.cereb.cfg.threshold_q24[DP_CEREB_N_CS - 1] > 0;
+        if (soak_cases[i].saturates) {
+            /* The drive regime pushed the weights into +w_max, and every clamp is counted. */
             CU_ASSERT(cs->w_sat > 0);
             CU_ASSERT_EQUAL(t.w_max_seen, box.ctrl.cereb.cfg.w_max_q28);
         } else {
             CU_ASSERT_EQUAL(cs->w_sat, 0);
+        }
+        if (!learns) {
+            /* CR stays 0, so h leaves [0, 1] exactly when US does. */
             CU_ASSERT_EQUAL(t.w_max_seen, 0);
             CU_ASSERT_EQUAL(cs->cr_high, 0);
+            CU_ASSERT_EQUAL(rs->h_clamp, cs->us_clamp);
         }
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
@@ -1077,7 +1089,7 @@ static void test_paint_sim_killed(void)
     n_ref -= 2; /* . and .. sort first */
     CU_ASSERT_FATAL(n_ref > 10);
 
-    /* The same run again, killed after about 1 s. */
+    /* The same run again, killed midway. */
     char prog[600], out_arg[200], cfg_arg[200];
     snprintf(prog, sizeof prog, "%s/paint_sim", bin);
     snprintf(out_arg, sizeof out_arg, "%s", dir);
@@ -1091,7 +1103,9 @@ static void test_paint_sim_killed(void)
               "--out", out_arg, (char *)NULL);
         _exit(127);
     }
-    struct timespec wait = {1, 0};
+    /* About 1 s in, or earlier on a machine where the whole run takes less than 2 s. */
+    double delay = full * 0.55 < 1.0 ? full * 0.55 : 1.0;
+    struct timespec wait = {(time_t)delay, (long)((delay - (double)(time_t)delay) * 1e9)};
     nanosleep(&wait, NULL);
     kill(pid, SIGKILL);
     int st = 0;
@@ -1116,8 +1130,8 @@ static void test_paint_sim_killed(void)
             printf("\n    after the kill: %s is not the fresh run's file", names_k[i]);
         }
     }
-    printf("\n    a full run takes %.2f s (%d files); killed at 1 s (%s): %d whole files, %d temporaries, %d partial",
-           full, n_ref, was_killed ? "by SIGKILL" : "it had finished", whole, temporaries, partial);
+    printf("\n    a full run takes %.2f s (%d files); killed at %.2f s (%s): %d whole files, %d temporaries, %d partial",
+           full, n_ref, delay, was_killed ? "by SIGKILL" : "it had finished", whole, temporaries, partial);
     CU_ASSERT(was_killed);
     CU_ASSERT_EQUAL(partial, 0);
 

@@ -2,7 +2,6 @@
 #ifndef DACPAINT_NUM_H
 #define DACPAINT_NUM_H
 
-#include <locale.h>
 #include <stddef.h>
 
 typedef enum {
@@ -25,9 +24,9 @@ dp_num_status_t dp_num_parse_double(const char *s, size_t len, double *out);
 /* The shortest of %.15g, %.16g, %.17g that reads back to exactly v (inside the locale guard). */
 void dp_num_format_double(double v, char *buf, size_t n);
 
-/* The "C" locale for this thread only (uselocale), whatever setlocale() the program did. */
+/* The "C" locale for this thread only (POSIX uselocale), whatever setlocale() the program did. */
 typedef struct {
-    locale_t c, old;
+    void *c, *old; /* locale_t, kept opaque so that this header needs no POSIX feature macro */
 } dp_num_locale_t;
 int dp_num_locale_enter(dp_num_locale_t *g); /* 0, or -1 when the locale cannot be made */
 void dp_num_locale_leave(dp_num_locale_t *g);

@@ -190,16 +190,42 @@ void dp_cfg_rise_from_ratio(double ratio, const double decay[DP_CONFIG_MAX_REPLI
         rise[j] = ratio * decay[j];
 }
 
+/*
+ * Messages quote the user's keys, values and file names; an error is one line whatever they
+ * hold, so control characters are written as escapes (\n, \t, \xHH), cut at the buffer's end.
+ */
+static void escape_controls(char *s, size_t cap)
+{
+    char out[512];
+    size_t o = 0;
+    for (const unsigned char *p = (const unsigned char *)s; *p && o + 5 < sizeof out; ++p) {
+        if (*p >= 0x20 && *p != 0x7F) {
+            out[o++] = (char)*p;
+        } else if (*p == '\n' || *p == '\t' || *p == '\r') {
+            out[o++] = '\\';
+            out[o++] = *p == '\n' ? 'n' : (*p == '\t' ? 't' : 'r');
+        } else {
+            o += (size_t)snprintf(out + o, sizeof out - o, "\\x%02X", *p);
+        }
+    }
+    out[o] = '\0';
+    size_t n = o < cap - 1 ? o : cap - 1;
+    memcpy(s, out, n);
+    s[n] = '\0';
+}
+
 int dp_cfg_fail(dp_cfg_errctx_t *e, dp_cfg_mark_t where, const char *fmt, ...)
 {
     dp_config_error_t *err = e->err;
     snprintf(err->file, sizeof err->file, "%s", e->file ? e->file : "");
+    escape_controls(err->file, sizeof err->file);
     err->line = where.line;
     err->column = where.line ? where.column : 0;
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(err->message, sizeof err->message, fmt, ap);
     va_end(ap);
+    escape_controls(err->message, sizeof err->message);
     return -1;
 }
 

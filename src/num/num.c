@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <limits.h>
+#include <locale.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -113,21 +114,25 @@ void dp_num_format_double(double v, char *buf, size_t n)
     snprintf(buf, n, "%.17g", v);
 }
 
+/* glibc's locale_t is a pointer, so it travels through the header's void * unchanged. */
+_Static_assert(sizeof(locale_t) == sizeof(void *), "locale_t is not pointer-sized");
+
 int dp_num_locale_enter(dp_num_locale_t *g)
 {
-    g->old = (locale_t)0;
-    g->c = newlocale(LC_ALL_MASK, "C", (locale_t)0);
-    if (g->c == (locale_t)0)
+    g->old = NULL;
+    locale_t c = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+    g->c = c;
+    if (c == (locale_t)0)
         return -1;
-    g->old = uselocale(g->c);
+    g->old = uselocale(c);
     return 0;
 }
 
 void dp_num_locale_leave(dp_num_locale_t *g)
 {
-    if (g->c == (locale_t)0)
+    if (g->c == NULL)
         return;
-    uselocale(g->old);
-    freelocale(g->c);
-    g->c = (locale_t)0;
+    uselocale((locale_t)g->old);
+    freelocale((locale_t)g->c);
+    g->c = NULL;
 }
