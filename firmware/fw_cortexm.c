@@ -81,7 +81,10 @@ __attribute__((section(".vectors"), used)) static const dp_fw_vector_t vectors[1
     dp_fw_fault, /* MemManage (M3+) */
     dp_fw_fault, /* BusFault (M3+) */
     dp_fw_fault, /* UsageFault (M3+) */
-    0, 0, 0, 0,
+    0,
+    0,
+    0,
+    0,
     dp_fw_fault, /* SVCall */
     dp_fw_fault, /* DebugMonitor */
     0,

@@ -21,26 +21,33 @@ void dp_fw_print_hex(const char *label, uint32_t v)
     write_line(label, s);
 }
 
-void dp_fw_print_dec(const char *label, uint32_t v)
+/* v in decimal into the end of s[11]; returns the first digit. */
+static const char *decimal(char s[11], uint32_t v)
 {
-    char s[11];
-    unsigned i = sizeof s - 1;
+    unsigned i = 10;
     s[i] = '\0';
     do {
         s[--i] = (char)('0' + v % 10u);
         v /= 10u;
     } while (v != 0);
-    write_line(label, s + i);
+    return s + i;
+}
+
+void dp_fw_print_dec(const char *label, uint32_t v)
+{
+    char s[11];
+    write_line(label, decimal(s, v));
 }
 
 /* The core's programmer-misuse hook: a board would log and reset; here the run ends with status 2. */
 void dp_assert_failed(const char *file, int line, const char *expr)
 {
+    char s[11];
     dp_fw_write("DPASSERT ");
     dp_fw_write(file);
-    dp_fw_print_dec(":", (uint32_t)line);
-    dp_fw_write(expr);
-    dp_fw_write("\n");
+    dp_fw_write(":");
+    dp_fw_write(decimal(s, (uint32_t)line));
+    write_line("", expr);
     dp_fw_exit(2);
 }
 

@@ -8,7 +8,7 @@ XC_OPTS := Os O2
 
 # Machine flags. The core has no floating point, so the ABI only decides what it links with: M0+ and M3 have no
 # FPU (soft); M4 and M7 use the hard-float ABI with their FPU declared, as M4F/M7 firmware normally is, so the
-# core's objects link into such images; scripts/cross_core.sh checks that they contain no FPU instruction.
+# core's objects link into such images; scripts/cross_forbid.sh checks that they contain no FPU instruction.
 XC_ARCH_m0plus := -mcpu=cortex-m0plus -mthumb -mfloat-abi=soft
 XC_ARCH_m3 := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
 XC_ARCH_m4 := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
@@ -48,7 +48,7 @@ XC_BENCH_ID_f32 := 3
 XC_BENCH_K_ctrl := 50 200
 XC_BENCH_K_cereb := 50 200
 XC_BENCH_K_f32 := 10 40
-# Fixed point at both levels; the float32 comparison at -O2 (its loop is the same at -Os).
+# Fixed point at both levels; the float32 comparison at -O2, against the fixed-point -O2 figures.
 xc_bench_opts = $(if $(filter f32,$(1)),O2,$(XC_OPTS))
 
 xc_objs = $(patsubst %.c,$(XC)/$(1)-$(2)/obj/%.o,$(3))
@@ -68,10 +68,10 @@ $(XC)/$(1)-$(2)/obj/%.o: %.c
 	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(XC_CFLAGS_FW) -c $$< -o $$@
 $(XC)/$(1)-$(2)/golden.elf: $$(XC_GOLDEN_OBJS_$(1)_$(2)) $$(XC_CORE_OBJS_$(1)_$(2)) firmware/cortexm.ld
 	@$$(if $$(Q),echo "  XLD   $$@")
-	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_ld,$(1)) -o $$@ $$(filter %.o,$$^)
+	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_ld,$(1)) -Wl,-Map=$$(@:.elf=.map) -o $$@ $$(filter %.o,$$^)
 $(XC)/$(1)-$(2)/load.elf: $$(XC_LOAD_OBJS_$(1)_$(2)) $$(XC_CORE_OBJS_$(1)_$(2)) firmware/cortexm.ld
 	@$$(if $$(Q),echo "  XLD   $$@")
-	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_ld,$(1)) -o $$@ $$(filter %.o,$$^)
+	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_ld,$(1)) -Wl,-Map=$$(@:.elf=.map) -o $$@ $$(filter %.o,$$^)
 endef
 $(foreach t,$(XC_TARGETS),$(foreach o,$(XC_OPTS),$(eval $(call XC_RULES,$(t),$(o)))))
 
@@ -86,7 +86,7 @@ $(XC)/$(1)-$(2)/bench-$(3)-$(4).elf: $(XC)/$(1)-$(2)/obj/bench-$(3)-$(4).o \
     $$(call xc_objs,$(1),$(2),$$(XC_FW_COMMON) firmware/cereb_f32.c $$(call xc_board,$(1))) \
     $$(XC_CORE_OBJS_$(1)_$(2)) firmware/cortexm.ld
 	@$$(if $$(Q),echo "  XLD   $$@")
-	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_ld,$(1)) -o $$@ $$(filter %.o,$$^)
+	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_ld,$(1)) -Wl,-Map=$$(@:.elf=.map) -o $$@ $$(filter %.o,$$^)
 XC_BENCH_ELFS += $(XC)/$(1)-$(2)/bench-$(3)-$(4).elf
 endef
 $(foreach t,$(XC_TARGETS),$(foreach m,$(XC_BENCH_MODES),$(foreach o,$(call xc_bench_opts,$(m)),\
@@ -122,13 +122,12 @@ XC_GOLDEN_ELFS := $(foreach d,$(XC_DIRS),$(XC)/$(d)/golden.elf)
 XC_LOAD_ELFS := $(foreach d,$(XC_DIRS),$(XC)/$(d)/load.elf)
 
 .PHONY: cross-firmware cross-bench
-# The table: core .text (with its const tables) / .data / .bss, the default config's state, one dp_ctrl_step's
-# worst stack (static call graph), per target and level. Fails on floating point, heap, stdio or division.
-cross: $(XC_CORE_ALL) $(XC_GOLDEN_ELFS)
-	@echo "target   opt    text  data   bss  state(B)  stack(B)  deepest dp_ctrl_step path (frame bytes)"
-	$(Q)fail=0; for d in $(XC_DIRS); do t=$${d%-*}; \
-	  case $$t in rv32) tp=$(XC_RV);; *) tp=$(XC_ARM);; esac; \
-	  sh scripts/cross_core.sh $$t $(XC)/$$d $$tp $(XC)/$$d/golden.elf || fail=1; done; \
+# The table, per target and level: the core objects' .text (with the const tables) / .data / .bss, what a
+# linked image keeps of them (init, step and load: the deployment image), the default config's state, and one
+# dp_ctrl_step's worst stack from the static call graph. Fails on floating point, heap, stdio or division.
+cross: $(XC_CORE_ALL) $(XC_GOLDEN_ELFS) $(XC_LOAD_ELFS)
+	@echo "target   opt    text  data   bss  linked  state(B)  stack(B)  deepest dp_ctrl_step path (frame bytes)"
+	$(Q)fail=0; for d in $(XC_DIRS); do sh scripts/cross_core.sh $${d%-*} $(XC)/$$d || fail=1; done; \
 	  if [ $$fail -ne 0 ]; then echo "cross: the core failed its checks (see above)" >&2; exit 1; fi
 
 cross-firmware: $(XC_GOLDEN_ELFS) $(XC_LOAD_ELFS) $(XC)/tools/weights_to_c $(XC)/gen/golden_weights.bin

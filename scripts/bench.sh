@@ -36,3 +36,8 @@ if [ -x "$BUILD/bin/paint_sim" ]; then
   done
   rm -rf "$tmp"
 fi
+
+# Executed instructions per controller step on each emulated microcontroller (QEMU trace, mk/cross.mk).
+if [ -f build/cross/bench/manifest ]; then
+  sh scripts/cross_bench.sh
+fi

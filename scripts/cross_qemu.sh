@@ -19,4 +19,4 @@ case $target in
   *) echo "cross_qemu.sh: unknown target $target" >&2; exit 2 ;;
 esac
 [ -z "$trace" ] || set -- "$@" -singlestep -d exec,nochain -D "$trace"
-exec timeout -k 5 "${DP_QEMU_TIMEOUT:-120}" "$@" </dev/null
+exec timeout -k 5 "${DP_QEMU_TIMEOUT:-60}" "$@" </dev/null

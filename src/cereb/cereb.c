@@ -142,6 +142,83 @@ static int32_t error_q30(int32_t us_q30, int32_t k_noi_q30, int32_t cr_delayed_q
 }
 
 /*
+ * The forms of the bases' loop below, for the microcontrollers (the results
+ * are those of lowpass_q30, p_to_q16 and weight_update_q28 bit for bit,
+ * for every state value in its documented range, which dp_cereb_load
+ * checks):
+ * - floor(x c / 2^16) is the high word of x (c 2^16): one long multiply
+ *   (UMULL's high register, RV32 MULHU), where fixed.h's wide form also
+ *   shifts; where a 64-bit product is a call (DP_MUL64_IS_CALL) the exact
+ *   16 x 16 forms replace every 64-bit product of the loop;
+ * - the first stages' input is 0 or 2^30 and u <= 2^30, so the direction of
+ *   lowpass_q30 is known: u rises while its CS bit is set, else decays;
+ * - the CR term and the update are products of two int32 (SMLAL, SMULL).
+ * tests/support/golden.c's streams hold them to those on the host and on
+ * every target: the edge stream's committed hash (saturation at both
+ * bounds, w_max up to 7.5) was computed with the loop written with them.
+ */
+static inline uint32_t mulhi_u16(uint32_t x, uint16_t c)
+{
+    return DP_MUL64_IS_CALL ? dp_mulhi_u32_u16_split(x, c) : (uint32_t)(((uint64_t)x * ((uint32_t)c << 16)) >> 32);
+}
+
+/* lowpass_q30 with in = 2^30 (bit set) or 0 (clear), for x <= 2^30. */
+static inline uint32_t rise_q30(uint32_t x, unsigned bit, uint16_t c)
+{
+    return bit ? x + mulhi_u16((uint32_t)DP_Q30_ONE - x, c) : x - mulhi_u16(x, c);
+}
+
+/* lowpass_q30 with the multiply above. */
+static inline uint32_t follow_q30(uint32_t x, uint32_t in_q30, uint16_t c)
+{
+    return in_q30 >= x ? x + mulhi_u16(in_q30 - x, c) : x - mulhi_u16(x - in_q30, c);
+}
+
+/* floor(v / 2^16) of a signed v, by the bias of fixed.h. */
+static inline int32_t floor16_s32(int32_t v)
+{
+    return (int32_t)(((uint32_t)v ^ 0x80000000u) >> 16) - 0x8000;
+}
+
+/* The Σ w q accumulator, Q44: lo + 2^16 hi; hi stays 0 where SMLAL adds w q whole. */
+typedef struct {
+    int64_t lo, hi;
+} cr_acc_t;
+
+/* acc += w q, q = p_to_q16(p) in [0, 2^16]; split: w = 2^16 wh + wl, and wh q, wl q are exact 32-bit products. */
+static inline void cr_add(cr_acc_t *acc, int32_t w, int32_t q)
+{
+    if (DP_MUL64_IS_CALL) {
+        acc->hi += floor16_s32(w) * q;
+        acc->lo += (uint32_t)((uint32_t)w & 0xFFFFu) * (uint32_t)q;
+    } else {
+        acc->lo += (int64_t)w * q;
+    }
+}
+
+/* The learning gain: g, and its split g = 2^16 gh + gl (gl in [0, 2^16)) for the 16 x 16 form. */
+typedef struct {
+    int32_t g, gh;
+    uint32_t gl;
+} gain_t;
+
+/*
+ * floor(g pd / 2^32) as two's complement bits. Split: pd = 2^16 ph + pl and
+ * g pd = 2^32 gh ph + 2^16 (gh pl + gl ph) + gl pl; with M = gh pl + gl ph +
+ * floor(gl pl / 2^16) (|M| < 2^31) the result is gh ph + floor(M / 2^16).
+ */
+static inline uint32_t gain_times_pd_hi(gain_t g, uint32_t pd)
+{
+    if (DP_MUL64_IS_CALL) {
+        const int32_t ph = (int32_t)(pd >> 16);
+        const uint32_t pl = pd & 0xFFFFu;
+        const int32_t m = g.gh * (int32_t)pl + (int32_t)(g.gl * (uint32_t)ph) + (int32_t)((g.gl * pl) >> 16);
+        return (uint32_t)(g.gh * ph) + (uint32_t)floor16_s32(m);
+    }
+    return (uint32_t)((uint64_t)((int64_t)g.g * (int32_t)pd) >> 32);
+}
+
+/*
  * The bases' loop in its common case (D >= 1, learning on): both filter
  * banks, the CR sum with w_k, and the update to w_{k+1}, fused in one pass
  * over the basis structs (each weight is read for the sum before it is
@@ -151,28 +228,42 @@ static int64_t bases_step_learn(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed, i
 {
     const dp_cereb_config_t *cfg = &c->cfg;
     const unsigned n = cfg->n_replicas;
+    const gain_t g = {g_q31, floor16_s32(g_q31), (uint32_t)g_q31 & 0xFFFFu};
     const int32_t w_max = cfg->w_max_q28;
-    uint32_t *w_sat = &c->stats.w_sat;
-    int64_t acc = 0;
+    cr_acc_t acc = {0, 0};
     dp_cereb_basis_t *s = c->mem.basis;
     for (unsigned i = 0; i < DP_CEREB_N_CS; ++i) {
-        const uint32_t in = cs_bit_q30(cs, i), in_d = cs_bit_q30(cs_delayed, i);
+        const unsigned bit = ((unsigned)cs >> i) & 1u, bit_d = ((unsigned)cs_delayed >> i) & 1u;
         for (unsigned j = 0; j < n; ++j, ++s) {
             const uint16_t c_r = cfg->c_rise_u16[j], c_d = cfg->c_decay_u16[j];
-            const uint32_t u = lowpass_q30(s->u, in, c_r);
-            const uint32_t p = lowpass_q30(s->p, u, c_d);
-            const uint32_t ud = lowpass_q30(s->ud, in_d, c_r);
-            const uint32_t pd = lowpass_q30(s->pd, ud, c_d);
+            const uint32_t u = rise_q30(s->u, bit, c_r);
+            const uint32_t p = follow_q30(s->p, u, c_d);
+            const uint32_t ud = rise_q30(s->ud, bit_d, c_r);
+            const uint32_t pd = follow_q30(s->pd, ud, c_d);
             const int32_t w = s->w;
-            acc += (int64_t)w * (int64_t)p_to_q16(p);
+            /* p_to_q16 of a signed copy (p <= 2^30: a shift of a nonnegative value), so both factors are int32. */
+            cr_add(&acc, w, ((int32_t)p + (1 << 13)) >> 14);
+            /*
+             * Δw = round(g pd / 2^33) = floor((hi + 1) / 2), hi = floor(g pd / 2^32): the unsigned shift of
+             * hi + 1 + 2^31 gives Δw + 2^30. |Δw| <= 2^27 (|g|, pd <= 2^30) and |w| <= w_max, so w + Δw can
+             * leave ±w_max only on Δw's side, and that bound minus Δw cannot overflow.
+             */
+            const int32_t dw = (int32_t)((gain_times_pd_hi(g, pd) + 0x80000001u) >> 1) - 0x40000000;
+            int32_t wn;
+            if (dw >= 0 ? w > w_max - dw : w < -w_max - dw) {
+                ++c->stats.w_sat;
+                wn = dw >= 0 ? w_max : -w_max;
+            } else {
+                wn = w + dw;
+            }
             s->u = u;
             s->p = p;
             s->ud = ud;
             s->pd = pd;
-            s->w = weight_update_q28(w, g_q31, pd, w_max, w_sat);
+            s->w = wn;
         }
     }
-    return acc;
+    return acc.lo + acc.hi * 65536;
 }
 
 /* The other cases (no delay, or learning off): the filters and the CR sum; the update, if any, follows. */

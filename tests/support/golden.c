@@ -79,6 +79,54 @@ uint32_t dp_golden_cereb_hash(int iterations)
     return h;
 }
 
+/* One config of dp_golden_edge_hash: the default with the given gain, k_noi (Q30), w_max (Q28) and delay. */
+static uint32_t edge_run(uint32_t h, int32_t k_noi_q30, int32_t w_max_q28, uint16_t delay, int steps)
+{
+    static dp_cereb_t c;
+    static dp_cereb_basis_t basis[50];
+    static uint8_t cs_ring[15];
+    static int32_t cr_ring[15];
+    dp_cereb_config_t cfg = dp_golden_cereb_config;
+    cfg.eta_q31 = 1 << 30; /* 0.5, the largest gain */
+    cfg.k_noi_q30 = k_noi_q30;
+    cfg.w_max_q28 = w_max_q28;
+    cfg.delay = delay;
+    dp_cereb_mem_t mem = {basis, 50, cs_ring, cr_ring, 15};
+    if (dp_cereb_init(&c, &cfg, mem) != DP_OK)
+        return 0;
+    uint32_t rng = 0x9E3779B9u ^ (uint32_t)w_max_q28;
+    uint8_t cs = 0;
+    int32_t us = 0;
+    for (int k = 0; k < steps; ++k) {
+        uint32_t r = xorshift32(&rng);
+        if ((r & 0x7u) == 0) /* a CS bit flips every 8 steps on average */
+            cs = (uint8_t)(cs ^ (1u << ((r >> 3) % 5u)));
+        if (((r >> 8) & 0x3Fu) == 0) { /* a new US level every 64 steps on average */
+            static const int32_t levels[6] = {0, 0, 966367642, 1 << 30, -12345, INT32_MAX};
+            us = levels[(r >> 14) % 6u];
+        }
+        dp_cereb_out_t out;
+        dp_cereb_step(&c, cs, us, &out);
+        h = fnv1a_u32(h, (uint32_t)out.cr_q30);
+        h = fnv1a_u32(h, (uint32_t)out.e_q30);
+    }
+    for (unsigned b = 0; b < 50; ++b)
+        h = fnv1a_u32(h, (uint32_t)basis[b].w);
+    h = fnv1a_u32(h, c.stats.w_sat);
+    h = fnv1a_u32(h, c.stats.cr_low);
+    h = fnv1a_u32(h, c.stats.cr_high);
+    return fnv1a_u32(h, c.stats.us_clamp);
+}
+
+uint32_t dp_golden_edge_hash(void)
+{
+    const int32_t w_limit = INT32_MAX - (1 << 27) - 1; /* Q28 w_max just under 7.5 */
+    uint32_t h = 2166136261u;
+    h = edge_run(h, 1 << 28, 2684355, 3, 3000);  /* k_noi 0.25, w_max 0.01 */
+    h = edge_run(h, 1 << 30, w_limit, 15, 3000); /* k_noi 1 */
+    return edge_run(h, 1 << 30, w_limit + 1, 15, 3000);
+}
+
 /* ---- The controller's closed-loop stream ---- */
 
 /* dp_coeffs_reactive of the default config with seed 1 (test_embedded checks it field by field). */
@@ -170,9 +218,8 @@ uint32_t dp_golden_ctrl_run(dp_golden_ctrl_box_t *box, int iterations, dp_golden
         h = fnv1a_u32(h, (uint32_t)box->basis[b].w);
     const dp_cereb_stats_t *cs = &box->ctrl.cereb.stats;
     const dp_reactive_stats_t *rs = &box->ctrl.reactive.stats;
-    const uint32_t counters[10] = {cs->w_sat,           cs->cr_low,           cs->cr_high,     cs->us_clamp,
-                                   rs->explore_clipped, rs->home_clipped,     rs->h_clamp,     rs->go_home,
-                                   rs->anticipations,   rs->explorations};
+    const uint32_t counters[10] = {cs->w_sat,        cs->cr_low,  cs->cr_high, cs->us_clamp,      rs->explore_clipped,
+                                   rs->home_clipped, rs->h_clamp, rs->go_home, rs->anticipations, rs->explorations};
     for (unsigned i = 0; i < 10; ++i)
         h = fnv1a_u32(h, counters[i]);
     return h;

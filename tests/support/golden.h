@@ -2,9 +2,8 @@
 #ifndef DP_TEST_GOLDEN_H
 #define DP_TEST_GOLDEN_H
 
-#include <stdint.h>
-
 #include <stddef.h>
+#include <stdint.h>
 
 #include "dacpaint/cereb.h"
 #include "dacpaint/reactive.h"
@@ -29,21 +28,36 @@ extern const dp_cereb_config_t dp_golden_cereb_config;
  */
 uint32_t dp_golden_cereb_hash(int iterations);
 
+/*
+ * The cerebellum at its limits: three configs with a large gain (eta = 0.5)
+ * whose weights saturate at both bounds (w_max = 0.01, and w_max at 7.5 - 1
+ * LSB of Q28 and one LSB above it, where 32-bit sums of w and its update
+ * come closest to overflowing), random CS, US at 0, 0.9, 1 and outside
+ * [0, 1]. FNV-1a of every CR_k, e_k, the final weights and the counters.
+ * The committed hash was computed with the bases' loop written with
+ * lowpass_q30 and weight_update_q28 (src/cereb/cereb.c) before it was tuned;
+ * the host and every target must reproduce it.
+ */
+#define DP_GOLDEN_EDGE_HASH 0x2493d5cbu
+uint32_t dp_golden_edge_hash(void);
+
 /* ---- The whole controller (cerebellum + reactive layer) in a closed loop with a small integer plant ---- */
 
 #define DP_GOLDEN_CTRL_ITERATIONS 10000
-/* The committed hash of dp_golden_ctrl_hash(DP_GOLDEN_CTRL_ITERATIONS): host in tests/test_embedded.c, every target under QEMU. */
-#define DP_GOLDEN_CTRL_HASH 0x00000000u
+/* The committed hash of dp_golden_ctrl_hash(DP_GOLDEN_CTRL_ITERATIONS), checked by tests/test_embedded.c. */
+#define DP_GOLDEN_CTRL_HASH 0x32d9e25cu
 /* Deployment: the cerebellum saved after this many iterations is what the load images start from. */
 #define DP_GOLDEN_SAVE_ITERATIONS 5000
 /* The committed hash of a fresh stream continued for DP_GOLDEN_CTRL_ITERATIONS from that saved cerebellum. */
-#define DP_GOLDEN_LOAD_HASH 0x00000000u
+#define DP_GOLDEN_LOAD_HASH 0x2cf83cc5u
 
 /* The default config's sizes: 5 CS x 10 replicas, D = 15. */
 #define DP_GOLDEN_N_BASIS 50
 #define DP_GOLDEN_DELAY 15
 /* Bytes dp_cereb_save writes for the default config. */
-#define DP_GOLDEN_SAVE_BYTES (DP_CEREB_SAVE_HEADER_BYTES + 4u * DP_CEREB_N_CS + 4u * 10u + 12u + 20u * DP_GOLDEN_N_BASIS + 5u * DP_GOLDEN_DELAY + 16u + 4u)
+#define DP_GOLDEN_SAVE_BYTES                                                                                           \
+    (DP_CEREB_SAVE_HEADER_BYTES + 4u * DP_CEREB_N_CS + 4u * (DP_GOLDEN_N_BASIS / DP_CEREB_N_CS) + 12u +                \
+     20u * DP_GOLDEN_N_BASIS + 5u * DP_GOLDEN_DELAY + 16u + 4u)
 
 /* The default reactive config (model.md §2.4, seed 1) in the core's formats, as a firmware image holds it. */
 extern const dp_reactive_config_t dp_golden_reactive_config;
@@ -77,7 +91,8 @@ uint32_t dp_golden_ctrl_run(dp_golden_ctrl_box_t *box, int iterations, dp_golden
 /* dp_golden_ctrl_run of a fresh controller with dp_ctrl_step. Freestanding; state in a static buffer. */
 uint32_t dp_golden_ctrl_hash(int iterations);
 
-/* The same run for `iterations`, then dp_cereb_save of its cerebellum into buf; returns the bytes written (0: cap too small). */
+/* The same run for `iterations`, then dp_cereb_save of its cerebellum into buf; the bytes written (0: cap too small).
+ */
 size_t dp_golden_ctrl_save(int iterations, uint8_t *buf, size_t cap);
 
 /*
