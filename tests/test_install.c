@@ -97,10 +97,10 @@ static int sh(const char *fmt, ...)
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-/* make from the top of the tree, as a user types it: no flags inherited from an enclosing make. */
+/* make from the top of the tree, as a user types it: no flags (nor SAN=1 of the sanitizer pass) inherited from an enclosing make. */
 static int make(const char *target, const char *vars)
 {
-    return sh("env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL make -s --no-print-directory %s %s >> %s/make.log 2>&1", target,
+    return sh("env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL -u SAN -u BUILD make -s --no-print-directory %s %s >> %s/make.log 2>&1", target,
               vars, tmp);
 }
 
