@@ -140,9 +140,12 @@ bench: all $(BENCHES)
 export LSAN_OPTIONS := suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 export GALLIUM_DRIVER := llvmpipe
+# Each suite's CUnit summary row ("tests  total ran passed failed inactive") is kept for the total.
 run-tests: tests
-	$(Q)fail=0; for t in $(TESTS); do \
-	  echo "== $$t"; DP_BIN=$(BUILD)/bin $$t || fail=1; done; \
+	$(Q)fail=0; mkdir -p $(BUILD)/test-logs; rm -f $(BUILD)/test-logs/*.log; for t in $(TESTS); do \
+	  echo "== $$t"; log=$(BUILD)/test-logs/$$(basename $$t).log; \
+	  DP_BIN=$(BUILD)/bin $$t > $$log 2>&1; rc=$$?; cat $$log; \
+	  if [ $$rc -ne 0 ]; then fail=1; echo "dacpaint: $$t exited $$rc"; fi; done; \
 	  if [ $$fail -ne 0 ]; then echo "dacpaint: some suites failed ($(BUILD))"; exit 1; fi
 
 test-host:
@@ -150,7 +153,10 @@ test-host:
 test-san:
 	$(Q)$(MAKE) --no-print-directory SAN=1 run-tests
 
+# After every pass (host, sanitizers, and what mk/*.mk adds): one closing line over all suites.
 test: test-host test-san
+	@cat build/test-logs/*.log build/asan/test-logs/*.log 2>/dev/null | \
+	  awk '$$1 == "tests" && NF >= 6 { p += $$4; f += $$5 } END { printf "tests: %d passed, %d failed\n", p, f }'
 
 run: all
 	$(Q)$(BUILD)/bin/paint_sim --out out
