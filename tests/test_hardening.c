@@ -21,6 +21,7 @@
 #include "dacpaint/reactive.h"
 #include "dacpaint/replay.h"
 #include "support/cu_run.h"
+#include "support/run_cmd.h"
 
 /* Controller steps over all soak configs: fewer under ASan, whose build runs every suite again. */
 #if defined(__SANITIZE_ADDRESS__)
@@ -1028,25 +1029,6 @@ static void test_paint_sim_extreme_config(void)
     CU_ASSERT_EQUAL(out_of_range, 0);
 }
 
-/* Compares two files byte for byte: 1 when equal. */
-static int same_bytes(const char *a, const char *b)
-{
-    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
-    int same = fa && fb;
-    while (same) {
-        int ca = getc(fa), cb = getc(fb);
-        if (ca != cb)
-            same = 0;
-        if (ca == EOF || cb == EOF)
-            break;
-    }
-    if (fa)
-        fclose(fa);
-    if (fb)
-        fclose(fb);
-    return same;
-}
-
 /* A temporary of process pid: "<name>.tmp.<pid>" (dp_atomic_open) or ".paint_sim.probe.<pid>". */
 static int is_temporary_of(const char *name, long pid)
 {
@@ -1123,7 +1105,7 @@ static void test_paint_sim_killed(void)
         snprintf(b, sizeof b, "%.200s/%.127s", ref, names_k[i]);
         if (is_temporary_of(names_k[i], (long)pid)) {
             ++temporaries;
-        } else if (exists(b) && same_bytes(a, b)) {
+        } else if (exists(b) && dp_test_files_equal(a, b)) {
             ++whole;
         } else {
             ++partial;
@@ -1152,7 +1134,7 @@ static void test_paint_sim_killed(void)
         snprintf(a, sizeof a, "%.200s/%.127s", dir, names_dir[i]);
         snprintf(b, sizeof b, "%.200s/%.127s", ref, names_dir[i]);
         ++finals;
-        if (!same_bytes(a, b)) {
+        if (!dp_test_files_equal(a, b)) {
             ++differ;
             printf("\n    after the second run: %s differs from the fresh run's", names_dir[i]);
         }

@@ -2,6 +2,7 @@
 #include "dacpaint/render.h"
 
 #include "support/cu_run.h"
+#include "support/run_cmd.h"
 
 #include <CUnit/CUnit.h>
 #include <errno.h>
@@ -200,24 +201,6 @@ static int darkness(const uint8_t *p)
     return 765 - (p[0] + p[1] + p[2]);
 }
 
-static int files_equal(const char *a, const char *b)
-{
-    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
-    int same = fa && fb;
-    while (same) {
-        int ca = fgetc(fa), cb = fgetc(fb);
-        if (ca != cb)
-            same = 0;
-        if (ca == EOF || cb == EOF)
-            break;
-    }
-    if (fa)
-        fclose(fa);
-    if (fb)
-        fclose(fb);
-    return same;
-}
-
 /* Reads a PNG back through libpng as 8-bit RGB; the caller frees. */
 static uint8_t *read_png(const char *path, int *w, int *h, int *color_type)
 {
@@ -413,7 +396,7 @@ static void test_empty_trace(void)
     out_path(b, sizeof b, "empty_trace.png");
     CU_ASSERT_EQUAL_FATAL(dp_render_painting(R, &s, NULL, a), 0);
     CU_ASSERT_EQUAL_FATAL(dp_render_painting(R, &s, &empty, b), 0);
-    CU_ASSERT(files_equal(a, b));
+    CU_ASSERT(dp_test_files_equal(a, b));
     const uint8_t *img = dp_render_frame(R);
     dp_render_xform_t xf;
     dp_render_painting_xform(&s, NULL, W, H, &xf);
@@ -480,9 +463,9 @@ static void test_identical_bytes(void)
     CU_ASSERT_PTR_NOT_NULL_FATAL(fresh);
     CU_ASSERT_EQUAL(dp_render_painting(fresh, &s, &t, c), 0);
     dp_render_destroy(fresh);
-    CU_ASSERT(files_equal(a, b));
-    CU_ASSERT(files_equal(a, c));
-    CU_ASSERT_FALSE(files_equal(a, d));
+    CU_ASSERT(dp_test_files_equal(a, b));
+    CU_ASSERT(dp_test_files_equal(a, c));
+    CU_ASSERT_FALSE(dp_test_files_equal(a, d));
     dp_trace_free(&t);
     dp_trace_free(&u);
 }

@@ -32,6 +32,24 @@ int dp_test_sh(const char *cmd, char *line, size_t n, int *n_lines)
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+int dp_test_files_equal(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    int same = fa && fb;
+    while (same) {
+        int ca = getc(fa), cb = getc(fb);
+        if (ca != cb)
+            same = 0;
+        if (ca == EOF || cb == EOF)
+            break;
+    }
+    if (fa)
+        fclose(fa);
+    if (fb)
+        fclose(fb);
+    return same;
+}
+
 const char *dp_test_bin(void)
 {
     const char *b = getenv("DP_BIN");
