@@ -1,10 +1,10 @@
 /* paint_sim: runs the painting experiment (reactive and adaptive conditions) and writes results and pictures. */
+#include <dirent.h>
 #include <errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <dirent.h>
-#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -184,10 +184,9 @@ static void progress_cb(void *ctx, long k)
 
 static int write_summary_row(FILE *f, dp_condition_t c, long run, unsigned long seed, const dp_metrics_t *m)
 {
-    return fprintf(f, "%s,%ld,%lu,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%ld,%ld\n", dp_condition_name(c),
-                   run, seed, m->iterations, m->us_episodes, m->us_width_mean, m->us_width_std, m->us_frac,
-                   m->us_frac_first, m->us_frac_last, m->outside_frac, m->coverage, m->spill, m->anticipations,
-                   m->first_anticipation) < 0
+    return fprintf(f, "%s,%ld,%lu,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%ld,%ld\n", dp_condition_name(c), run,
+                   seed, m->iterations, m->us_episodes, m->us_width_mean, m->us_width_std, m->us_frac, m->us_frac_first,
+                   m->us_frac_last, m->outside_frac, m->coverage, m->spill, m->anticipations, m->first_anticipation) < 0
                ? -1
                : 0;
 }
@@ -262,8 +261,8 @@ int main(int argc, char **argv)
     }
     if (dp_config_check(&cfg, &err) != 0) {
         /* The file alone was valid: the clash comes with the command-line options. */
-        fprintf(stderr, PROG ": %s:0:0: %s (with the command-line options)\n", o.config ? o.config : "(built-in default)",
-                err.message);
+        fprintf(stderr, PROG ": %s:0:0: %s (with the command-line options)\n",
+                o.config ? o.config : "(built-in default)", err.message);
         return 2;
     }
     /* The config must also build a run (reachable area, valid shapes) before any file is written. */
@@ -418,8 +417,7 @@ int main(int argc, char **argv)
             for (int ci = 0; ci < n_cond && !failed; ++ci)
                 for (long run = 0; run < cfg.runs && !failed; ++run) {
                     snprintf(path, sizeof path, "%s/paint_%s_%ld.png", o.out, dp_condition_name(conds[ci]), run);
-                    if (dp_render_painting(rr, &scene, &traces[(size_t)ci * (size_t)cfg.runs + (size_t)run],
-                                           path) != 0)
+                    if (dp_render_painting(rr, &scene, &traces[(size_t)ci * (size_t)cfg.runs + (size_t)run], path) != 0)
                         failed = 1;
                 }
             if (!failed && dp_render_figures(rr, &scene, cfg.render_size[0], cfg.render_size[1], rx,

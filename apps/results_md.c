@@ -9,9 +9,9 @@
 #define N_COLS 15
 
 static const char *const columns[N_COLS] = {
-    "condition",     "run",          "seed",          "iterations",   "us_episodes",
-    "us_width_mean", "us_width_std", "us_frac",       "us_frac_first", "us_frac_last",
-    "outside_frac",  "coverage",     "spill",         "anticipations", "first_anticipation"};
+    "condition",     "run",          "seed",    "iterations",    "us_episodes",
+    "us_width_mean", "us_width_std", "us_frac", "us_frac_first", "us_frac_last",
+    "outside_frac",  "coverage",     "spill",   "anticipations", "first_anticipation"};
 
 typedef struct {
     int adaptive;
@@ -206,10 +206,9 @@ int main(int argc, char **argv)
     printf("| what | paper (10 runs each, real iCub) | this simulation |\n|---|---|---|\n");
     printf("| US episode width, reactive | 40.4 ± 33.0 iterations | %.1f ± %.1f iterations |\n", wr, wrs);
     printf("| US episode width, adaptive | 14.0 ± 2.6 iterations | %.1f ± %.1f iterations |\n", wa, was);
-    printf("| feedback over time, reactive | flat (Fig. 4) | %.3f in the first third, %.3f in the last |\n", fr0,
-           fr1);
-    printf("| feedback over time, adaptive | decreasing (Fig. 4) | %.3f in the first third, %.3f in the last |\n",
-           fa0, fa1);
+    printf("| feedback over time, reactive | flat (Fig. 4) | %.3f in the first third, %.3f in the last |\n", fr0, fr1);
+    printf("| feedback over time, adaptive | decreasing (Fig. 4) | %.3f in the first third, %.3f in the last |\n", fa0,
+           fa1);
     printf("| anticipation | visible from about iteration 250 (Fig. 3) | first at iteration %.0f ± %.0f "
            "(%d of %d adaptive runs) |\n",
            ant, ants, n_ant, count(&def, 1));
@@ -233,7 +232,8 @@ int main(int argc, char **argv)
     }
     printf("## Figures of the default run\n\n");
     printf("Fig. 3 (signals and paintings, run 0 of each condition):\n\n![fig_trace](img/fig_trace.png)\n\n");
-    printf("Fig. 4 (feedback over time, mean ± standard error over runs):\n\n![fig_feedback](img/fig_feedback.png)\n\n");
+    printf(
+        "Fig. 4 (feedback over time, mean ± standard error over runs):\n\n![fig_feedback](img/fig_feedback.png)\n\n");
     if (has_switch)
         printf("Fig. 5 (before and after the shape switch, adaptive run 0):\n\n![fig_switch](img/fig_switch.png)\n\n");
     printf("Learned weights at the end of the last adaptive run:\n\n![fig_weights](img/fig_weights.png)\n\n");

@@ -1,4 +1,5 @@
-/* Host cost of one cerebellum step (default config): wall time here, instructions under callgrind (scripts/bench.sh). */
+/* Host cost of one cerebellum step (default config): wall time here, instructions under callgrind (scripts/bench.sh).
+ */
 #include <stdio.h>
 
 #include "bench_clock.h"

@@ -242,8 +242,8 @@ static int sh(const char *cmd, char *line, size_t n)
 static void test_paint_sim_bad_usage(void)
 {
     char cmd[1024], line[512];
-    const char *bad[] = {"--runs 0", "--runs x", "--iterations -3", "--seed 99999999999", "--condition both2",
-                         "--frobnicate", "--config", "--config /nonexistent.yaml"};
+    const char *bad[] = {"--runs 0",          "--runs x",     "--iterations -3", "--seed 99999999999",
+                         "--condition both2", "--frobnicate", "--config",        "--config /nonexistent.yaml"};
     for (unsigned i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
         snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out /tmp/dp_exp_never %s", dp_test_bin(), bad[i]);
         CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
@@ -281,8 +281,9 @@ static void test_paint_sim_outputs(void)
              "rm -rf %s && %s/paint_sim --quiet --no-render --runs 2 --iterations 400 --out %s --save-weights %s/w.bin",
              dir, dp_test_bin(), dir, dir);
     CU_ASSERT_EQUAL_FATAL(sh(cmd, line, sizeof line), 0);
-    const char *files[] = {"summary.csv", "config.yaml", "trace_reactive_0.csv", "trace_reactive_1.csv",
-                           "trace_adaptive_0.csv", "trace_adaptive_1.csv", "w.bin"};
+    const char *files[] = {
+        "summary.csv",          "config.yaml", "trace_reactive_0.csv", "trace_reactive_1.csv", "trace_adaptive_0.csv",
+        "trace_adaptive_1.csv", "w.bin"};
     char path[512];
     for (unsigned i = 0; i < sizeof files / sizeof files[0]; ++i) {
         snprintf(path, sizeof path, "%s/%s", dir, files[i]);
@@ -303,19 +304,22 @@ static void test_paint_sim_outputs(void)
     CU_ASSERT_EQUAL(rows, 4);
     /* The effective config reads back; a second run from it gives the same summary. */
     uint32_t h1 = file_hash(path);
-    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --config %s/config.yaml --out %s/again", dp_test_bin(), dir, dir);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --config %s/config.yaml --out %s/again", dp_test_bin(),
+             dir, dir);
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 0);
     snprintf(path, sizeof path, "%s/again/summary.csv", dir);
     CU_ASSERT_EQUAL(file_hash(path), h1);
     /* The saved weights load; a file of another config is refused with exit 2. */
-    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --runs 1 --iterations 100 --load-weights %s/w.bin --out %s/cont",
+    snprintf(cmd, sizeof cmd,
+             "%s/paint_sim --quiet --no-render --runs 1 --iterations 100 --load-weights %s/w.bin --out %s/cont",
              dp_test_bin(), dir, dir);
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 0);
     FILE *y = fopen("/tmp/dp_exp_other.yaml", "w");
     CU_ASSERT_FATAL(y != NULL);
     fputs("cerebellum:\n  replicas: 4\n", y);
     fclose(y);
-    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --config /tmp/dp_exp_other.yaml --load-weights %s/w.bin --out %s/x",
+    snprintf(cmd, sizeof cmd,
+             "%s/paint_sim --quiet --no-render --config /tmp/dp_exp_other.yaml --load-weights %s/w.bin --out %s/x",
              dp_test_bin(), dir, dir);
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
     CU_ASSERT(strstr(line, "w.bin") != NULL);

@@ -25,8 +25,22 @@ static uint64_t lcg(uint64_t *s)
 
 static void test_floor_and_round(void)
 {
-    const int64_t edges[] = {0, 1, -1, 2, -2, 3, -3, (1ll << 29), -(1ll << 29), (1ll << 29) + 1, -(1ll << 29) - 1,
-                             (1ll << 30) - 1, -(1ll << 30) + 1, (1ll << 60), -(1ll << 60), (1ll << 61) - 1,
+    const int64_t edges[] = {0,
+                             1,
+                             -1,
+                             2,
+                             -2,
+                             3,
+                             -3,
+                             (1ll << 29),
+                             -(1ll << 29),
+                             (1ll << 29) + 1,
+                             -(1ll << 29) - 1,
+                             (1ll << 30) - 1,
+                             -(1ll << 30) + 1,
+                             (1ll << 60),
+                             -(1ll << 60),
+                             (1ll << 61) - 1,
                              -(1ll << 61) + 1};
     const unsigned shifts[] = {1, 14, 30, 33, 44, 60};
     for (unsigned i = 0; i < sizeof edges / sizeof edges[0]; ++i)
@@ -86,8 +100,8 @@ static void test_saturating(void)
     CU_ASSERT_EQUAL(dp_mul_q30_sat(-DP_Q30_ONE, DP_Q30_ONE / 2, &sat), -DP_Q30_ONE / 2);
     CU_ASSERT_EQUAL(dp_mul_q30_sat(INT32_MIN, INT32_MIN, &sat), INT32_MAX); /* (-2)(-2) = 4: saturates */
     CU_ASSERT_EQUAL(dp_mul_q30_sat(INT32_MIN, INT32_MAX, &sat), INT32_MIN);
-    CU_ASSERT_EQUAL(dp_mul_q30_sat(3, 1 << 29, &sat), 2);                   /* 1.5 rounds half up */
-    CU_ASSERT_EQUAL(dp_mul_q30_sat(-3, 1 << 29, &sat), -1);                 /* -1.5 rounds half up */
+    CU_ASSERT_EQUAL(dp_mul_q30_sat(3, 1 << 29, &sat), 2);   /* 1.5 rounds half up */
+    CU_ASSERT_EQUAL(dp_mul_q30_sat(-3, 1 << 29, &sat), -1); /* -1.5 rounds half up */
     CU_ASSERT_EQUAL(sat, 2u);
 }
 

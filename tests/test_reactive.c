@@ -60,7 +60,18 @@ static void test_sin_cos(void)
 
 static void test_isqrt(void)
 {
-    const uint64_t edges[] = {0, 1, 2, 3, 4, 15, 16, 17, (1ull << 32) - 1, 1ull << 32, UINT64_MAX, (1ull << 62),
+    const uint64_t edges[] = {0,
+                              1,
+                              2,
+                              3,
+                              4,
+                              15,
+                              16,
+                              17,
+                              (1ull << 32) - 1,
+                              1ull << 32,
+                              UINT64_MAX,
+                              (1ull << 62),
                               0xFFFFFFFE00000001ull /* (2^32 - 1)^2 */};
     for (unsigned i = 0; i < sizeof edges / sizeof edges[0]; ++i) {
         uint64_t x = edges[i], r = dp_isqrt_u64(x);
@@ -117,8 +128,8 @@ static void test_normal(void)
     double sd = sqrt(m2 / n - m * m);
     double d = ks_stat(v, n, normal_cdf);
     /* P(|z| > 3) = 0.0026998, P(|z| > 4) = 6.334e-5 */
-    printf("\n    N(0,1): mean %.5f sd %.5f KS D %.5f (1%% critical %.5f); |z|>3 %zu (exp 2700), |z|>4 %zu (exp 63)",
-           m, sd, d, 1.628 / sqrt((double)n), beyond3, beyond4);
+    printf("\n    N(0,1): mean %.5f sd %.5f KS D %.5f (1%% critical %.5f); |z|>3 %zu (exp 2700), |z|>4 %zu (exp 63)", m,
+           sd, d, 1.628 / sqrt((double)n), beyond3, beyond4);
     CU_ASSERT(fabs(m) < 0.005);
     CU_ASSERT(fabs(sd - 1.0) < 0.005);
     CU_ASSERT(d < 1.628 / sqrt((double)n));

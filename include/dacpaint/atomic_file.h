@@ -5,9 +5,9 @@
 #include <stdio.h>
 
 typedef struct {
-    FILE *f;          /* write here */
-    char tmp[4096];   /* the temporary's path */
-    char path[4096];  /* the final path */
+    FILE *f;         /* write here */
+    char tmp[4096];  /* the temporary's path */
+    char path[4096]; /* the final path */
 } dp_atomic_file_t;
 
 /* Opens a temporary file "<path>.tmp.<pid>" for writing. Returns 0, or -1 with errno set. */

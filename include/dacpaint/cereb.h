@@ -9,10 +9,10 @@
 #include "dacpaint/status.h"
 
 /* Capacities: the limits a config is checked against; buffers are the caller's (see dp_cereb_mem_t). */
-#define DP_CEREB_N_CS 5                                             /* CS thresholds */
-#define DP_CEREB_MAX_REPLICAS 32                                    /* n, replicas per CS */
+#define DP_CEREB_N_CS 5                                            /* CS thresholds */
+#define DP_CEREB_MAX_REPLICAS 32                                   /* n, replicas per CS */
 #define DP_CEREB_MAX_BASES (DP_CEREB_N_CS * DP_CEREB_MAX_REPLICAS) /* 5 n */
-#define DP_CEREB_MAX_DELAY 100                                      /* D, iterations (2 s at 50 Hz) */
+#define DP_CEREB_MAX_DELAY 100                                     /* D, iterations (2 s at 50 Hz) */
 
 /*
  * The cerebellum's configuration in the core's formats. The host fills it
@@ -20,14 +20,14 @@
  * may keep a const copy.
  */
 typedef struct {
-    int32_t threshold_q24[DP_CEREB_N_CS];         /* θ_i, m, Q24; each >= 0 */
-    uint8_t n_replicas;                           /* n, 1..DP_CEREB_MAX_REPLICAS */
-    uint16_t c_rise_u16[DP_CEREB_MAX_REPLICAS];   /* 1 - a_j = 1 - exp(-Ts/τr_j), U16, 1..65535 */
-    uint16_t c_decay_u16[DP_CEREB_MAX_REPLICAS];  /* 1 - b_j = 1 - exp(-Ts/τd_j), U16, 1..65535 */
-    uint16_t delay;                               /* D = round(δ/Ts), 0..DP_CEREB_MAX_DELAY */
-    int32_t eta_q31;                              /* η, Q31, 0..2^30 (η <= 0.5) */
-    int32_t k_noi_q30;                            /* k_noi, Q30, 0..2^30 */
-    int32_t w_max_q28;                            /* w_max, Q28, 1..INT32_MAX */
+    int32_t threshold_q24[DP_CEREB_N_CS];        /* θ_i, m, Q24; each >= 0 */
+    uint8_t n_replicas;                          /* n, 1..DP_CEREB_MAX_REPLICAS */
+    uint16_t c_rise_u16[DP_CEREB_MAX_REPLICAS];  /* 1 - a_j = 1 - exp(-Ts/τr_j), U16, 1..65535 */
+    uint16_t c_decay_u16[DP_CEREB_MAX_REPLICAS]; /* 1 - b_j = 1 - exp(-Ts/τd_j), U16, 1..65535 */
+    uint16_t delay;                              /* D = round(δ/Ts), 0..DP_CEREB_MAX_DELAY */
+    int32_t eta_q31;                             /* η, Q31, 0..2^30 (η <= 0.5) */
+    int32_t k_noi_q30;                           /* k_noi, Q30, 0..2^30 */
+    int32_t w_max_q28;                           /* w_max, Q28, 1..INT32_MAX */
 } dp_cereb_config_t;
 
 /* One basis: the filter pair on cs, the same pair on cs delayed by D (giving p_{k-D}), and its weight. */
@@ -41,8 +41,8 @@ typedef struct {
 typedef struct {
     dp_cereb_basis_t *basis; /* DP_CEREB_N_CS * n_replicas entries; basis i*n + j is CS i, replica j */
     size_t n_basis;
-    uint8_t *cs_ring;        /* D entries: cs masks of the last D iterations (NULL allowed when D = 0) */
-    int32_t *cr_ring;        /* D entries: CR of the last D iterations, Q30 */
+    uint8_t *cs_ring; /* D entries: cs masks of the last D iterations (NULL allowed when D = 0) */
+    int32_t *cr_ring; /* D entries: CR of the last D iterations, Q30 */
     size_t n_ring;
 } dp_cereb_mem_t;
 
@@ -64,18 +64,18 @@ static inline dp_cereb_mem_t dp_cereb_storage_mem(dp_cereb_storage_t *s)
 
 /* Saturation and clamp counters: every clamp the core makes is counted in exactly one of these. */
 typedef struct {
-    uint32_t w_sat;     /* weight updates clamped to ±w_max */
-    uint32_t cr_low;    /* Σ w p < 0, CR clamped to 0 (part of the model) */
-    uint32_t cr_high;   /* Σ w p > 1, CR clamped to 1 (part of the model) */
-    uint32_t us_clamp;  /* US input outside [0, 1], clamped */
+    uint32_t w_sat;    /* weight updates clamped to ±w_max */
+    uint32_t cr_low;   /* Σ w p < 0, CR clamped to 0 (part of the model) */
+    uint32_t cr_high;  /* Σ w p > 1, CR clamped to 1 (part of the model) */
+    uint32_t us_clamp; /* US input outside [0, 1], clamped */
 } dp_cereb_stats_t;
 
 typedef struct {
     dp_cereb_config_t cfg;
     dp_cereb_mem_t mem;
-    uint32_t k;          /* iterations stepped so far, saturating at UINT32_MAX */
-    uint16_t ring_pos;   /* k mod D */
-    uint8_t learning;    /* 1: weights are updated (default); 0: frozen */
+    uint32_t k;        /* iterations stepped so far, saturating at UINT32_MAX */
+    uint16_t ring_pos; /* k mod D */
+    uint8_t learning;  /* 1: weights are updated (default); 0: frozen */
     dp_cereb_stats_t stats;
 } dp_cereb_t;
 

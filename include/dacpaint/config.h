@@ -7,39 +7,39 @@
 #include <stdio.h>
 
 /* Capacities of the host config (the core has its own, in cereb.h). */
-#define DP_CONFIG_MAX_VERTICES 64  /* polygon vertices */
-#define DP_CONFIG_MAX_REPLICAS 32  /* equals DP_CEREB_MAX_REPLICAS */
-#define DP_CONFIG_N_THRESHOLDS 5   /* the five CS thresholds */
+#define DP_CONFIG_MAX_VERTICES 64 /* polygon vertices */
+#define DP_CONFIG_MAX_REPLICAS 32 /* equals DP_CEREB_MAX_REPLICAS */
+#define DP_CONFIG_N_THRESHOLDS 5  /* the five CS thresholds */
 
 typedef enum { DP_SHAPE_SQUARE = 0, DP_SHAPE_CIRCLE = 1, DP_SHAPE_POLYGON = 2 } dp_shape_type_t;
 
 /* A shape on the table, in workspace coordinates (m). */
 typedef struct {
-    dp_shape_type_t type;                        /* default square */
-    double center[2];                            /* m, default [0, 0]; square and circle */
-    double size;                                 /* m, square: side, circle: diameter; default 0.10; (0, 1] */
-    size_t n_vertices;                           /* polygon: 3..DP_CONFIG_MAX_VERTICES */
-    double vertices[DP_CONFIG_MAX_VERTICES][2];  /* m, polygon: simple, either orientation */
+    dp_shape_type_t type;                       /* default square */
+    double center[2];                           /* m, default [0, 0]; square and circle */
+    double size;                                /* m, square: side, circle: diameter; default 0.10; (0, 1] */
+    size_t n_vertices;                          /* polygon: 3..DP_CONFIG_MAX_VERTICES */
+    double vertices[DP_CONFIG_MAX_VERTICES][2]; /* m, polygon: simple, either orientation */
 } dp_shape_config_t;
 
 typedef struct {
     /* experiment */
-    long iterations;       /* per run; default 3000; 1..10^8 */
-    long runs;             /* per condition; default 10; 1..10^4 */
-    unsigned long seed;    /* default 1; 0..2^32-1 */
-    bool run_reactive;     /* conditions: default both */
+    long iterations;    /* per run; default 3000; 1..10^8 */
+    long runs;          /* per condition; default 10; 1..10^4 */
+    unsigned long seed; /* default 1; 0..2^32-1 */
+    bool run_reactive;  /* conditions: default both */
     bool run_adaptive;
-    double period;         /* s, Ts; default 0.02; [0.001, 0.1] */
-    bool has_switch;       /* experiment.switch present */
-    long switch_at;        /* iteration from which switch_shape is shown; 0..iterations */
+    double period;   /* s, Ts; default 0.02; [0.001, 0.1] */
+    bool has_switch; /* experiment.switch present */
+    long switch_at;  /* iteration from which switch_shape is shown; 0..iterations */
     dp_shape_config_t switch_shape;
     bool has_switch_home;  /* experiment.switch.home present */
     double switch_home[2]; /* workspace coordinates; home from switch_at on; default workspace.home */
 
     /* workspace (shoulder frame, m) */
-    double ws_origin[2];   /* centre of the working area; default [0.235, 0] */
-    double ws_size[2];     /* depth, width; default [0.15, 0.30]; each (0, 0.5] */
-    double home[2];        /* workspace coordinates; default [0, 0]; inside the area and inside the shape */
+    double ws_origin[2]; /* centre of the working area; default [0.235, 0] */
+    double ws_size[2];   /* depth, width; default [0.15, 0.30]; each (0, 0.5] */
+    double home[2];      /* workspace coordinates; default [0, 0]; inside the area and inside the shape */
 
     dp_shape_config_t shape;
 
@@ -60,24 +60,24 @@ typedef struct {
     double move_time;           /* s; default 0.5; [period, 10] */
 
     /* teacher */
-    double delay_on[2];    /* mean, std, s; default [0.30, 0.08] */
-    double delay_off[2];   /* mean, std, s; default [0.20, 0.05] */
-    double intensity[2];   /* mean, std; default [0.9, 0.05] */
-    double miss_prob;      /* default 0; [0, 1] */
-    bool has_stop;         /* teacher.stop_at present: no feedback from that iteration on */
-    long stop_at;          /* iteration; 0..iterations */
+    double delay_on[2];  /* mean, std, s; default [0.30, 0.08] */
+    double delay_off[2]; /* mean, std, s; default [0.20, 0.05] */
+    double intensity[2]; /* mean, std; default [0.9, 0.05] */
+    double miss_prob;    /* default 0; [0, 1] */
+    bool has_stop;       /* teacher.stop_at present: no feedback from that iteration on */
+    long stop_at;        /* iteration; 0..iterations */
 
     /* arm */
-    double links[3];       /* m; default [0.152, 0.141, 0.0625]; each (0, 1] */
-    double masses[3];      /* kg; default [1.10, 0.90, 0.29]; each (0, 100] */
-    double physics_rate;   /* Hz; default 500; an integer multiple of 1/period, <= 20000 */
-    double kp;             /* 1/s; default 20; (0, 1000] */
+    double links[3];     /* m; default [0.152, 0.141, 0.0625]; each (0, 1] */
+    double masses[3];    /* kg; default [1.10, 0.90, 0.29]; each (0, 100] */
+    double physics_rate; /* Hz; default 500; an integer multiple of 1/period, <= 20000 */
+    double kp;           /* 1/s; default 20; (0, 1000] */
 
     /* sensing */
     double position_noise; /* m; default 0.0005; [0, 0.05] */
 
     /* render */
-    int render_size[2];    /* px; default [1200, 600]; each 64..8192 */
+    int render_size[2]; /* px; default [1200, 600]; each 64..8192 */
 } dp_config_t;
 
 /* Error from loading or checking a config: where and what. line and column are 1-based, 0 when unknown. */
@@ -95,8 +95,7 @@ void dp_config_default(dp_config_t *cfg);
  * Loads YAML text on top of the values already in *cfg (start from dp_config_default).
  * name is used in error messages. Returns 0, or -1 with *err filled.
  */
-int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name,
-                          dp_config_error_t *err);
+int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_config_error_t *err);
 int dp_config_load_file(dp_config_t *cfg, const char *path, dp_config_error_t *err);
 
 /* Cross-field checks (switch_at <= iterations, home inside the area, ...). Returns 0 or -1 with *err. */

@@ -21,17 +21,17 @@ const char *dp_condition_name(dp_condition_t c); /* "reactive" | "adaptive" */
 /* What a run reports (model.md §3); the columns of summary.csv after condition, run, seed, iterations. */
 typedef struct {
     long iterations;
-    long us_episodes;          /* maximal runs of iterations with US > 0 */
-    double us_width_mean;      /* iterations; 0 when there is no episode */
-    double us_width_std;       /* sample standard deviation (n - 1); 0 with fewer than two episodes */
-    double us_frac;            /* share of iterations with US > 0 */
-    double us_frac_first;      /* the same over iterations [0, n/3) */
-    double us_frac_last;       /* ... over [n - n/3, n) */
-    double outside_frac;       /* share of iterations with the true pen outside */
-    double coverage;           /* share of the (last) shape's area under the stroke */
-    double spill;              /* share of the painted area outside the shape shown at the time */
-    long anticipations;        /* fresh go_home movements issued by the CR alone */
-    long first_anticipation;   /* iteration of the first; -1 when none */
+    long us_episodes;        /* maximal runs of iterations with US > 0 */
+    double us_width_mean;    /* iterations; 0 when there is no episode */
+    double us_width_std;     /* sample standard deviation (n - 1); 0 with fewer than two episodes */
+    double us_frac;          /* share of iterations with US > 0 */
+    double us_frac_first;    /* the same over iterations [0, n/3) */
+    double us_frac_last;     /* ... over [n - n/3, n) */
+    double outside_frac;     /* share of iterations with the true pen outside */
+    double coverage;         /* share of the (last) shape's area under the stroke */
+    double spill;            /* share of the painted area outside the shape shown at the time */
+    long anticipations;      /* fresh go_home movements issued by the CR alone */
+    long first_anticipation; /* iteration of the first; -1 when none */
 } dp_metrics_t;
 
 /*

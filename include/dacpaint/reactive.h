@@ -45,15 +45,15 @@ typedef enum { DP_RX_CAUSE_NONE = 0, DP_RX_CAUSE_GRASP = 1, DP_RX_CAUSE_ANTICIP 
 
 /* Its configuration in the core's formats; positions are workspace coordinates (m, Q24). */
 typedef struct {
-    int32_t epsilon_q30;            /* ε: go_home when h > ε; [0, 1) */
-    int32_t rehome_q30;             /* re-issue a go_home when h rises by more than this (0.1) */
-    int32_t home_q24[2];            /* home, inside the area */
-    int32_t area_min_q24[2];        /* the working area, [min, max] per axis */
+    int32_t epsilon_q30;     /* ε: go_home when h > ε; [0, 1) */
+    int32_t rehome_q30;      /* re-issue a go_home when h rises by more than this (0.1) */
+    int32_t home_q24[2];     /* home, inside the area */
+    int32_t area_min_q24[2]; /* the working area, [min, max] per axis */
     int32_t area_max_q24[2];
-    int32_t explore_mean_q24;       /* mean of the exploration distance, m (0.3 * explore_scale) */
-    int32_t explore_std_q24;        /* its standard deviation, m (0.1 * explore_scale), >= 0 */
-    uint16_t move_iterations;       /* move_time / Ts, >= 1 */
-    uint32_t seed;                  /* of the core's generator */
+    int32_t explore_mean_q24; /* mean of the exploration distance, m (0.3 * explore_scale) */
+    int32_t explore_std_q24;  /* its standard deviation, m (0.1 * explore_scale), >= 0 */
+    uint16_t move_iterations; /* move_time / Ts, >= 1 */
+    uint32_t seed;            /* of the core's generator */
 } dp_reactive_config_t;
 
 typedef struct {
@@ -68,10 +68,10 @@ typedef struct {
 typedef struct {
     dp_reactive_config_t cfg;
     dp_crng_t rng;
-    uint16_t move_left;       /* iterations the current movement still runs; 0: none runs */
-    uint8_t mode;             /* dp_rx_mode_t of the current movement */
-    uint8_t cause;            /* dp_rx_cause_t of the current go_home */
-    int32_t h_home_q30;       /* h of the go_home in progress */
+    uint16_t move_left; /* iterations the current movement still runs; 0: none runs */
+    uint8_t mode;       /* dp_rx_mode_t of the current movement */
+    uint8_t cause;      /* dp_rx_cause_t of the current go_home */
+    int32_t h_home_q30; /* h of the go_home in progress */
     int32_t target_q24[2];
     dp_reactive_stats_t stats;
 } dp_reactive_t;
@@ -93,8 +93,7 @@ dp_status_t dp_reactive_set_home(dp_reactive_t *r, const int32_t home_q24[2]);
  * progress); otherwise a new exploration when no movement runs. x is the
  * measured pen position. Never fails.
  */
-void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30,
-                      dp_reactive_out_t *out);
+void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30, dp_reactive_out_t *out);
 
 /* ---- The controller: one iteration of cerebellum + reactive layer, for the firmware and the simulation ---- */
 
@@ -113,14 +112,14 @@ typedef struct {
 typedef struct {
     int32_t target_q24[2];
     int32_t h_q30, cr_q30, e_q30;
-    uint8_t cs;          /* bit i = cs_i */
-    uint8_t new_target;  /* 0, 1 (a new movement) or 2 (the go_home re-issued), as in dp_reactive_out_t */
-    uint8_t mode;        /* dp_rx_mode_t */
-    uint8_t cause;       /* dp_rx_cause_t */
+    uint8_t cs;         /* bit i = cs_i */
+    uint8_t new_target; /* 0, 1 (a new movement) or 2 (the go_home re-issued), as in dp_reactive_out_t */
+    uint8_t mode;       /* dp_rx_mode_t */
+    uint8_t cause;      /* dp_rx_cause_t */
 } dp_ctrl_out_t;
 
-dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem,
-                         const dp_reactive_config_t *rc, int adaptive);
+dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem, const dp_reactive_config_t *rc,
+                         int adaptive);
 void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out);
 
 #endif

@@ -10,9 +10,9 @@
 #define DP_REPLAY_MAX_LINE 1024 /* bytes of one row, newline excluded */
 
 typedef struct {
-    long long k;   /* echoed to the output */
-    uint8_t cs;    /* bit i = cs_i, each given as 0 or 1 */
-    double us;     /* in [0, 1] */
+    long long k; /* echoed to the output */
+    uint8_t cs;  /* bit i = cs_i, each given as 0 or 1 */
+    double us;   /* in [0, 1] */
 } dp_replay_row_t;
 
 /* 0 when line (without its newline; a trailing CR is allowed) is the header; else -1 and a reason in err. */

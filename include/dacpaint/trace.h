@@ -22,16 +22,16 @@ typedef enum {
 /* One iteration. Positions in workspace coordinates (m), true pen position unless said otherwise. */
 typedef struct {
     long k;
-    double x, y;         /* true pen tip */
-    double d;            /* distance to the shape boundary, from the measured position, m */
-    int inside;          /* true pen inside the shape (the teacher's view), 0/1 */
-    uint8_t cs;          /* bit i = cs_i, i = 0..4 */
-    double us, cr, h;    /* US_k, CR_k, h_k in [0, 1] */
+    double x, y;      /* true pen tip */
+    double d;         /* distance to the shape boundary, from the measured position, m */
+    int inside;       /* true pen inside the shape (the teacher's view), 0/1 */
+    uint8_t cs;       /* bit i = cs_i, i = 0..4 */
+    double us, cr, h; /* US_k, CR_k, h_k in [0, 1] */
     dp_mode_t mode;
-    double tx, ty;       /* current movement target, workspace coordinates, m */
-    double q[3];         /* joint angles, rad (shoulder, elbow, wrist) */
-    int shape_index;     /* 0: the first shape, 1: after the switch */
-    int issued;          /* 0: no new target; 1: a new movement was issued; 2: the go_home in progress re-issued */
+    double tx, ty;   /* current movement target, workspace coordinates, m */
+    double q[3];     /* joint angles, rad (shoulder, elbow, wrist) */
+    int shape_index; /* 0: the first shape, 1: after the switch */
+    int issued;      /* 0: no new target; 1: a new movement was issued; 2: the go_home in progress re-issued */
 } dp_trace_row_t;
 
 /* A trace: rows owned by the trace, grown at creation time to the run's length. */

@@ -96,8 +96,7 @@ static inline uint32_t cs_bit_q30(unsigned cs, unsigned i)
  * half up to Q28 (the update is what accumulates, so it is rounded, not
  * truncated), then clamped to ±w_max (counted).
  */
-static inline int32_t weight_update_q28(int32_t w, int32_t g_q31, uint32_t pd_q30, int32_t w_max,
-                                        uint32_t *sat)
+static inline int32_t weight_update_q28(int32_t w, int32_t g_q31, uint32_t pd_q30, int32_t w_max, uint32_t *sat)
 {
     int64_t dw = dp_asr_round_s64((int64_t)g_q31 * (int64_t)pd_q30, 33);
     return dp_clamp_s32((int64_t)w + dw, -w_max, w_max, sat);

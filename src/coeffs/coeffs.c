@@ -77,7 +77,8 @@ dp_status_t dp_coeffs_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, cons
     static const char *const reasons[] = {
         "cerebellum.thresholds: not a distance the core can hold",
         "cerebellum.replicas: outside 1..32",
-        "cerebellum.tau_rise/tau_decay: gain 1 - exp(-Ts/tau) does not fit 16 bits (tau too small or too large for the period)",
+        "cerebellum.tau_rise/tau_decay: gain 1 - exp(-Ts/tau) does not fit 16 bits (tau too small or too large for the "
+        "period)",
         "cerebellum.delta: more than 100 periods, or negative",
         "cerebellum.eta: outside [0, 0.5]",
         "cerebellum.k_noi: outside [0, 1]",
@@ -154,8 +155,8 @@ dp_status_t dp_coeffs_reactive(const dp_config_t *cfg, uint32_t seed, dp_reactiv
     r.rehome_q30 = 107374182; /* 0.1 */
     for (int a = 0; a < 2; ++a) {
         if ((st = dp_q24_from_double(-0.5 * cfg->ws_size[a], &r.area_min_q24[a])) != DP_OK ||
-            (st = dp_q24_from_double(0.5 * cfg->ws_size[a], &r.area_max_q24[a])) != DP_OK ||
-            cfg->ws_size[a] <= 0.0 || cfg->ws_size[a] > 1.0) {
+            (st = dp_q24_from_double(0.5 * cfg->ws_size[a], &r.area_max_q24[a])) != DP_OK || cfg->ws_size[a] <= 0.0 ||
+            cfg->ws_size[a] > 1.0) {
             *why = "workspace.size: outside (0, 1] m";
             return st != DP_OK ? st : DP_E_RANGE;
         }

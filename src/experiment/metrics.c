@@ -1,4 +1,5 @@
-/* The metrics of a run (model.md §3), from its trace: feedback episodes, outside share, coverage, spill, anticipations. */
+/* The metrics of a run (model.md §3), from its trace: feedback episodes, outside share, coverage, spill, anticipations.
+ */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -46,7 +47,8 @@ static void feedback_metrics(const dp_trace_t *t, dp_metrics_t *m)
     m->outside_frac = share(outside, n);
 }
 
-/* Fresh go_home movements by the CR alone: rows that issued a new movement (not a re-issue) going home by anticipation. */
+/* Fresh go_home movements by the CR alone: rows that issued a new movement (not a re-issue) going home by anticipation.
+ */
 static void anticipation_metrics(const dp_trace_t *t, dp_metrics_t *m)
 {
     m->anticipations = 0;

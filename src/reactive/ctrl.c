@@ -3,8 +3,8 @@
 
 #include "dacpaint/assert.h"
 
-dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem,
-                         const dp_reactive_config_t *rc, int adaptive)
+dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem, const dp_reactive_config_t *rc,
+                         int adaptive)
 {
     DP_ASSERT(c != NULL && cc != NULL && rc != NULL);
     dp_status_t st = dp_cereb_init(&c->cereb, cc, mem);

@@ -23,8 +23,7 @@ dp_status_t dp_reactive_init(dp_reactive_t *r, const dp_reactive_config_t *cfg)
         if (cfg->home_q24[a] < cfg->area_min_q24[a] || cfg->home_q24[a] > cfg->area_max_q24[a])
             return DP_E_RANGE;
     }
-    if (cfg->explore_mean_q24 < -DP_Q24_ONE || cfg->explore_mean_q24 > DP_Q24_ONE ||
-        cfg->explore_std_q24 > DP_Q24_ONE)
+    if (cfg->explore_mean_q24 < -DP_Q24_ONE || cfg->explore_mean_q24 > DP_Q24_ONE || cfg->explore_std_q24 > DP_Q24_ONE)
         return DP_E_RANGE;
     memset(r, 0, sizeof *r);
     r->cfg = *cfg;
@@ -85,16 +84,15 @@ static void issue_explore(dp_reactive_t *r, const int32_t x[2])
     int64_t len = r->cfg.explore_mean_q24 + dp_asr_round_s64((int64_t)r->cfg.explore_std_q24 * z_q24, 24);
     int64_t off[2] = {dp_asr_round_s64(len * dp_cos_q30(phi), 30), dp_asr_round_s64(len * dp_sin_q30(phi), 30)};
     for (unsigned a = 0; a < 2; ++a)
-        r->target_q24[a] = clip((int64_t)sane_position(x[a]) + off[a], r->cfg.area_min_q24[a],
-                                r->cfg.area_max_q24[a], &r->stats.explore_clipped);
+        r->target_q24[a] = clip((int64_t)sane_position(x[a]) + off[a], r->cfg.area_min_q24[a], r->cfg.area_max_q24[a],
+                                &r->stats.explore_clipped);
     r->mode = DP_RX_EXPLORE;
     r->cause = DP_RX_CAUSE_NONE;
     r->move_left = r->cfg.move_iterations;
     ++r->stats.explorations;
 }
 
-void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30,
-                      dp_reactive_out_t *out)
+void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30, dp_reactive_out_t *out)
 {
     DP_ASSERT(r != NULL && x_q24 != NULL && out != NULL);
     int32_t h = dp_clamp_s32((int64_t)us_q30 + cr_q30, 0, DP_Q30_ONE, &r->stats.h_clamp);

@@ -7,8 +7,8 @@
 #include <deque>
 
 struct dp_ref_cereb {
-    int n = 0;          // replicas
-    int D = 0;          // delay, iterations
+    int n = 0; // replicas
+    int D = 0; // delay, iterations
     double thresholds[DP_CEREB_N_CS] = {};
     Eigen::ArrayXd a, b; // per basis (5n), the replica's gains
     Eigen::ArrayXd u, p, w;
@@ -17,8 +17,7 @@ struct dp_ref_cereb {
     double eta = 0, k_noi = 0, w_max = 0;
 };
 
-static dp_ref_cereb_t *make(int n, int D, const double *ar, const double *bd, double eta, double k_noi,
-                            double w_max)
+static dp_ref_cereb_t *make(int n, int D, const double *ar, const double *bd, double eta, double k_noi, double w_max)
 {
     auto *r = new dp_ref_cereb;
     r->n = n;
