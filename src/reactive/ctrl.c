@@ -20,19 +20,24 @@ dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem
 void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
 {
     DP_ASSERT(c != NULL && in != NULL && out != NULL);
-    uint8_t cs = dp_cereb_cs_from_distance(&c->cereb.cfg, in->d_q24);
-    dp_cereb_out_t co = {0, 0};
-    if (c->adaptive)
-        dp_cereb_step(&c->cereb, cs, in->us_q30, &co);
-    dp_reactive_out_t ro;
-    dp_reactive_step(&c->reactive, in->x_q24, in->us_q30, co.cr_q30, &ro);
-    out->target_q24[0] = ro.target_q24[0];
-    out->target_q24[1] = ro.target_q24[1];
-    out->h_q30 = ro.h_q30;
-    out->cr_q30 = co.cr_q30;
-    out->e_q30 = co.e_q30;
+    const uint8_t cs = dp_cereb_cs_from_distance(&c->cereb.cfg, in->d_q24);
     out->cs = cs;
-    out->new_target = ro.new_target;
-    out->mode = ro.mode;
-    out->cause = ro.cause;
+    /* Two blocks, so that the two layers' outputs can share one stack slot (the M0 stack bound). */
+    {
+        dp_cereb_out_t co = {0, 0};
+        if (c->adaptive)
+            dp_cereb_step(&c->cereb, cs, in->us_q30, &co);
+        out->cr_q30 = co.cr_q30;
+        out->e_q30 = co.e_q30;
+    }
+    {
+        dp_reactive_out_t ro;
+        dp_reactive_step(&c->reactive, in->x_q24, in->us_q30, out->cr_q30, &ro);
+        out->target_q24[0] = ro.target_q24[0];
+        out->target_q24[1] = ro.target_q24[1];
+        out->h_q30 = ro.h_q30;
+        out->new_target = ro.new_target;
+        out->mode = ro.mode;
+        out->cause = ro.cause;
+    }
 }
