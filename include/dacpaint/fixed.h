@@ -74,7 +74,8 @@ static inline int64_t dp_asr_round_s64(int64_t x, unsigned s)
  */
 static inline uint32_t dp_mulhi_u32_u16_wide(uint32_t x, uint16_t c)
 {
-    return (uint32_t)(((uint64_t)x * c) >> 16);
+    /* The high word of x (c 2^16): UMULL's high register, RV32 MULHU; no 64-bit shift. */
+    return (uint32_t)(((uint64_t)x * ((uint32_t)c << 16)) >> 32);
 }
 
 static inline uint32_t dp_mulhi_u32_u16_split(uint32_t x, uint16_t c)

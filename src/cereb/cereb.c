@@ -84,10 +84,14 @@ static inline uint32_t lowpass_q30(uint32_t x, uint32_t in_q30, uint16_t c_u16)
     return up ? x + m : x - m;
 }
 
-/* A CS bit as a Q30 input: 0 or 1.0. */
-static inline uint32_t cs_bit_q30(unsigned cs, unsigned i)
+/*
+ * lowpass_q30 for the first stage, whose input is a CS bit (in = 2^30 or 0)
+ * and x <= 2^30: the direction is known, x rises while the bit is set, else
+ * decays. Bit for bit lowpass_q30 with in = bit << 30.
+ */
+static inline uint32_t rise_q30(uint32_t x, unsigned bit, uint16_t c_u16)
 {
-    return ((cs >> i) & 1u) << 30;
+    return bit ? x + dp_mulhi_u32_u16((uint32_t)DP_Q30_ONE - x, c_u16) : x - dp_mulhi_u32_u16(x, c_u16);
 }
 
 /*
@@ -145,34 +149,14 @@ static int32_t error_q30(int32_t us_q30, int32_t k_noi_q30, int32_t cr_delayed_q
  * are those of lowpass_q30, p_to_q16 and weight_update_q28 bit for bit,
  * for every state value in its documented range, which dp_cereb_load
  * checks):
- * - floor(x c / 2^16) is the high word of x (c 2^16): one long multiply
- *   (UMULL's high register, RV32 MULHU), where fixed.h's wide form also
- *   shifts; where a 64-bit product is a call (DP_MUL64_IS_CALL) the exact
- *   16 x 16 forms replace every 64-bit product of the loop;
- * - the first stages' input is 0 or 2^30 and u <= 2^30, so the direction of
- *   lowpass_q30 is known: u rises while its CS bit is set, else decays;
+ * - where a 64-bit product is a call (DP_MUL64_IS_CALL) the exact 16 x 16
+ *   forms replace every 64-bit product of the loop (fixed.h does it for the
+ *   filters' products);
  * - the CR term and the update are products of two int32 (SMLAL, SMULL).
  * tests/support/golden.c's streams hold them to those on the host and on
  * every target: the edge stream's committed hash (saturation at both
  * bounds, w_max up to 7.5) was computed with the loop written with them.
  */
-static inline uint32_t mulhi_u16(uint32_t x, uint16_t c)
-{
-    return DP_MUL64_IS_CALL ? dp_mulhi_u32_u16_split(x, c) : (uint32_t)(((uint64_t)x * ((uint32_t)c << 16)) >> 32);
-}
-
-/* lowpass_q30 with in = 2^30 (bit set) or 0 (clear), for x <= 2^30. */
-static inline uint32_t rise_q30(uint32_t x, unsigned bit, uint16_t c)
-{
-    return bit ? x + mulhi_u16((uint32_t)DP_Q30_ONE - x, c) : x - mulhi_u16(x, c);
-}
-
-/* lowpass_q30 with the multiply above. */
-static inline uint32_t follow_q30(uint32_t x, uint32_t in_q30, uint16_t c)
-{
-    return in_q30 >= x ? x + mulhi_u16(in_q30 - x, c) : x - mulhi_u16(x - in_q30, c);
-}
-
 /* floor(v / 2^16) of a signed v, by the bias of fixed.h. */
 static inline int32_t floor16_s32(int32_t v)
 {
@@ -236,9 +220,9 @@ static int64_t bases_step_learn(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed, i
         for (unsigned j = 0; j < n; ++j, ++s) {
             const uint16_t c_r = cfg->c_rise_u16[j], c_d = cfg->c_decay_u16[j];
             const uint32_t u = rise_q30(s->u, bit, c_r);
-            const uint32_t p = follow_q30(s->p, u, c_d);
+            const uint32_t p = lowpass_q30(s->p, u, c_d);
             const uint32_t ud = rise_q30(s->ud, bit_d, c_r);
-            const uint32_t pd = follow_q30(s->pd, ud, c_d);
+            const uint32_t pd = lowpass_q30(s->pd, ud, c_d);
             const int32_t w = s->w;
             /* p_to_q16 of a signed copy (p <= 2^30: a shift of a nonnegative value), so both factors are int32. */
             cr_add(&acc, w, ((int32_t)p + (1 << 13)) >> 14);
@@ -274,14 +258,14 @@ static int64_t bases_step(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed)
     int64_t acc = 0;
     dp_cereb_basis_t *s = c->mem.basis;
     for (unsigned i = 0; i < DP_CEREB_N_CS; ++i) {
-        const uint32_t in = cs_bit_q30(cs, i), in_d = cs_bit_q30(cs_delayed, i);
+        const unsigned bit = ((unsigned)cs >> i) & 1u, bit_d = ((unsigned)cs_delayed >> i) & 1u;
         for (unsigned j = 0; j < n; ++j, ++s) {
             const uint16_t c_r = cfg->c_rise_u16[j], c_d = cfg->c_decay_u16[j];
-            s->u = lowpass_q30(s->u, in, c_r);
+            s->u = rise_q30(s->u, bit, c_r);
             s->p = lowpass_q30(s->p, s->u, c_d);
             acc += (int64_t)s->w * (int64_t)p_to_q16(s->p);
             if (delayed_bank) {
-                s->ud = lowpass_q30(s->ud, in_d, c_r);
+                s->ud = rise_q30(s->ud, bit_d, c_r);
                 s->pd = lowpass_q30(s->pd, s->ud, c_d);
             }
         }
