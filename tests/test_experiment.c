@@ -324,6 +324,19 @@ static void test_paint_sim_outputs(void)
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
     CU_ASSERT(strstr(line, "w.bin") != NULL);
     remove("/tmp/dp_exp_other.yaml");
+    /* A dead run's temporary (its pid gone) is removed by the next run; a live process's is kept. */
+    char stale[600], live[600];
+    snprintf(stale, sizeof stale, "%s/summary.csv.tmp.2147483646", dir);
+    snprintf(live, sizeof live, "%s/summary.csv.tmp.%ld", dir, (long)getpid());
+    FILE *tf = fopen(stale, "w"), *lf = fopen(live, "w");
+    CU_ASSERT_FATAL(tf != NULL && lf != NULL);
+    fclose(tf);
+    fclose(lf);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --runs 1 --iterations 50 --out %s", dp_test_bin(), dir);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 0);
+    CU_ASSERT(access(stale, F_OK) != 0);
+    CU_ASSERT(access(live, F_OK) == 0);
+    remove(live);
     /* No temporary is left behind. */
     snprintf(cmd, sizeof cmd, "ls %s | grep -q tmp", dir);
     CU_ASSERT_NOT_EQUAL(system(cmd), 0);
