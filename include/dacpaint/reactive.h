@@ -100,6 +100,9 @@ void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, 
 typedef struct {
     dp_cereb_t cereb;
     dp_reactive_t reactive;
+    /* The layers' outputs of the last step: kept here rather than on the stack of dp_ctrl_step. */
+    dp_cereb_out_t cereb_out;
+    dp_reactive_out_t reactive_out;
     uint8_t adaptive; /* 1: the cerebellum runs; 0: the reactive condition, CR = 0 */
 } dp_ctrl_t;
 

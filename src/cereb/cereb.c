@@ -5,6 +5,19 @@
 
 #include "dacpaint/assert.h"
 
+/*
+ * The bases' loops are functions of their own: their frames and that of the per-step scalar
+ * arithmetic (64-bit products: a library call on Cortex-M0, with a frame of its own) are then
+ * never on the stack together, which keeps one step within 256 B on every target.
+ */
+#if defined(__GNUC__)
+#define DP_NOINLINE __attribute__((noinline))
+#define DP_INLINE inline __attribute__((always_inline)) /* the filter stages, even at -Os */
+#else
+#define DP_NOINLINE
+#define DP_INLINE inline
+#endif
+
 dp_status_t dp_cereb_init(dp_cereb_t *c, const dp_cereb_config_t *cfg, dp_cereb_mem_t mem)
 {
     DP_ASSERT(c != NULL && cfg != NULL);
@@ -77,7 +90,7 @@ uint8_t dp_cereb_cs_from_distance(const dp_cereb_config_t *cfg, int32_t d_q24)
  * passes in, so x stays within [min(x, in), max(x, in)] and so in [0, 2^30].
  * One multiply per stage, unsigned: no shift of a negative number.
  */
-static inline uint32_t lowpass_q30(uint32_t x, uint32_t in_q30, uint16_t c_u16)
+static DP_INLINE uint32_t lowpass_q30(uint32_t x, uint32_t in_q30, uint16_t c_u16)
 {
     const int up = in_q30 >= x;
     const uint32_t m = dp_mulhi_u32_u16(up ? in_q30 - x : x - in_q30, c_u16);
@@ -89,7 +102,7 @@ static inline uint32_t lowpass_q30(uint32_t x, uint32_t in_q30, uint16_t c_u16)
  * and x <= 2^30: the direction is known, x rises while the bit is set, else
  * decays. Bit for bit lowpass_q30 with in = bit << 30.
  */
-static inline uint32_t rise_q30(uint32_t x, unsigned bit, uint16_t c_u16)
+static DP_INLINE uint32_t rise_q30(uint32_t x, unsigned bit, uint16_t c_u16)
 {
     return bit ? x + dp_mulhi_u32_u16((uint32_t)DP_Q30_ONE - x, c_u16) : x - dp_mulhi_u32_u16(x, c_u16);
 }
@@ -207,7 +220,7 @@ static inline uint32_t gain_times_pd_hi(gain_t g, uint32_t pd)
  * over the basis structs (each weight is read for the sum before it is
  * updated). Returns the CR accumulator, Q44.
  */
-static int64_t bases_step_learn(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed, int32_t g_q31)
+DP_NOINLINE static int64_t bases_step_learn(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed, int32_t g_q31)
 {
     const dp_cereb_config_t *cfg = &c->cfg;
     const unsigned n = cfg->n_replicas;
@@ -250,7 +263,7 @@ static int64_t bases_step_learn(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed, i
 }
 
 /* The other cases (no delay, or learning off): the filters and the CR sum; the update, if any, follows. */
-static int64_t bases_step(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed)
+DP_NOINLINE static int64_t bases_step(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed)
 {
     const dp_cereb_config_t *cfg = &c->cfg;
     const unsigned n = cfg->n_replicas;
@@ -273,11 +286,22 @@ static int64_t bases_step(dp_cereb_t *c, uint8_t cs, uint8_t cs_delayed)
     return acc;
 }
 
+/* With no delay, p_{k-D} is p_k: the update follows the CR sum in a pass of its own. */
+DP_NOINLINE static void bases_update_undelayed(dp_cereb_t *c, int32_t g_q31)
+{
+    const size_t n_basis = (size_t)DP_CEREB_N_CS * c->cfg.n_replicas;
+    dp_cereb_basis_t *s = c->mem.basis;
+    for (size_t b = 0; b < n_basis; ++b, ++s) {
+        s->ud = s->u;
+        s->pd = s->p;
+        s->w = weight_update_q28(s->w, g_q31, s->pd, c->cfg.w_max_q28, &c->stats.w_sat);
+    }
+}
+
 void dp_cereb_step(dp_cereb_t *c, uint8_t cs, int32_t us_q30, dp_cereb_out_t *out)
 {
     DP_ASSERT(c != NULL && out != NULL);
     const dp_cereb_config_t *cfg = &c->cfg;
-    const unsigned n = cfg->n_replicas;
     const unsigned D = cfg->delay;
     dp_cereb_stats_t *st = &c->stats;
 
@@ -306,14 +330,8 @@ void dp_cereb_step(dp_cereb_t *c, uint8_t cs, int32_t us_q30, dp_cereb_out_t *ou
         /* No delay: e_k needs CR_k itself, and p_{k-D} is p_k; a second pass does the update. */
         e_q30 = error_q30(us_q30, cfg->k_noi_q30, cr);
         g_q31 = learning_gain_q31(cfg->eta_q31, e_q30);
-        if (learn) {
-            dp_cereb_basis_t *s = c->mem.basis;
-            for (size_t b = 0; b < (size_t)DP_CEREB_N_CS * n; ++b, ++s) {
-                s->ud = s->u;
-                s->pd = s->p;
-                s->w = weight_update_q28(s->w, g_q31, s->pd, cfg->w_max_q28, &st->w_sat);
-            }
-        }
+        if (learn)
+            bases_update_undelayed(c, g_q31);
     } else {
         c->mem.cr_ring[c->ring_pos] = cr;
         c->ring_pos = (uint16_t)(c->ring_pos + 1u == D ? 0u : c->ring_pos + 1u);

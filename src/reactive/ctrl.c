@@ -1,6 +1,8 @@
 /* The controller: one iteration of cerebellum and reactive layer, the same call on a board and in the simulation. */
 #include "dacpaint/reactive.h"
 
+#include <string.h>
+
 #include "dacpaint/assert.h"
 
 dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem, const dp_reactive_config_t *rc,
@@ -14,6 +16,8 @@ dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem
     if (st != DP_OK)
         return st;
     c->adaptive = adaptive ? 1u : 0u;
+    memset(&c->cereb_out, 0, sizeof c->cereb_out);
+    memset(&c->reactive_out, 0, sizeof c->reactive_out);
     return DP_OK;
 }
 
@@ -21,23 +25,20 @@ void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
 {
     DP_ASSERT(c != NULL && in != NULL && out != NULL);
     const uint8_t cs = dp_cereb_cs_from_distance(&c->cereb.cfg, in->d_q24);
+    dp_cereb_out_t *co = &c->cereb_out;
+    dp_reactive_out_t *ro = &c->reactive_out;
+    co->cr_q30 = 0;
+    co->e_q30 = 0;
+    if (c->adaptive)
+        dp_cereb_step(&c->cereb, cs, in->us_q30, co);
+    dp_reactive_step(&c->reactive, in->x_q24, in->us_q30, co->cr_q30, ro);
+    out->target_q24[0] = ro->target_q24[0];
+    out->target_q24[1] = ro->target_q24[1];
+    out->h_q30 = ro->h_q30;
+    out->cr_q30 = co->cr_q30;
+    out->e_q30 = co->e_q30;
     out->cs = cs;
-    /* Two blocks, so that the two layers' outputs can share one stack slot (the M0 stack bound). */
-    {
-        dp_cereb_out_t co = {0, 0};
-        if (c->adaptive)
-            dp_cereb_step(&c->cereb, cs, in->us_q30, &co);
-        out->cr_q30 = co.cr_q30;
-        out->e_q30 = co.e_q30;
-    }
-    {
-        dp_reactive_out_t ro;
-        dp_reactive_step(&c->reactive, in->x_q24, in->us_q30, out->cr_q30, &ro);
-        out->target_q24[0] = ro.target_q24[0];
-        out->target_q24[1] = ro.target_q24[1];
-        out->h_q30 = ro.h_q30;
-        out->new_target = ro.new_target;
-        out->mode = ro.mode;
-        out->cause = ro.cause;
-    }
+    out->new_target = ro->new_target;
+    out->mode = ro->mode;
+    out->cause = ro->cause;
 }
