@@ -267,7 +267,9 @@ int main(int argc, char **argv)
     }
     /* The config must also build a run (reachable area, valid shapes) before any file is written. */
     char why[512];
-    dp_run_t *probe = dp_run_create(&cfg, DP_COND_ADAPTIVE, (uint32_t)cfg.seed, why, sizeof why);
+    dp_run_t *probe = dp_run_check(&cfg, why, sizeof why) == 0
+                          ? dp_run_create(&cfg, DP_COND_ADAPTIVE, (uint32_t)cfg.seed, why, sizeof why)
+                          : NULL;
     if (!probe) {
         fprintf(stderr, PROG ": %s:0:0: %s\n", o.config ? o.config : "(built-in default)", why);
         return 2;

@@ -222,13 +222,15 @@ static void test_bad_configs(void)
     dp_config_t cfg;
     dp_config_default(&cfg);
     char err[256] = "";
+    CU_ASSERT_EQUAL(dp_run_check(&cfg, err, sizeof err), 0);
     cfg.ws_origin[0] = 0.40; /* beyond the arm's reach */
-    CU_ASSERT_PTR_NULL(dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, err, sizeof err));
+    CU_ASSERT_EQUAL(dp_run_check(&cfg, err, sizeof err), -1);
     CU_ASSERT(strstr(err, "reachable") != NULL);
     dp_config_default(&cfg);
     cfg.tau_rise[0] = 1e-6;
     CU_ASSERT_PTR_NULL(dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, err, sizeof err));
     CU_ASSERT(strstr(err, "tau") != NULL);
+    CU_ASSERT_EQUAL(dp_run_check(&cfg, err, sizeof err), -1);
 }
 
 /* ---- paint_sim, as a user runs it ---- */

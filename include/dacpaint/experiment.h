@@ -46,7 +46,18 @@ int dp_metrics_compute(const dp_trace_t *t, const dp_config_t *cfg, dp_metrics_t
 /* One run: everything is allocated at creation; stepping never allocates. */
 typedef struct dp_run dp_run_t;
 
-/* NULL with a one-line reason in err when the config cannot run (area unreachable, bad shape, ...). */
+/*
+ * Configuration-time check of what a run needs beyond dp_config_check: the working area reachable
+ * by the arm with a DP_KIN_AREA_MARGIN margin (a sampled check, about 35 ms), and everything
+ * dp_run_create checks. 0, or -1 with a one-line reason in err. Call it once per config.
+ */
+int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len);
+
+/*
+ * NULL with a one-line reason in err when the config cannot run (bad shape, home unreachable,
+ * controller config refused, ...). It does not repeat dp_run_check's area check: an area that is
+ * not reachable everywhere is still safe (the IK reaches the nearest point), only inexact.
+ */
 dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, char *err, size_t err_len);
 void dp_run_destroy(dp_run_t *r);
 

@@ -90,8 +90,6 @@ dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t se
     memcpy(r->kin.links, cfg->links, sizeof r->kin.links);
     if (dp_kin_arm_check(&r->kin) != DP_OK)
         return fail(r, err, err_len, "arm.links: out of range");
-    if (dp_kin_check_area(&r->kin, cfg->ws_origin, cfg->ws_size, DP_KIN_AREA_MARGIN) != DP_OK)
-        return fail(r, err, err_len, "workspace: the working area is not reachable by the arm with a 5 mm margin");
     double home_sh[2], q0[3];
     dp_kin_ws_to_shoulder(cfg->ws_origin, cfg->home, home_sh);
     if (dp_kin_ik(&r->kin, home_sh, 0.0, q0) != DP_KIN_OK)
@@ -115,6 +113,26 @@ dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t se
     if (dp_trace_init(&r->trace, (size_t)cfg->iterations) != 0)
         return fail(r, err, err_len, "out of memory for the trace");
     return r;
+}
+
+int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len)
+{
+    dp_kin_arm_t kin = dp_kin_default_arm();
+    memcpy(kin.links, cfg->links, sizeof kin.links);
+    if (dp_kin_arm_check(&kin) != DP_OK) {
+        snprintf(err, err_len, "arm.links: out of range");
+        return -1;
+    }
+    if (dp_kin_check_area(&kin, cfg->ws_origin, cfg->ws_size, DP_KIN_AREA_MARGIN) != DP_OK) {
+        snprintf(err, err_len, "workspace: the working area is not reachable by the arm with a %.0f mm margin",
+                 1e3 * DP_KIN_AREA_MARGIN);
+        return -1;
+    }
+    dp_run_t *r = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, err, err_len);
+    if (!r)
+        return -1;
+    dp_run_destroy(r);
+    return 0;
 }
 
 void dp_run_destroy(dp_run_t *r)
