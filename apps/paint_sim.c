@@ -235,6 +235,27 @@ static int write_bytes_atomic(const char *path, const uint8_t *buf, size_t len)
     return dp_atomic_commit(&a);
 }
 
+/* Reads a saved cerebellum and checks, on a run of cfg, that it loads; 0, or -1 after its one-line message. */
+static int load_weights(const dp_config_t *cfg, const char *path, uint8_t **buf, size_t *len)
+{
+    if (read_file(path, buf, len) != 0) {
+        fprintf(stderr, PROG ": %s: cannot read: %s\n", path, strerror(errno));
+        return -1;
+    }
+    char why[512];
+    dp_run_t *probe = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, why, sizeof why);
+    dp_status_t st = probe ? dp_run_load_cereb(probe, *buf, *len) : DP_E_RANGE;
+    dp_run_destroy(probe);
+    if (st == DP_OK)
+        return 0;
+    fprintf(stderr, PROG ": %s: not a saved cerebellum for this config (%s)\n", path,
+            st == DP_E_MISMATCH ? "made with another cerebellum config"
+                                : (st == DP_E_VERSION ? "unknown version" : "bad format or checksum"));
+    free(*buf);
+    *buf = NULL;
+    return -1;
+}
+
 int main(int argc, char **argv)
 {
     options_t o;
@@ -267,32 +288,14 @@ int main(int argc, char **argv)
     }
     /* The config must also build a run (reachable area, valid shapes) before any file is written. */
     char why[512];
-    dp_run_t *probe = dp_run_check(&cfg, why, sizeof why) == 0
-                          ? dp_run_create(&cfg, DP_COND_ADAPTIVE, (uint32_t)cfg.seed, why, sizeof why)
-                          : NULL;
-    if (!probe) {
+    if (dp_run_check(&cfg, why, sizeof why) != 0) {
         fprintf(stderr, PROG ": %s:0:0: %s\n", o.config ? o.config : "(built-in default)", why);
         return 2;
     }
     uint8_t *weights = NULL;
     size_t weights_len = 0;
-    if (o.load_weights) {
-        if (read_file(o.load_weights, &weights, &weights_len) != 0) {
-            fprintf(stderr, PROG ": %s: cannot read: %s\n", o.load_weights, strerror(errno));
-            dp_run_destroy(probe);
-            return 2;
-        }
-        dp_status_t st = dp_run_load_cereb(probe, weights, weights_len);
-        if (st != DP_OK) {
-            fprintf(stderr, PROG ": %s: not a saved cerebellum for this config (%s)\n", o.load_weights,
-                    st == DP_E_MISMATCH ? "made with another cerebellum config"
-                                        : (st == DP_E_VERSION ? "unknown version" : "bad format or checksum"));
-            dp_run_destroy(probe);
-            free(weights);
-            return 2;
-        }
-    }
-    dp_run_destroy(probe);
+    if (o.load_weights && load_weights(&cfg, o.load_weights, &weights, &weights_len) != 0)
+        return 2;
     if (prepare_out_dir(o.out) != 0) {
         free(weights);
         return 1;

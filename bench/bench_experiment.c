@@ -1,7 +1,7 @@
 /* Closed-loop speed: iterations per second of an adaptive run (physics, kinematics, core, teacher), no rendering. */
 #include <stdio.h>
 
-#include "bench_clock.h"
+#include "bench_util.h"
 #include <time.h>
 
 #include "dacpaint/config.h"

@@ -2,7 +2,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#include "bench_clock.h"
+#include "bench_util.h"
 #include <stdlib.h>
 #include <time.h>
 

@@ -1,7 +1,7 @@
 /* Host cost of the reactive layer's step and of the whole controller step (default config), for callgrind. */
 #include <stdio.h>
 
-#include "bench_clock.h"
+#include "bench_util.h"
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -12,12 +12,9 @@
 
 int main(int argc, char **argv)
 {
-    long steps = 2000000;
-    int timing = 1;
-    if (argc == 3 && strcmp(argv[1], "--steps") == 0) {
-        steps = strtol(argv[2], NULL, 10);
-        timing = 0;
-    }
+    const long quiet_steps = dp_bench_steps_option(argc, argv); /* callgrind: quiet, a checksum only */
+    const int timing = quiet_steps == 0;
+    const long steps = timing ? 2000000 : quiet_steps;
     dp_config_t cfg;
     dp_config_default(&cfg);
     dp_cereb_config_t cc;

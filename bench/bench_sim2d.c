@@ -2,7 +2,7 @@
 #include <math.h>
 #include <stdio.h>
 
-#include "bench_clock.h"
+#include "bench_util.h"
 #include <time.h>
 
 #include "dacpaint/sim2d.h"

@@ -1,4 +1,5 @@
 /* Tests of the renderer: pixels of known scenes, PNG round trip, byte-identical repeats, every figure. */
+#include "dacpaint/config.h"
 #include "dacpaint/render.h"
 
 #include "support/cu_run.h"
@@ -71,19 +72,13 @@ static void inverse_kinematics(const dp_render_scene_t *s, double x, double y, d
     q[2] = -q[0] - q[1];
 }
 
+/* The default experiment's scene (config defaults: area, arm, a 10 cm shape at the centre) with the given type. */
 static void default_scene(dp_render_scene_t *s, dp_shape_type_t type)
 {
-    memset(s, 0, sizeof *s);
-    s->area_origin[0] = 0.235;
-    s->area_size[0] = 0.15;
-    s->area_size[1] = 0.30;
-    s->links[0] = 0.152;
-    s->links[1] = 0.141;
-    s->links[2] = 0.0625;
-    s->stroke_width = 0.005;
-    s->n_shapes = 1;
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_render_scene_from_config(s, &cfg);
     s->shapes[0].type = type;
-    s->shapes[0].size = 0.10;
 }
 
 /*

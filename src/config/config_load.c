@@ -264,6 +264,20 @@ static int read_field_value(loader_t *L, const dp_cfg_field_t *f, const char *pa
 }
 
 /*
+ * The next item of the list whose start is the current event: 1 with the current event on the
+ * item and sub = "path[n]" (for messages), 0 at the end of the list, -1 on error.
+ */
+static int next_item(loader_t *L, const char *path, size_t n, char *sub, size_t sub_len)
+{
+    if (next_event(L))
+        return -1;
+    if (L->ev.type == YAML_SEQUENCE_END_EVENT)
+        return 0;
+    snprintf(sub, sub_len, "%.70s[%zu]", path, n);
+    return 1;
+}
+
+/*
  * A list of doubles, each in r, stored up to cap; *count is the full length, so that a caller can
  * say "expected 2, got 3". elem_marks (cap entries) may be NULL.
  */
@@ -273,13 +287,9 @@ static int read_double_list(loader_t *L, const char *path, const dp_cfg_range_t 
     if (expect_list(L, path, "a list of numbers"))
         return -1;
     size_t n = 0;
-    for (;;) {
-        if (next_event(L))
-            return -1;
-        if (L->ev.type == YAML_SEQUENCE_END_EVENT)
-            break;
-        char sub[96];
-        snprintf(sub, sizeof sub, "%.70s[%zu]", path, n);
+    char sub[96];
+    int more;
+    while ((more = next_item(L, path, n, sub, sizeof sub)) == 1) {
         double v;
         if (read_double(L, sub, r, &v))
             return -1;
@@ -290,7 +300,21 @@ static int read_double_list(loader_t *L, const char *path, const dp_cfg_range_t 
         }
         n++;
     }
+    if (more < 0)
+        return -1;
     *count = n;
+    return 0;
+}
+
+/* A point [x, y] of coordinates; of names what was expected, for a value that is not a list. */
+static int read_point(loader_t *L, const char *path, const char *of, double out[2])
+{
+    dp_cfg_mark_t at = here(L);
+    size_t k = 0;
+    if (expect_list(L, path, of) || read_double_list(L, path, &dp_cfg_range_coord, out, 2, &k, NULL))
+        return -1;
+    if (k != 2)
+        return FAIL(L, at, "%s: expected 2 values, got %zu", path, k);
     return 0;
 }
 
@@ -302,13 +326,9 @@ static int read_field(loader_t *L, const dp_cfg_field_t *f, const char *path)
         return -1;
     dp_cfg_mark_t list_mark = here(L);
     size_t n = 0;
-    for (;;) {
-        if (next_event(L))
-            return -1;
-        if (L->ev.type == YAML_SEQUENCE_END_EVENT)
-            break;
-        char sub[96];
-        snprintf(sub, sizeof sub, "%.70s[%zu]", path, n);
+    char sub[96];
+    int more;
+    while ((more = next_item(L, path, n, sub, sizeof sub)) == 1) {
         if (n < f->count) {
             if (read_field_value(L, f, sub, n))
                 return -1;
@@ -322,6 +342,8 @@ static int read_field(loader_t *L, const dp_cfg_field_t *f, const char *path)
         }
         n++;
     }
+    if (more < 0)
+        return -1;
     if (n != f->count)
         return FAIL(L, list_mark, "%s: expected %zu values, got %zu", path, f->count, n);
     return 0;
@@ -372,20 +394,13 @@ static int read_vertices(loader_t *L, const char *path, double out[DP_CONFIG_MAX
         return -1;
     dp_cfg_mark_t list_mark = here(L);
     size_t n = 0;
-    for (;;) {
-        if (next_event(L))
-            return -1;
-        if (L->ev.type == YAML_SEQUENCE_END_EVENT)
-            break;
-        char sub[96];
-        snprintf(sub, sizeof sub, "%.70s[%zu]", path, n);
+    char sub[96];
+    int more;
+    while ((more = next_item(L, path, n, sub, sizeof sub)) == 1) {
         dp_cfg_mark_t at = here(L);
         double xy[2];
-        size_t k = 0;
-        if (expect_list(L, sub, "an [x, y] point") || read_double_list(L, sub, &dp_cfg_range_coord, xy, 2, &k, NULL))
+        if (read_point(L, sub, "an [x, y] point", xy))
             return -1;
-        if (k != 2)
-            return FAIL(L, at, "%s: expected 2 values, got %zu", sub, k);
         if (n < DP_CONFIG_MAX_VERTICES) {
             out[n][0] = xy[0];
             out[n][1] = xy[1];
@@ -393,6 +408,8 @@ static int read_vertices(loader_t *L, const char *path, double out[DP_CONFIG_MAX
         }
         n++;
     }
+    if (more < 0)
+        return -1;
     if (n < 3 || n > DP_CONFIG_MAX_VERTICES)
         return FAIL(L, list_mark, "%s: a polygon needs 3 to %d vertices, got %zu", path, DP_CONFIG_MAX_VERTICES, n);
     *count = n;
@@ -433,12 +450,8 @@ static int read_shape(loader_t *L, const char *path, dp_shape_config_t *shape, d
             else
                 return FAIL(L, here(L), "%s: unknown shape type '%.40s' (square, circle or polygon)", sub, t);
         } else if (i == K_CENTER) {
-            size_t k = 0;
-            dp_cfg_mark_t at = here(L);
-            if (read_double_list(L, sub, &dp_cfg_range_coord, s.center, 2, &k, NULL))
+            if (read_point(L, sub, "a list of numbers", s.center))
                 return -1;
-            if (k != 2)
-                return FAIL(L, at, "%s: expected 2 values, got %zu", sub, k);
         } else if (i == K_SIZE) {
             if (read_double(L, sub, &dp_cfg_range_size, &s.size))
                 return -1;
@@ -497,13 +510,8 @@ static int read_switch(loader_t *L, const char *path)
             L->marks.key[DP_CFG_KEY_SWITCH_AT] = seen[K_AT];
         } else if (i == K_HOME) {
             L->marks.key[DP_CFG_KEY_SWITCH_HOME] = seen[K_HOME];
-            size_t count = 0;
-            dp_cfg_mark_t at = here(L);
-            if (read_double_list(L, "experiment.switch.home", &dp_cfg_range_coord, L->work.switch_home, 2, &count,
-                                 NULL))
+            if (read_point(L, "experiment.switch.home", "a list of numbers", L->work.switch_home))
                 return -1;
-            if (count != 2)
-                return FAIL(L, at, "experiment.switch.home: expected 2 values, got %zu", count);
             L->work.has_switch_home = true;
         } else {
             L->marks.key[DP_CFG_KEY_SWITCH_SHAPE] = seen[K_SHAPE];

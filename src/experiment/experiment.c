@@ -35,6 +35,14 @@ const char *dp_condition_name(dp_condition_t c)
     return c == DP_COND_ADAPTIVE ? "adaptive" : "reactive";
 }
 
+/* The kinematic arm of a config: the iCub's limits, the config's link lengths. */
+static dp_status_t kin_from_config(const dp_config_t *cfg, dp_kin_arm_t *kin)
+{
+    *kin = dp_kin_default_arm();
+    memcpy(kin->links, cfg->links, sizeof kin->links);
+    return dp_kin_arm_check(kin);
+}
+
 static dp_run_t *fail(dp_run_t *r, char *err, size_t n, const char *what)
 {
     if (err && n)
@@ -86,9 +94,7 @@ dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t se
         return fail(r, err, err_len, "teacher: parameters out of range");
 
     /* The arm: kinematics, a reachable area, the pen at home to start. */
-    r->kin = dp_kin_default_arm();
-    memcpy(r->kin.links, cfg->links, sizeof r->kin.links);
-    if (dp_kin_arm_check(&r->kin) != DP_OK)
+    if (kin_from_config(cfg, &r->kin) != DP_OK)
         return fail(r, err, err_len, "arm.links: out of range");
     double home_sh[2], q0[3];
     dp_kin_ws_to_shoulder(cfg->ws_origin, cfg->home, home_sh);
@@ -117,9 +123,8 @@ dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t se
 
 int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len)
 {
-    dp_kin_arm_t kin = dp_kin_default_arm();
-    memcpy(kin.links, cfg->links, sizeof kin.links);
-    if (dp_kin_arm_check(&kin) != DP_OK) {
+    dp_kin_arm_t kin;
+    if (kin_from_config(cfg, &kin) != DP_OK) {
         snprintf(err, err_len, "arm.links: out of range");
         return -1;
     }

@@ -21,6 +21,20 @@ static uint32_t fnv1a_u32(uint32_t h, uint32_t v)
     return h;
 }
 
+/* The hash of the cerebellum's outputs of one step, then (at the end of a stream) of its weights. */
+static uint32_t hash_cereb_out(uint32_t h, const dp_cereb_out_t *out)
+{
+    h = fnv1a_u32(h, (uint32_t)out->cr_q30);
+    return fnv1a_u32(h, (uint32_t)out->e_q30);
+}
+
+static uint32_t hash_weights(uint32_t h, const dp_cereb_basis_t *basis, unsigned n)
+{
+    for (unsigned b = 0; b < n; ++b)
+        h = fnv1a_u32(h, (uint32_t)basis[b].w);
+    return h;
+}
+
 static uint32_t xorshift32(uint32_t *s)
 {
     uint32_t x = *s;
@@ -71,11 +85,9 @@ uint32_t dp_golden_cereb_hash(int iterations)
         int32_t us = w.below >= 15 ? 966367642 : 0; /* 0.9 in Q30 */
         dp_cereb_out_t out;
         dp_cereb_step(&c, cs, us, &out);
-        h = fnv1a_u32(h, (uint32_t)out.cr_q30);
-        h = fnv1a_u32(h, (uint32_t)out.e_q30);
+        h = hash_cereb_out(h, &out);
     }
-    for (unsigned b = 0; b < 50; ++b)
-        h = fnv1a_u32(h, (uint32_t)basis[b].w);
+    h = hash_weights(h, basis, 50);
     return h;
 }
 
@@ -107,11 +119,9 @@ static uint32_t edge_run(uint32_t h, int32_t k_noi_q30, int32_t w_max_q28, uint1
         }
         dp_cereb_out_t out;
         dp_cereb_step(&c, cs, us, &out);
-        h = fnv1a_u32(h, (uint32_t)out.cr_q30);
-        h = fnv1a_u32(h, (uint32_t)out.e_q30);
+        h = hash_cereb_out(h, &out);
     }
-    for (unsigned b = 0; b < 50; ++b)
-        h = fnv1a_u32(h, (uint32_t)basis[b].w);
+    h = hash_weights(h, basis, 50);
     h = fnv1a_u32(h, c.stats.w_sat);
     h = fnv1a_u32(h, c.stats.cr_low);
     h = fnv1a_u32(h, c.stats.cr_high);
@@ -214,8 +224,7 @@ uint32_t dp_golden_ctrl_run(dp_golden_ctrl_box_t *box, int iterations, dp_golden
         h = hash_out(h, &out);
         plant_advance(&plant, &out);
     }
-    for (unsigned b = 0; b < DP_GOLDEN_N_BASIS; ++b)
-        h = fnv1a_u32(h, (uint32_t)box->basis[b].w);
+    h = hash_weights(h, box->basis, DP_GOLDEN_N_BASIS);
     const dp_cereb_stats_t *cs = &box->ctrl.cereb.stats;
     const dp_reactive_stats_t *rs = &box->ctrl.reactive.stats;
     const uint32_t counters[10] = {cs->w_sat,        cs->cr_low,  cs->cr_high, cs->us_clamp,      rs->explore_clipped,
