@@ -6,6 +6,7 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/num.h"
 #include "dacpaint/replay.h"
 
@@ -92,7 +93,7 @@ int main(int argc, char **argv)
     }
     dp_cereb_config_t cc;
     const char *why = NULL;
-    if (dp_coeffs_cereb(&cfg, &cc, &why) != DP_OK) {
+    if (dp_config_map_cereb(&cfg, &cc, &why) != DP_OK) {
         fprintf(stderr, PROG ": %s:0:0: %s\n", config ? config : "(built-in default)", why);
         return 2;
     }

@@ -13,6 +13,7 @@
 
 #include "dacpaint/atomic_file.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/file_read.h"
 #include "dacpaint/live.h"
@@ -643,7 +644,7 @@ int main(int argc, char **argv)
             failed = 1;
         } else {
             dp_render_scene_t scene;
-            dp_render_scene_from_config(&scene, &cfg);
+            dp_config_map_scene(&cfg, &scene);
             const dp_trace_t *rx = cfg.run_reactive ? &traces[0] : NULL;
             const dp_trace_t *ad = cfg.run_adaptive ? &traces[(size_t)(n_cond - 1) * (size_t)cfg.runs] : NULL;
             for (int ci = 0; ci < n_cond && !stopped(failed); ++ci)

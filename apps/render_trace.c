@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/render.h"
 #include "dacpaint/trace.h"
 
@@ -197,7 +198,7 @@ int main(int argc, char **argv)
         }
     }
     dp_render_scene_t scene;
-    dp_render_scene_from_config(&scene, &cfg);
+    dp_config_map_scene(&cfg, &scene);
     char path[4400];
     for (size_t i = 0; i < n_in && rc == 0; ++i) {
         snprintf(path, sizeof path, "%s/paint_%s.png", dir, in[i].stem);

@@ -5,6 +5,7 @@
 
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/context.h"
 #include "dacpaint/reactive.h"
 
@@ -42,8 +43,8 @@ int main(int argc, char **argv)
     dp_cereb_config_t cc;
     dp_reactive_config_t rc;
     dp_context_config_t xc;
-    if (dp_coeffs_cereb(&cfg, &cc, NULL) != DP_OK || dp_coeffs_reactive(&cfg, 1, &rc, NULL) != DP_OK ||
-        dp_coeffs_context(&cfg, &xc, NULL) != DP_OK)
+    if (dp_config_map_cereb(&cfg, &cc, NULL) != DP_OK || dp_config_map_reactive(&cfg, 1, &rc, NULL) != DP_OK ||
+        dp_config_map_context(&cfg, &xc, NULL) != DP_OK)
         return 1;
     static dp_cereb_storage_t storage;
     static dp_context_storage_t ltm;

@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 
 int main(void)
@@ -30,7 +31,9 @@ int main(void)
         dp_run_execute(run, NULL, NULL);
         double t1 = dp_bench_now_s();
         dp_metrics_t m;
-        dp_metrics_compute(dp_run_trace(run), &cfg, &m);
+        dp_metrics_def_t md_;
+        dp_config_map_metrics(&cfg, &md_);
+        dp_metrics_compute(dp_run_trace(run), &md_, &m);
         metrics_time += dp_bench_now_s() - t1;
         run_time += t1 - t0;
         iters += (long)dp_run_trace(run)->n;

@@ -13,7 +13,8 @@
 
 int main(void)
 {
-    dp_kin_arm_t arm = dp_kin_default_arm();
+    dp_kin_arm_t arm;
+    dp_kin_arm_default(&arm);
     static double pts[N_POINTS][2];
     uint64_t s = 0x2545F4914F6CDD1Dull;
     for (int i = 0; i < N_POINTS; i++)

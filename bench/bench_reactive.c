@@ -8,6 +8,7 @@
 
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/reactive.h"
 
 int main(int argc, char **argv)
@@ -19,7 +20,7 @@ int main(int argc, char **argv)
     dp_config_default(&cfg);
     dp_cereb_config_t cc;
     dp_reactive_config_t rc;
-    if (dp_coeffs_cereb(&cfg, &cc, NULL) != DP_OK || dp_coeffs_reactive(&cfg, 1, &rc, NULL) != DP_OK)
+    if (dp_config_map_cereb(&cfg, &cc, NULL) != DP_OK || dp_config_map_reactive(&cfg, 1, &rc, NULL) != DP_OK)
         return 1;
     static dp_cereb_storage_t storage;
     dp_cereb_mem_t mem = dp_cereb_storage_mem(&storage);

@@ -1,5 +1,6 @@
 /* Benchmark of the renderer on simulated runs: context creation, a 3000-iteration painting (with and without PNG), each
  * figure. */
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/render.h"
 
@@ -107,7 +108,7 @@ int main(void)
     static bench_t b;
     dp_config_t cfg;
     dp_config_default(&cfg);
-    dp_render_scene_from_config(&b.scene, &cfg);
+    dp_config_map_scene(&cfg, &b.scene);
     for (int c = 0; c < 2; ++c)
         for (int i = 0; i < N_RUNS; ++i)
             b.runs[c][i] = simulate(&cfg, c ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, (uint32_t)(cfg.seed + (unsigned)i));
@@ -131,7 +132,7 @@ int main(void)
     sw.has_switch_home = true;
     sw.switch_home[0] = 0.02;
     sw.switch_home[1] = 0.10;
-    dp_render_scene_from_config(&b.switch_scene, &sw);
+    dp_config_map_scene(&sw, &b.switch_scene);
     b.switch_run = simulate(&sw, DP_COND_ADAPTIVE, 1);
     snprintf(b.dir, sizeof b.dir, "/tmp/dp_bench_render_XXXXXX");
     if (!mkdtemp(b.dir)) {

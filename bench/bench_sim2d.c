@@ -10,7 +10,7 @@
 int main(void)
 {
     dp_arm2d_def_t def;
-    dp_arm2d_default_def(&def);
+    dp_arm2d_def_default(&def);
     dp_arm2d_t *arm = dp_arm2d_create(&def);
     if (!arm) {
         fprintf(stderr, "bench_sim2d: cannot create the arm\n");

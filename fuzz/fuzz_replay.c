@@ -7,6 +7,7 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/num.h"
 #include "dacpaint/replay.h"
 
@@ -39,13 +40,13 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     dp_config_t cfg;
     dp_config_default(&cfg);
     const char *why = NULL;
-    if (dp_coeffs_cereb(&cfg, &cfgs[0], &why) != DP_OK)
+    if (dp_config_map_cereb(&cfg, &cfgs[0], &why) != DP_OK)
         abort();
     cfg.delta = 0.0;
     cfg.eta = 0.5;
     cfg.k_noi = 1.0;
     cfg.weight_limit = 1e-6;
-    if (dp_coeffs_cereb(&cfg, &cfgs[1], &why) != DP_OK)
+    if (dp_config_map_cereb(&cfg, &cfgs[1], &why) != DP_OK)
         abort();
     return 0;
 }

@@ -23,9 +23,11 @@ FUZZ_HOST_CFLAGS := $(FUZZ_COMMON) $(WARN) -std=c11 -Wmissing-prototypes -D_POSI
   $(shell pkg-config --cflags yaml-0.1 2>/dev/null)
 FUZZ_CORE_CFLAGS := $(FUZZ_COMMON) $(CORE_WARN) -ffreestanding
 
-# What the loader links against: shape checks (src/sim2d/shape.c, its rng.c), coeffs, the assert hook.
+# What the loader links against: shape checks, the arm's steps rule, the config map (and the defs it fills:
+# kinematics, teacher with its rng), coeffs, the assert hook.
 FUZZ_LIB_SRCS := src/config/config.c src/config/config_load.c src/config/config_write.c src/num/num.c \
-  src/coeffs/coeffs.c src/sim2d/shape.c src/sim2d/rng.c src/util/assert.c src/util/file_read.c src/cereb/cereb.c src/cereb/cereb_bases.c \
+  src/coeffs/coeffs.c src/sim2d/shape.c src/sim2d/arm2d_def.c src/sim2d/rng.c src/sim2d/teacher.c \
+  src/icub_kin/icub_kin.c src/experiment/config_map.c src/util/assert.c src/util/file_read.c src/cereb/cereb.c src/cereb/cereb_bases.c \
   src/replay/replay.c
 FUZZ_LIB_OBJS := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_LIB_SRCS))
 FUZZ_OBJS := $(FUZZ_LIB_OBJS) $(patsubst %,$(FUZZ_DIR)/obj/fuzz/fuzz_%.o,$(FUZZ_TARGETS))
@@ -82,7 +84,7 @@ fuzz-short: $(patsubst %,fuzz-short-%,$(FUZZ_TARGETS))
 # Line coverage of what the corpora reach (seeds plus what fuzzing added), with clang's source-based coverage.
 FUZZ_COV_DIR := $(FUZZ_DIR)/cov
 FUZZ_COV_SRCS_config := src/config/config.c src/config/config_load.c src/config/config_write.c src/num/num.c \
-  src/sim2d/shape.c
+  src/sim2d/shape.c src/sim2d/arm2d_def.c
 FUZZ_COV_SRCS_replay := src/replay/replay.c src/num/num.c src/cereb/cereb.c
 $(FUZZ_COV_DIR)/fuzz_%: fuzz/fuzz_%.c $(FUZZ_LIB_SRCS)
 	@mkdir -p $(@D)

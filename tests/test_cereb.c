@@ -8,6 +8,7 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "support/cereb_ref.h"
 #include "support/cu_run.h"
 #include "support/golden.h"
@@ -22,7 +23,7 @@ static void box_init(cereb_box_t *b, const dp_config_t *cfg)
 {
     dp_cereb_config_t fc;
     const char *why = NULL;
-    CU_ASSERT_FATAL(dp_coeffs_cereb(cfg, &fc, &why) == DP_OK);
+    CU_ASSERT_FATAL(dp_config_map_cereb(cfg, &fc, &why) == DP_OK);
     CU_ASSERT_FATAL(dp_cereb_init(&b->c, &fc, dp_cereb_storage_mem(&b->m)) == DP_OK);
 }
 
@@ -430,24 +431,24 @@ static void test_init_rejects(void)
     const char *why = NULL;
     dp_cereb_config_t out;
     cfg.eta = NAN;
-    CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_E_NOTFINITE);
+    CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_NOTFINITE);
     dp_config_default(&cfg);
     cfg.tau_decay[2] = INFINITY;
-    CU_ASSERT_NOT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_OK);
+    CU_ASSERT_NOT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_OK);
     dp_config_default(&cfg);
     cfg.delta = 2.1; /* 105 periods */
-    CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_E_RANGE);
+    CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_RANGE);
     CU_ASSERT_PTR_NOT_NULL(why);
     dp_config_default(&cfg);
     cfg.tau_rise[0] = 1e-6; /* gain rounds to 2^16 */
-    CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_E_RANGE);
+    CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_RANGE);
     /* k_noi: up to 1.95 (partial avoidance above 1), not beyond. */
     dp_config_default(&cfg);
     cfg.k_noi = 1.95;
-    CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_OK);
+    CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_OK);
     CU_ASSERT_EQUAL(out.k_noi_q30, DP_CEREB_K_NOI_MAX_Q30);
     cfg.k_noi = 1.9501;
-    CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_E_RANGE);
+    CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_RANGE);
     CU_ASSERT(why != NULL && strstr(why, "[0, 1.95]") != NULL);
 }
 
@@ -541,7 +542,7 @@ static void test_golden_hash(void)
     dp_config_t cfg;
     dp_config_default(&cfg);
     dp_cereb_config_t fc;
-    CU_ASSERT_FATAL(dp_coeffs_cereb(&cfg, &fc, NULL) == DP_OK);
+    CU_ASSERT_FATAL(dp_config_map_cereb(&cfg, &fc, NULL) == DP_OK);
     CU_ASSERT(memcmp(&fc, &dp_golden_cereb_config, sizeof fc) == 0);
     uint32_t h = dp_golden_cereb_hash(DP_GOLDEN_ITERATIONS);
     printf("\n    golden cerebellum hash over %d iterations: 0x%08x", DP_GOLDEN_ITERATIONS, (unsigned)h);

@@ -16,7 +16,7 @@
 static const char *first_diff;
 
 /* Bitwise, field by field: "identical" means the same doubles, not merely equal ones. */
-static bool shape_same(const dp_shape_config_t *a, const dp_shape_config_t *b)
+static bool shape_same(const dp_shape_def_t *a, const dp_shape_def_t *b)
 {
     return a->type == b->type && memcmp(a->center, b->center, sizeof a->center) == 0 &&
            memcmp(&a->size, &b->size, sizeof a->size) == 0 && a->n_vertices == b->n_vertices &&

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/context.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/render.h"
@@ -418,7 +419,7 @@ static void base_config(dp_config_t *cfg, long iterations, long runs)
 }
 
 /* Shapes of this suite's own, in workspace coordinates (m); home [0, 0] lies inside each. */
-static void triangle(dp_shape_config_t *s, double scale)
+static void triangle(dp_shape_def_t *s, double scale)
 {
     static const double v[3][2] = {{-0.05, -0.05}, {0.05, -0.02}, {-0.03, 0.06}};
     memset(s, 0, sizeof *s);
@@ -434,7 +435,7 @@ static void l_shape(dp_config_t *cfg)
 {
     static const double v[6][2] = {{-0.05, -0.06}, {0.05, -0.06}, {0.05, -0.01},
                                    {0.0, -0.01},   {0.0, 0.06},   {-0.05, 0.06}};
-    dp_shape_config_t *s = &cfg->shape;
+    dp_shape_def_t *s = &cfg->shape;
     memset(s, 0, sizeof *s);
     s->type = DP_SHAPE_POLYGON;
     s->n_vertices = 6;
@@ -443,7 +444,7 @@ static void l_shape(dp_config_t *cfg)
     cfg->home[1] = -0.03;
 }
 
-static void circle(dp_shape_config_t *s, double diameter)
+static void circle(dp_shape_def_t *s, double diameter)
 {
     memset(s, 0, sizeof *s);
     s->type = DP_SHAPE_CIRCLE;
@@ -476,7 +477,9 @@ static thirds_t run_set(const dp_config_t *base, int with_layer)
         memcpy(t[i].rows, rt->rows, rt->n * sizeof *rt->rows);
         t[i].n = rt->n;
         dp_metrics_t m;
-        CU_ASSERT_FATAL(dp_metrics_compute(rt, &cfg, &m) == 0);
+        dp_metrics_def_t md_;
+        dp_config_map_metrics(&cfg, &md_);
+        CU_ASSERT_FATAL(dp_metrics_compute(rt, &md_, &m) == 0);
         r.fb_last += m.us_frac_last / (double)cfg.runs;
         r.coverage += m.coverage / (double)cfg.runs;
         dp_run_destroy(run);

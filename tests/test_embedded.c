@@ -8,6 +8,7 @@
 
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "support/cu_run.h"
 #include "support/tmpdir.h"
 #include "support/golden.h"
@@ -117,12 +118,12 @@ static void test_const_configs(void)
     dp_config_default(&cfg);
     dp_cereb_config_t fc;
     memset(&fc, 0, sizeof fc);
-    CU_ASSERT_FATAL(dp_coeffs_cereb(&cfg, &fc, NULL) == DP_OK);
+    CU_ASSERT_FATAL(dp_config_map_cereb(&cfg, &fc, NULL) == DP_OK);
     CU_ASSERT(memcmp(&fc, &dp_golden_cereb_config, sizeof fc) == 0);
 
     dp_reactive_config_t rc;
     memset(&rc, 0, sizeof rc);
-    CU_ASSERT_FATAL(dp_coeffs_reactive(&cfg, (uint32_t)cfg.seed, &rc, NULL) == DP_OK);
+    CU_ASSERT_FATAL(dp_config_map_reactive(&cfg, (uint32_t)cfg.seed, &rc, NULL) == DP_OK);
     const dp_reactive_config_t *g = &dp_golden_reactive_config;
     CU_ASSERT_EQUAL(rc.epsilon_q30, g->epsilon_q30);
     CU_ASSERT_EQUAL(rc.rehome_q30, g->rehome_q30);

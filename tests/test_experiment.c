@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/trace.h"
 #include "support/cu_run.h"
@@ -39,6 +40,14 @@ static uint32_t file_hash(const char *path)
         h = fnv1a(h, buf, n);
     fclose(f);
     return h;
+}
+
+/* The metrics of a trace under a config, through the config's one mapping to the metrics' def. */
+static int metrics_of(const dp_trace_t *t, const dp_config_t *cfg, dp_metrics_t *m)
+{
+    dp_metrics_def_t def;
+    dp_config_map_metrics(cfg, &def);
+    return dp_metrics_compute(t, &def, m);
 }
 
 static void blank_trace(dp_trace_t *t, size_t n)
@@ -76,7 +85,7 @@ static void test_metrics_feedback(void)
     t.rows[18].issued = 1;
     t.rows[18].mode = DP_MODE_HOME_ANTICIP;
     dp_metrics_t m;
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     CU_ASSERT_EQUAL(m.iterations, 30);
     CU_ASSERT_EQUAL(m.us_episodes, 3);
     CU_ASSERT_DOUBLE_EQUAL(m.us_width_mean, 3.0, 1e-12);
@@ -90,7 +99,7 @@ static void test_metrics_feedback(void)
     dp_trace_free(&t);
 
     blank_trace(&t, 9);
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     CU_ASSERT_EQUAL(m.us_episodes, 0);
     CU_ASSERT_EQUAL(m.first_anticipation, -1);
     CU_ASSERT_DOUBLE_EQUAL(m.us_width_mean, 0.0, 0.0);
@@ -109,7 +118,7 @@ static void test_metrics_coverage(void)
         t.rows[k].y = 0.0001234;
     }
     dp_metrics_t m;
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     double expect = (0.08 * 0.005 + 3.141592653589793 * 0.0025 * 0.0025) / (0.1 * 0.1);
     printf("\n    inside stroke: coverage %.5f (expected %.5f), spill %.5f", m.coverage, expect, m.spill);
     CU_ASSERT(fabs(m.coverage / expect - 1.0) < 0.02);
@@ -118,7 +127,7 @@ static void test_metrics_coverage(void)
         t.rows[k].x = 0.06;
         t.rows[k].y = -0.1 + 0.002 * k; /* outside, parallel to the border at 1 cm */
     }
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     CU_ASSERT_DOUBLE_EQUAL(m.coverage, 0.0, 1e-12);
     CU_ASSERT_DOUBLE_EQUAL(m.spill, 1.0, 1e-12);
     /* Half in, half out: a stroke along the border. */
@@ -126,7 +135,7 @@ static void test_metrics_coverage(void)
         t.rows[k].x = 0.05;
         t.rows[k].y = -0.03 + 0.0006 * k;
     }
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     CU_ASSERT(fabs(m.spill - 0.5) < 0.03);
     dp_trace_free(&t);
 }
@@ -208,7 +217,7 @@ static void test_adaptive_learns(void)
             CU_ASSERT_FATAL(r != NULL);
             dp_run_execute(r, NULL, NULL);
             dp_metrics_t m;
-            CU_ASSERT(dp_metrics_compute(dp_run_trace(r), &cfg, &m) == 0);
+            CU_ASSERT(metrics_of(dp_run_trace(r), &cfg, &m) == 0);
             us[c] += m.us_frac_last;
             if (c == 1)
                 ant += m.anticipations > 0;
@@ -443,7 +452,7 @@ static void test_streamed_run_equals_kept(void)
         CU_ASSERT(dp_test_files_equal(streamed, whole));
         CU_ASSERT_EQUAL(dp_run_metrics(a, &ma), 0);
         CU_ASSERT_EQUAL(dp_run_metrics(b, &mb), 0);
-        CU_ASSERT_EQUAL(dp_metrics_compute(dp_run_trace(b), &cfg, &mc), 0);
+        CU_ASSERT_EQUAL(metrics_of(dp_run_trace(b), &cfg, &mc), 0);
         CU_ASSERT(memcmp(&ma, &mc, sizeof ma) == 0);
         CU_ASSERT(memcmp(&mb, &mc, sizeof mb) == 0);
         printf("\n    %s: coverage %.4f spill %.4f, streamed file = whole file", sw ? "switch" : "square", mc.coverage,

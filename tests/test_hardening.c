@@ -17,6 +17,7 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/num.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/replay.h"
@@ -357,8 +358,8 @@ static void soak_run(const dp_config_t *cfg, uint64_t seed, long steps, ctrl_box
     dp_cereb_config_t cc;
     dp_reactive_config_t rc;
     const char *why = NULL;
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_cereb(cfg, &cc, &why), DP_OK);
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_reactive(cfg, (uint32_t)seed, &rc, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(cfg, &cc, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(cfg, (uint32_t)seed, &rc, &why), DP_OK);
     dp_cereb_mem_t mem = {box->basis, DP_CEREB_MAX_BASES, box->cs_ring, box->cr_ring, DP_CEREB_MAX_DELAY};
     CU_ASSERT_EQUAL_FATAL(dp_ctrl_init(&box->ctrl, &cc, mem, &rc, 1), DP_OK);
     CU_ASSERT_EQUAL_FATAL(box->ctrl.cereb.learning, 1);
@@ -554,10 +555,10 @@ static const double_field_t double_fields[] = {
     DF(home, 2, U_REACT | U_CHECK),
     DF(shape.center, 2, U_CHECK),
     DF(shape.size, 1, U_CHECK),
-    DF(shape.vertices, 2 * DP_CONFIG_MAX_VERTICES, 0), /* a square has none */
+    DF(shape.vertices, 2 * DP_SHAPE_MAX_VERTICES, 0), /* a square has none */
     DF(switch_shape.center, 2, 0),                     /* no switch */
     DF(switch_shape.size, 1, 0),
-    DF(switch_shape.vertices, 2 * DP_CONFIG_MAX_VERTICES, 0),
+    DF(switch_shape.vertices, 2 * DP_SHAPE_MAX_VERTICES, 0),
     DF(switch_home, 2, 0),
     DF(thresholds, DP_CONFIG_N_THRESHOLDS, U_CEREB | U_CHECK),
     DF(tau_decay, DP_CONFIG_MAX_REPLICAS, U_CEREB | U_CHECK | U_PER_REPLICA),
@@ -589,8 +590,8 @@ static void test_boundary_not_finite(void)
     dp_cereb_config_t cc0, cc;
     dp_reactive_config_t rc0, rc;
     const char *why = NULL;
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_cereb(&base, &cc0, &why), DP_OK);
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_reactive(&base, 1, &rc0, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(&base, &cc0, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(&base, 1, &rc0, &why), DP_OK);
     long tried = 0, refused_c = 0, refused_r = 0, refused_check = 0, failures = 0;
     size_t covered = 0;
     for (size_t f = 0; f < sizeof double_fields / sizeof double_fields[0]; ++f) {
@@ -607,8 +608,8 @@ static void test_boundary_not_finite(void)
                 dp_cereb_config_t cc_fill = cc;
                 dp_reactive_config_t rc_fill = rc;
                 const char *why_c = NULL, *why_r = NULL;
-                dp_status_t sc = dp_coeffs_cereb(&cfg, &cc, &why_c);
-                dp_status_t sr = dp_coeffs_reactive(&cfg, 1, &rc, &why_r);
+                dp_status_t sc = dp_config_map_cereb(&cfg, &cc, &why_c);
+                dp_status_t sr = dp_config_map_reactive(&cfg, 1, &rc, &why_r);
                 dp_config_error_t err;
                 int chk = dp_config_check(&cfg, &err);
                 int ok = 1;

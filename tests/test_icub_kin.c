@@ -58,7 +58,8 @@ static void random_area_point(double m, double p[2])
 
 static void test_arm_check(void)
 {
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     CU_ASSERT_EQUAL(dp_kin_arm_check(&a), DP_OK);
     CU_ASSERT(a.links[0] == 0.152 && a.links[1] == 0.141 && a.links[2] == 0.0625);
     CU_ASSERT_DOUBLE_EQUAL(a.q_min[1], 5.5 * DEG, 1e-15);
@@ -82,7 +83,8 @@ static void test_arm_check(void)
 
 static void test_fk_jacobian(void)
 {
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     const double l = a.links[0] + a.links[1] + a.links[2];
     double t[2];
     const double q0[3] = {0, 0, 0}, q90[3] = {PI / 2, 0, 0}, qf[3] = {0, PI / 2, PI / 2};
@@ -119,7 +121,8 @@ static void test_fk_jacobian(void)
 static void test_roundtrip_grid(void)
 {
     /* 1 mm grid of the area, walked row by row so that the hand angle carries over as along a path. */
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     const int nx = 151, ny = 301;
     double worst = 0.0, phi = 0.0;
     long bad = 0, n = 0;
@@ -152,7 +155,8 @@ static void test_roundtrip_grid(void)
 
 static void test_against_dls(void)
 {
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     const double q_mid[3] = {0.0, 0.5 * (a.q_min[1] + a.q_max[1]), 0.5 * (a.q_min[2] + a.q_max[2])};
     const double lo_wide[3] = {-4.0 * PI, -4.0 * PI, -4.0 * PI}, hi_wide[3] = {4.0 * PI, 4.0 * PI, 4.0 * PI};
     rng_state = 23;
@@ -217,7 +221,8 @@ static int scan_admissible(const dp_kin_arm_t *a, const double p[2], unsigned ch
 static void test_phi_nearest(void)
 {
     /* The chosen hand angle is admissible (reference check) and no scanned admissible angle is nearer phi_prev. */
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     static unsigned char adm[SCAN_N];
     rng_state = 37;
     int kept = 0, moved = 0, worse = 0, not_adm = 0;
@@ -255,7 +260,8 @@ static void test_single_interval(void)
 {
     /* With the default limits the admissible hand angles form one interval at every point of the area
        grown by the margin: why "nearest to the previous" never has to jump. */
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     static unsigned char adm[SCAN_N];
     int multi = 0, empty = 0;
     double narrowest = INFINITY;
@@ -289,7 +295,8 @@ static void test_single_interval(void)
 static void test_limits_everywhere(void)
 {
     /* Any finite target, reachable or not: finite joints within the limits. */
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     rng_state = 41;
     int bad = 0, unreachable = 0;
     for (int s = 0; s < 20000; s++) {
@@ -313,7 +320,8 @@ static void test_limits_everywhere(void)
 
 static void test_unreachable_nearest(void)
 {
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     /* Straight out: the nearest point is at the full reach, elbow at its limit, wrist straight in line. */
     const double l1 = a.links[0], l2 = a.links[1];
     const double reach = sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * cos(a.q_min[1])) + a.links[2];
@@ -348,7 +356,8 @@ static void test_unreachable_nearest(void)
 
 static void test_notfinite(void)
 {
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     const double bad[][2] = {{NAN, 0.2}, {0.2, INFINITY}, {-INFINITY, NAN}};
     for (int n = 0; n < 3; n++) {
         double q[3] = {1.0, 2.0, 3.0};
@@ -362,7 +371,8 @@ static void test_notfinite(void)
 
 static void test_area_check(void)
 {
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     CU_ASSERT_EQUAL(dp_kin_check_area(&a, ORIGIN, SIZE, DP_KIN_AREA_MARGIN), DP_OK);
     /* The far corners lie 0.3444 m out; the reach is 0.3552 m: 12 mm of margin is too much. */
     CU_ASSERT_EQUAL(dp_kin_check_area(&a, ORIGIN, SIZE, 0.012), DP_E_RANGE);
@@ -443,7 +453,8 @@ static void test_area_check_equivalence(void)
         ++n;
     }
     /* And the default arm on areas sliding across the edge of its reach, 3 mm apart. */
-    dp_kin_arm_t d = dp_kin_default_arm();
+    dp_kin_arm_t d;
+    dp_kin_arm_default(&d);
     int edge_ok = 0;
     for (int i = 0; i < 20; i++) {
         const double origin[2] = {0.20 + 0.003 * i, 0.0};
@@ -462,7 +473,8 @@ static void test_area_check_equivalence(void)
 
 static void test_mjc_profile(void)
 {
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     double q0[3];
     home_pose(&a, q0);
     dp_mjc_t c;
@@ -532,7 +544,8 @@ static void test_mjc_profile(void)
 
 static void test_mjc_targets(void)
 {
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     double q0[3];
     home_pose(&a, q0);
     dp_mjc_t c;
@@ -594,7 +607,7 @@ typedef struct {
 
 static void walker_init(walker_t *w)
 {
-    w->arm = dp_kin_default_arm();
+    dp_kin_arm_default(&w->arm);
     home_pose(&w->arm, w->q);
     w->pos[0] = w->pos[1] = 0.0;
 }
@@ -708,7 +721,8 @@ static void test_default_speed(void)
    path ends on the target at rest after move_time. */
 static void test_mjc_smooth_retarget(void)
 {
-    dp_kin_arm_t a = dp_kin_default_arm();
+    dp_kin_arm_t a;
+    dp_kin_arm_default(&a);
     double q0[3];
     home_pose(&a, q0);
     const double T = 0.5, dt = 0.02, A[2] = {0.05, -0.10}, B[2] = {-0.04, 0.03};

@@ -13,6 +13,7 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "support/cu_run.h"
 #include "support/tmpdir.h"
 
@@ -32,7 +33,7 @@ OUTSIDE(outside_full_code, static int outside_full(FILE *out) {
     dp_config_default(&cfg);
     dp_cereb_config_t cc;
     const char *why = "";
-    if (dp_coeffs_cereb(&cfg, &cc, &why) != DP_OK) {
+    if (dp_config_map_cereb(&cfg, &cc, &why) != DP_OK) {
         fprintf(out, "coeffs: %s\n", why);
         return 1;
     }

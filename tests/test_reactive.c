@@ -7,6 +7,7 @@
 
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/reactive.h"
 #include "support/cu_run.h"
 
@@ -302,11 +303,11 @@ static void run_ctrl(int adaptive, uint32_t seed, int32_t *targets, int n)
     dp_config_t cfg;
     dp_config_default(&cfg);
     dp_cereb_config_t cc;
-    CU_ASSERT_FATAL(dp_coeffs_cereb(&cfg, &cc, NULL) == DP_OK);
+    CU_ASSERT_FATAL(dp_config_map_cereb(&cfg, &cc, NULL) == DP_OK);
     static dp_cereb_storage_t storage;
     dp_cereb_mem_t mem = dp_cereb_storage_mem(&storage);
     dp_reactive_config_t rc;
-    CU_ASSERT_FATAL(dp_coeffs_reactive(&cfg, seed, &rc, NULL) == DP_OK);
+    CU_ASSERT_FATAL(dp_config_map_reactive(&cfg, seed, &rc, NULL) == DP_OK);
     static dp_ctrl_t c;
     CU_ASSERT_FATAL(dp_ctrl_init(&c, &cc, mem, &rc, adaptive) == DP_OK);
     int32_t x[2] = {0, 0};

@@ -1,5 +1,6 @@
 /* Tests of the renderer: pixels of known scenes, PNG round trip, byte-identical repeats, every figure. */
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/render.h"
 
 #include "support/cu_run.h"
@@ -46,7 +47,7 @@ static double clampd(double v, double lo, double hi)
 }
 
 /* Distance to the boundary of a square or circle, and whether (x, y) is inside. */
-static double boundary_distance(const dp_shape_config_t *sh, double x, double y, int *inside)
+static double boundary_distance(const dp_shape_def_t *sh, double x, double y, int *inside)
 {
     double dx = x - sh->center[0], dy = y - sh->center[1];
     if (sh->type == DP_SHAPE_CIRCLE) {
@@ -78,7 +79,7 @@ static void default_scene(dp_render_scene_t *s, dp_shape_type_t type)
 {
     dp_config_t cfg;
     dp_config_default(&cfg);
-    dp_render_scene_from_config(s, &cfg);
+    dp_config_map_scene(&cfg, s);
     s->shapes[0].type = type;
 }
 
@@ -97,7 +98,7 @@ static void synth_trace(dp_trace_t *t, const dp_render_scene_t *s, long n, int a
     dp_mode_t mode = DP_MODE_EXPLORE;
     for (long k = 0; k < n; ++k) {
         int shape = switch_at >= 0 && k >= switch_at;
-        const dp_shape_config_t *sh = &s->shapes[shape];
+        const dp_shape_def_t *sh = &s->shapes[shape];
         if (move_left > 0) {
             double tau = 1.0 - (double)move_left / (double)move_len;
             double m = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
@@ -319,7 +320,7 @@ static void check_outline(const dp_render_scene_t *s, size_t samples)
     const uint8_t *img = dp_render_frame(R);
     dp_render_xform_t xf;
     dp_render_painting_xform(s, NULL, W, H, &xf);
-    const dp_shape_config_t *sh = &s->shapes[0];
+    const dp_shape_def_t *sh = &s->shapes[0];
     size_t good = 0, tested = 0;
     for (size_t i = 0; i < samples; ++i) {
         double bx, by, nx, ny; /* boundary point and outward normal, workspace */

@@ -7,8 +7,10 @@
 #include <string.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/icub_kin.h"
+#include "dacpaint/reactable.h"
 #include "dacpaint/rng.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
@@ -111,9 +113,9 @@ static void test_rng_normal_moments(void)
 
 /* ---------------------------------------------------------------- shapes */
 
-static dp_shape_config_t poly_cfg(size_t n, const double (*v)[2], int reverse)
+static dp_shape_def_t poly_cfg(size_t n, const double (*v)[2], int reverse)
 {
-    dp_shape_config_t c;
+    dp_shape_def_t c;
     memset(&c, 0, sizeof c);
     c.type = DP_SHAPE_POLYGON;
     c.n_vertices = n;
@@ -125,9 +127,9 @@ static dp_shape_config_t poly_cfg(size_t n, const double (*v)[2], int reverse)
     return c;
 }
 
-static dp_shape_config_t simple_cfg(dp_shape_type_t type, double cx, double cy, double size)
+static dp_shape_def_t simple_cfg(dp_shape_type_t type, double cx, double cy, double size)
 {
-    dp_shape_config_t c;
+    dp_shape_def_t c;
     memset(&c, 0, sizeof c);
     c.type = type;
     c.center[0] = cx;
@@ -198,7 +200,7 @@ static double brute_distance(const dp_shape_t *s, const double p[2], double h)
 
 typedef struct {
     const char *name;
-    dp_shape_config_t cfg;
+    dp_shape_def_t cfg;
 } named_shape_t;
 
 static int all_shapes(named_shape_t out[8])
@@ -338,7 +340,7 @@ static void test_shape_row_spans(void)
 static void test_shape_known_points_area_bbox(void)
 {
     dp_shape_t s;
-    dp_shape_config_t c = simple_cfg(DP_SHAPE_SQUARE, 0.01, -0.02, 0.10);
+    dp_shape_def_t c = simple_cfg(DP_SHAPE_SQUARE, 0.01, -0.02, 0.10);
     CU_ASSERT_EQUAL_FATAL(dp_shape_init(&s, &c), DP_SHAPE_OK);
     CU_ASSERT(dp_shape_contains(&s, (double[2]){0.01, -0.02}));
     CU_ASSERT(dp_shape_contains(&s, (double[2]){0.0599, 0.0299}));
@@ -390,7 +392,7 @@ static void test_shape_known_points_area_bbox(void)
 static void test_shape_invalid(void)
 {
     dp_shape_t s;
-    dp_shape_config_t c;
+    dp_shape_def_t c;
     static const double tri[3][2] = {{0, 0}, {0.05, 0}, {0, 0.05}};
     static const double bowtie[4][2] = {{0, 0}, {0.05, 0.05}, {0.05, 0}, {0, 0.05}};
     static const double repeated[4][2] = {{0, 0}, {0.05, 0}, {0.05, 0}, {0, 0.05}};
@@ -408,7 +410,7 @@ static void test_shape_invalid(void)
     c = poly_cfg(2, tri, 0);
     CU_ASSERT_EQUAL(dp_shape_init(&s, &c), DP_SHAPE_ERR_VERTEX_COUNT);
     c = poly_cfg(3, tri, 0);
-    c.n_vertices = DP_CONFIG_MAX_VERTICES + 1;
+    c.n_vertices = DP_SHAPE_MAX_VERTICES + 1;
     CU_ASSERT_EQUAL(dp_shape_init(&s, &c), DP_SHAPE_ERR_VERTEX_COUNT);
     c = poly_cfg(4, bowtie, 0);
     CU_ASSERT_EQUAL(dp_shape_init(&s, &c), DP_SHAPE_ERR_NOT_SIMPLE);
@@ -448,7 +450,7 @@ static void test_shape_invalid(void)
     int n_simple = 0, n_not = 0;
     for (int trial = 0; trial < 2000; trial++) {
         size_t n = 4 + (size_t)(dp_rng_u32(&r) % 5u);
-        dp_shape_config_t pc;
+        dp_shape_def_t pc;
         memset(&pc, 0, sizeof pc);
         pc.type = DP_SHAPE_POLYGON;
         pc.n_vertices = n;
@@ -481,7 +483,7 @@ static void test_shape_invalid(void)
 static void test_reactable_noise(void)
 {
     dp_shape_t s;
-    dp_shape_config_t c = simple_cfg(DP_SHAPE_SQUARE, 0.0, 0.0, 0.10);
+    dp_shape_def_t c = simple_cfg(DP_SHAPE_SQUARE, 0.0, 0.0, 0.10);
     CU_ASSERT_EQUAL_FATAL(dp_shape_init(&s, &c), DP_SHAPE_OK);
     dp_rng_t r;
     dp_rng_seed(&r, 1u, DP_RNG_STREAM_SENSOR);
@@ -522,7 +524,9 @@ static void test_reactable_noise(void)
 
 static dp_teacher_params_t teacher_params(void)
 {
-    return dp_teacher_default_params();
+    dp_teacher_params_t p;
+    dp_teacher_params_default(&p);
+    return p;
 }
 
 /* One step of a teacher that watches only the side of the border (the step model reads nothing else). */
@@ -675,7 +679,7 @@ static void test_teacher_invalid(void)
     cfg.miss_prob = 0.25;
     cfg.has_stop = true;
     cfg.stop_at = 500;
-    dp_experiment_teacher_params(&cfg, &p);
+    dp_config_map_teacher(&cfg, &p);
     CU_ASSERT(p.period == 0.01 && p.delay_on[0] == 0.4 && p.delay_on[1] == 0.1 && p.delay_off[0] == 0.3 &&
               p.delay_off[1] == 0.02 && p.intensity[0] == 0.8 && p.intensity[1] == 0.1 && p.miss_prob == 0.25 &&
               p.has_stop && p.stop_at == 500);
@@ -684,7 +688,7 @@ static void test_teacher_invalid(void)
     cfg.teacher_rise = 0.3;
     cfg.comply_speed = 0.05;
     cfg.teacher_commit = true;
-    dp_experiment_teacher_params(&cfg, &p);
+    dp_config_map_teacher(&cfg, &p);
     CU_ASSERT(p.model == DP_TEACHER_PERSON && p.rise == 0.3 && p.comply_speed == 0.05 && p.commit);
 }
 
@@ -825,7 +829,7 @@ static uint64_t fnv1a(uint64_t h, const void *data, size_t n)
 static dp_arm2d_def_t arm_def_kin(const dp_kin_arm_t *kin, const double q0[3])
 {
     dp_arm2d_def_t d;
-    dp_arm2d_default_def(&d);
+    dp_arm2d_def_default(&d);
     for (int i = 0; i < 3; i++) {
         d.links[i] = kin->links[i];
         d.q_min[i] = kin->q_min[i];
@@ -838,10 +842,11 @@ static dp_arm2d_def_t arm_def_kin(const dp_kin_arm_t *kin, const double q0[3])
 static void test_arm_def(void)
 {
     dp_arm2d_def_t d;
-    dp_arm2d_default_def(&d);
+    dp_arm2d_def_default(&d);
     CU_ASSERT_EQUAL(dp_arm2d_def_check(&d), DP_ARM2D_OK);
     CU_ASSERT_EQUAL(d.substeps, 10);
-    dp_kin_arm_t kin = dp_kin_default_arm();
+    dp_kin_arm_t kin;
+    dp_kin_arm_default(&kin);
     for (int i = 0; i < 3; i++) {
         CU_ASSERT_DOUBLE_EQUAL(d.q_min[i], kin.q_min[i], 1e-15);
         CU_ASSERT_DOUBLE_EQUAL(d.q_max[i], kin.q_max[i], 1e-15);
@@ -864,7 +869,7 @@ static void test_arm_def(void)
     CU_ASSERT_EQUAL(dp_arm2d_def_check(&b), DP_ARM2D_ERR_SERVO);
     b = d;
     b.substeps = 0;
-    CU_ASSERT_EQUAL(dp_arm2d_def_check(&b), DP_ARM2D_ERR_TIMING);
+    CU_ASSERT_EQUAL(dp_arm2d_def_check(&b), DP_ARM2D_ERR_SUBSTEPS);
     for (int st = DP_ARM2D_OK; st <= DP_ARM2D_ERR_NOMEM; st++)
         CU_ASSERT(strlen(dp_arm2d_status_message((dp_arm2d_status_t)st)) > 1);
 
@@ -876,19 +881,19 @@ static void test_arm_def(void)
     cfg.kp = 25.0;
     cfg.period = 0.02;
     cfg.physics_rate = 1000.0;
-    CU_ASSERT_EQUAL(dp_arm2d_def_from_config(&b, &cfg), DP_ARM2D_OK);
+    CU_ASSERT_EQUAL(dp_config_map_arm2d(&cfg, &b), DP_ARM2D_OK);
     CU_ASSERT_EQUAL(b.substeps, 20);
     CU_ASSERT(b.kp == 25.0 && b.period == 0.02 && b.links[1] == 0.14 && b.masses[2] == 0.3);
     cfg.physics_rate = 510.0;
-    CU_ASSERT_EQUAL(dp_arm2d_def_from_config(&b, &cfg), DP_ARM2D_ERR_CONFIG);
+    CU_ASSERT_EQUAL(dp_config_map_arm2d(&cfg, &b), DP_ARM2D_ERR_SUBSTEPS);
 
     /* The built-in configuration gives the model's arm: 500 Hz physics, 10 substeps of 2 ms. */
     dp_config_default(&cfg);
-    CU_ASSERT_EQUAL(dp_arm2d_def_from_config(&b, &cfg), DP_ARM2D_OK);
+    CU_ASSERT_EQUAL(dp_config_map_arm2d(&cfg, &b), DP_ARM2D_OK);
     CU_ASSERT_EQUAL(b.substeps, 10);
     CU_ASSERT(b.links[0] == 0.152 && b.masses[0] == 1.10 && b.kp == 20.0);
     dp_teacher_params_t tp;
-    dp_experiment_teacher_params(&cfg, &tp);
+    dp_config_map_teacher(&cfg, &tp);
     dp_rng_t r;
     dp_rng_seed(&r, 1u, DP_RNG_STREAM_TEACHER);
     dp_teacher_t t;
@@ -896,9 +901,56 @@ static void test_arm_def(void)
     CU_ASSERT(tp.delay_on[0] == 0.30 && tp.delay_off[1] == 0.05 && tp.miss_prob == 0.0 && !tp.has_stop);
 }
 
+/*
+ * The physics-steps rule has one definition (dp_arm2d_substeps): the config check, the config map
+ * and the arm accept and refuse the same periods. 1000, 1001 and 2000 steps per period (the last the
+ * most docs/config.md allows: 20000 Hz x 0.1 s) pass everywhere; 1000.5 and 2001 fail everywhere.
+ */
+static void test_arm_physics_steps_rule(void)
+{
+    static const struct {
+        double rate, period;
+        int steps; /* 0: refused */
+    } cases[] = {{10000.0, 0.1, 1000}, {10010.0, 0.1, 1001}, {20000.0, 0.1, 2000},
+                 {10005.0, 0.1, 0},    {20010.0, 0.1, 0},    {500.0, 0.02, 10}};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        CU_ASSERT_EQUAL(dp_arm2d_substeps(cases[i].rate, cases[i].period), cases[i].steps);
+        dp_config_t cfg;
+        dp_config_default(&cfg);
+        cfg.period = cases[i].period;
+        cfg.physics_rate = cases[i].rate;
+        dp_arm2d_def_t def;
+        dp_arm2d_status_t as = dp_config_map_arm2d(&cfg, &def);
+        CU_ASSERT_EQUAL(as, cases[i].steps ? DP_ARM2D_OK : DP_ARM2D_ERR_SUBSTEPS);
+        CU_ASSERT_EQUAL(def.substeps, cases[i].steps);
+        dp_config_error_t err;
+        int rc = dp_config_check(&cfg, &err);
+        if (cases[i].rate <= 20000.0) {
+            CU_ASSERT_EQUAL(rc, cases[i].steps ? 0 : -1);
+            if (rc != (cases[i].steps ? 0 : -1))
+                fprintf(stderr, "rate %g period %g: %s\n", cases[i].rate, cases[i].period, err.message);
+            if (!cases[i].steps)
+                CU_ASSERT_PTR_NOT_NULL(strstr(err.message, DP_ARM2D_SUBSTEPS_RULE));
+        }
+    }
+    CU_ASSERT_STRING_EQUAL(dp_arm2d_status_message(DP_ARM2D_ERR_SUBSTEPS), DP_ARM2D_SUBSTEPS_RULE);
+    /* The arm runs at the largest rate: 2000 Box2D steps in one period. */
+    dp_arm2d_def_t d;
+    dp_arm2d_def_default(&d);
+    d.period = 0.1;
+    d.substeps = DP_ARM2D_MAX_SUBSTEPS;
+    dp_arm2d_t *arm = dp_arm2d_create(&d);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(arm);
+    const double zero[3] = {0, 0, 0};
+    dp_arm2d_step(arm, d.q0, zero);
+    CU_ASSERT_EQUAL(dp_arm2d_stats(arm).substeps, DP_ARM2D_MAX_SUBSTEPS);
+    dp_arm2d_destroy(arm);
+}
+
 static void test_arm_initial_pose(void)
 {
-    dp_kin_arm_t kin = dp_kin_default_arm();
+    dp_kin_arm_t kin;
+    dp_kin_arm_default(&kin);
     const double q0[3] = {-0.6, 1.2, 0.3};
     dp_arm2d_def_t d = arm_def_kin(&kin, q0);
     dp_arm2d_t *arm = dp_arm2d_create(&d);
@@ -947,7 +999,8 @@ static track_result_t track(uint32_t seed, int n_targets, int interrupt)
     const double origin[2] = {0.235, 0.0}, size[2] = {0.15, 0.30};
     const double dt = 0.02, move_time = 0.5;
     const int rest = 15;
-    dp_kin_arm_t kin = dp_kin_default_arm();
+    dp_kin_arm_t kin;
+    dp_kin_arm_default(&kin);
     double q0[3], home[2] = {0.235, 0.0};
     CU_ASSERT_EQUAL_FATAL(dp_kin_ik(&kin, home, 0.0, q0), DP_KIN_OK);
     dp_arm2d_def_t d = arm_def_kin(&kin, q0);
@@ -1044,7 +1097,7 @@ static void test_arm_deterministic(void)
 
     /* Joint-space reference only, every number given here: the golden hash of this Box2D build. */
     dp_arm2d_def_t d;
-    dp_arm2d_default_def(&d);
+    dp_arm2d_def_default(&d);
     const double q_min[3] = {-100 * DEG, 5.5 * DEG, -100 * DEG}, q_max[3] = {100 * DEG, 106 * DEG, 100 * DEG};
     const double q0[3] = {-45 * DEG, 90 * DEG, -45 * DEG}, links[3] = {0.152, 0.141, 0.0625};
     for (int i = 0; i < 3; i++) {
@@ -1075,7 +1128,8 @@ static void test_arm_deterministic(void)
 static void test_arm_joint_limits(void)
 {
     /* References swing well beyond every limit and back (up to 5 rad/s); the bodies stop at the limits. */
-    dp_kin_arm_t kin = dp_kin_default_arm();
+    dp_kin_arm_t kin;
+    dp_kin_arm_default(&kin);
     const double q0[3] = {0.0, 60.0 * DEG, 0.0};
     dp_arm2d_def_t d = arm_def_kin(&kin, q0);
     dp_arm2d_t *arm = dp_arm2d_create(&d);
@@ -1137,7 +1191,7 @@ static void test_arm_wrist_inertia(void)
      * the rod's inertia about the wrist joint, m L^2 / 12 + m (L / 2)^2 = m L^2 / 3 (4 times the central one).
      */
     dp_arm2d_def_t d;
-    dp_arm2d_default_def(&d);
+    dp_arm2d_def_default(&d);
     d.q0[0] = 0.0, d.q0[1] = 60.0 * DEG, d.q0[2] = 0.0;
     d.max_torque[2] = 0.005; /* N m */
     dp_arm2d_t *arm = dp_arm2d_create(&d);
@@ -1184,6 +1238,7 @@ int main(void)
     CU_add_test(s, "teacher: delay, intensity, miss statistics", test_teacher_statistics);
     CU_add_test(s, "teacher: deterministic", test_teacher_deterministic);
     CU_add_test(s, "arm: definition checks", test_arm_def);
+    CU_add_test(s, "arm: one physics-steps rule", test_arm_physics_steps_rule);
     CU_add_test(s, "arm: initial pose", test_arm_initial_pose);
     CU_add_test(s, "arm: tracks minimum-jerk paths", test_arm_tracks_min_jerk);
     CU_add_test(s, "arm: interrupted paths", test_arm_interrupted_paths);

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/rng.h"
 #include "dacpaint/teacher.h"
@@ -13,7 +14,8 @@
 /* Exact delays and intensity: r_on = 15 samples, r_off = 10 samples, g = 0.9. */
 static dp_teacher_params_t exact_person(void)
 {
-    dp_teacher_params_t p = dp_teacher_default_params();
+    dp_teacher_params_t p;
+    dp_teacher_params_default(&p);
     p.model = DP_TEACHER_PERSON;
     p.delay_on[1] = 0.0;
     p.delay_off[1] = 0.0;
@@ -177,7 +179,9 @@ static void test_person_insist(void)
    nothing but `inside`. */
 static void test_person_reduces_to_step(void)
 {
-    dp_teacher_params_t ps = dp_teacher_default_params(), pp = ps;
+    dp_teacher_params_t ps;
+    dp_teacher_params_default(&ps);
+    dp_teacher_params_t pp = ps;
     pp.model = DP_TEACHER_PERSON;
     ps.miss_prob = pp.miss_prob = 0.2;
     dp_rng_t r1, r2, r3, drive;
@@ -237,7 +241,7 @@ static void test_paper_config(void)
     CU_ASSERT_EQUAL_FATAL(dp_config_load_file(&cfg, "configs/paper.yaml", &err), 0);
     CU_ASSERT_EQUAL_FATAL(dp_config_check(&cfg, &err), 0);
     dp_teacher_params_t p;
-    dp_experiment_teacher_params(&cfg, &p);
+    dp_config_map_teacher(&cfg, &p);
     CU_ASSERT(p.model == DP_TEACHER_PERSON && p.commit && p.rise == 0.0 && p.comply_speed == 0.0 && p.insist == 3.0);
     CU_ASSERT(cfg.smooth_retarget);
     CU_ASSERT(p.delay_off[0] == 0.26 && p.intensity[0] == 0.4 && p.intensity[1] == 0.2);

@@ -19,7 +19,7 @@
 
 /*
  * The cerebellum's configuration in the core's formats. The host fills it
- * from SI values in one place (dp_coeffs_cereb, coeffs.h); a firmware image
+ * from SI values in one place (dp_config_map_cereb, coeffs.h); a firmware image
  * may keep a const copy.
  */
 typedef struct {

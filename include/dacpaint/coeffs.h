@@ -1,13 +1,9 @@
-/* The host's one boundary from SI doubles to the core's fixed-point formats (and back, for output). */
+/* The host's scalar conversions from SI doubles to the core's fixed-point formats (and back, for output); config_map.h applies them to a config. */
 #ifndef DACPAINT_COEFFS_H
 #define DACPAINT_COEFFS_H
 
 #include <stdint.h>
 
-#include "dacpaint/cereb.h"
-#include "dacpaint/config.h"
-#include "dacpaint/context.h"
-#include "dacpaint/reactive.h"
 #include "dacpaint/status.h"
 
 /*
@@ -40,21 +36,5 @@ static inline double dp_q24_to_double(int32_t v)
 
 /* D = round(delta / period). */
 long dp_coeffs_delay_iterations(double delta, double period);
-
-/*
- * The cerebellum section of cfg (with experiment.period) in the core's
- * formats. Returns DP_OK, or a status with a one-line reason in why.
- */
-dp_status_t dp_coeffs_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, const char **why);
-
-/*
- * The reactive section of cfg (with the working area, home and the period)
- * in the core's formats; positions in workspace coordinates, the area
- * centred on 0. The re-issue rise is model.md's 0.1.
- */
-dp_status_t dp_coeffs_reactive(const dp_config_t *cfg, uint32_t seed, dp_reactive_config_t *out, const char **why);
-
-/* The context section: absence_iterations = round(absence_after / period), 1..2^31. */
-dp_status_t dp_coeffs_context(const dp_config_t *cfg, dp_context_config_t *out, const char **why);
 
 #endif

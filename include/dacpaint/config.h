@@ -6,21 +6,11 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "dacpaint/shape.h"
+
 /* Capacities of the host config (the core has its own, in cereb.h). */
-#define DP_CONFIG_MAX_VERTICES 64 /* polygon vertices */
 #define DP_CONFIG_MAX_REPLICAS 32 /* equals DP_CEREB_MAX_REPLICAS */
 #define DP_CONFIG_N_THRESHOLDS 5  /* the five CS thresholds */
-
-typedef enum { DP_SHAPE_SQUARE = 0, DP_SHAPE_CIRCLE = 1, DP_SHAPE_POLYGON = 2 } dp_shape_type_t;
-
-/* A shape on the table, in workspace coordinates (m). */
-typedef struct {
-    dp_shape_type_t type;                       /* default square */
-    double center[2];                           /* m, default [0, 0]; square and circle */
-    double size;                                /* m, square: side, circle: diameter; default 0.10; (0, 1] */
-    size_t n_vertices;                          /* polygon: 3..DP_CONFIG_MAX_VERTICES */
-    double vertices[DP_CONFIG_MAX_VERTICES][2]; /* m, polygon: simple, either orientation */
-} dp_shape_config_t;
 
 /* teacher.model: which simulated person (docs/teacher.md). */
 typedef enum { DP_CONFIG_TEACHER_STEP = 0, DP_CONFIG_TEACHER_PERSON = 1 } dp_config_teacher_model_t;
@@ -35,7 +25,7 @@ typedef struct {
     double period;   /* s, Ts; default 0.02; [0.001, 0.1] */
     bool has_switch; /* experiment.switch present */
     long switch_at;  /* iteration from which switch_shape is shown; 0..iterations */
-    dp_shape_config_t switch_shape;
+    dp_shape_def_t switch_shape;
     bool has_switch_home;  /* experiment.switch.home present */
     double switch_home[2]; /* workspace coordinates; home from switch_at on; default workspace.home */
 
@@ -44,7 +34,7 @@ typedef struct {
     double ws_size[2];   /* depth, width; default [0.15, 0.30]; each (0, 0.5] */
     double home[2];      /* workspace coordinates; default [0, 0]; inside the area and inside the shape */
 
-    dp_shape_config_t shape;
+    dp_shape_def_t shape;
 
     /* cerebellum */
     double thresholds[DP_CONFIG_N_THRESHOLDS]; /* m; default 0.005..0.025; each [0, 0.5] */

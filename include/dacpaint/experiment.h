@@ -7,6 +7,7 @@
 
 #include "dacpaint/config.h"
 #include "dacpaint/reactive.h"
+#include "dacpaint/shape.h"
 #include "dacpaint/status.h"
 #include "dacpaint/teacher.h"
 #include "dacpaint/trace.h"
@@ -35,6 +36,13 @@ typedef struct {
     long first_anticipation; /* iteration of the first; -1 when none */
 } dp_metrics_t;
 
+/* What the metrics need to know of a run (dp_config_map_metrics fills it from a config). */
+typedef struct {
+    double area_size[2];       /* m, depth and width of the working area */
+    size_t n_shapes;           /* 1, or 2 when the shape switches */
+    dp_shape_def_t shapes[2];  /* rows with shape_index i are judged against shapes[i] */
+} dp_metrics_def_t;
+
 /*
  * The metrics of a trace, the one function the programs and the tests use.
  * Coverage and spill rasterise the stroke (DP_STROKE_WIDTH_M wide, round
@@ -42,10 +50,8 @@ typedef struct {
  * was shown are judged against shape s. Returns 0, -1 on a bad shape or no
  * memory. The same as pushing every row through a dp_metrics_acc_t.
  */
-int dp_metrics_compute(const dp_trace_t *t, const dp_config_t *cfg, dp_metrics_t *m);
+int dp_metrics_compute(const dp_trace_t *t, const dp_metrics_def_t *def, dp_metrics_t *m);
 
-/* The one mapping of the config's teacher section (and experiment.period) to the teacher's definition. */
-void dp_experiment_teacher_params(const dp_config_t *cfg, dp_teacher_params_t *p);
 /*
  * The same metrics row by row, for runs that keep no trace: create with the number of rows the
  * run will have (the thirds depend on it), push each row in order, then read the result (-1 when
@@ -54,7 +60,7 @@ void dp_experiment_teacher_params(const dp_config_t *cfg, dp_teacher_params_t *p
  * run's length; each push costs the cells of one stroke segment. NULL on a bad shape or no memory.
  */
 typedef struct dp_metrics_acc dp_metrics_acc_t;
-dp_metrics_acc_t *dp_metrics_acc_create(const dp_config_t *cfg, long n_rows);
+dp_metrics_acc_t *dp_metrics_acc_create(const dp_metrics_def_t *def, long n_rows);
 void dp_metrics_acc_push(dp_metrics_acc_t *a, const dp_trace_row_t *r);
 int dp_metrics_acc_result(const dp_metrics_acc_t *a, dp_metrics_t *m);
 void dp_metrics_acc_destroy(dp_metrics_acc_t *a);

@@ -56,7 +56,7 @@ typedef enum {
 } dp_kin_status_t;
 
 /* The iCub right arm: DP_KIN_L1..L3 and the DP_KIN_*_DEG limits. */
-dp_kin_arm_t dp_kin_default_arm(void);
+void dp_kin_arm_default(dp_kin_arm_t *arm);
 /* DP_OK, DP_E_NOTFINITE, or DP_E_RANGE when a length or limit is outside the ranges above. */
 dp_status_t dp_kin_arm_check(const dp_kin_arm_t *arm);
 /* True when every q[i] lies in [q_min[i], q_max[i]]. */

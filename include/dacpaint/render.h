@@ -2,7 +2,7 @@
 #ifndef DACPAINT_RENDER_H
 #define DACPAINT_RENDER_H
 
-#include "dacpaint/config.h"
+#include "dacpaint/shape.h"
 #include "dacpaint/trace.h"
 
 #include <stdbool.h>
@@ -22,7 +22,7 @@ extern "C" {
  */
 typedef struct dp_render dp_render_t;
 
-/* What a painting shows besides the trace; workspace coordinates (m) as in config.h. */
+/* What a painting shows besides the trace (the render's def; dp_config_map_scene fills it from a config); workspace coordinates (m). */
 typedef struct {
     double area_origin[2]; /* m, centre of the working area in the shoulder frame; the shoulder is at -area_origin */
     double area_size[2];   /* m, depth (x, forward) and width (y, the robot's left) of the working area */
@@ -30,11 +30,8 @@ typedef struct {
     double links[3];       /* m, upper arm, forearm, wrist to pen */
     double stroke_width;   /* m, width of the painted stroke; DP_STROKE_WIDTH_M (trace.h) */
     size_t n_shapes;       /* 1, or 2 when the shape switches: rows with shape_index i belong to shapes[i] */
-    dp_shape_config_t shapes[2];
+    dp_shape_def_t shapes[2];
 } dp_render_scene_t;
-
-/* The scene of a configuration: area, home, links, shape and (with a switch) the second shape. */
-void dp_render_scene_from_config(dp_render_scene_t *s, const dp_config_t *cfg);
 
 typedef struct {
     const char *title; /* above the painting; NULL for none */

@@ -1,16 +1,31 @@
-/* The Reactable's shape: point-in-shape, exact distance to the boundary, area, bounding box, noisy pen reading. */
+/* A shape on the table: its def, point-in-shape, exact distance to the boundary, area, bounding box. */
 #ifndef DACPAINT_SHAPE_H
 #define DACPAINT_SHAPE_H
 
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "dacpaint/config.h"
-#include "dacpaint/rng.h"
-
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+#define DP_SHAPE_MAX_VERTICES 64 /* polygon vertices */
+
+typedef enum { DP_SHAPE_SQUARE = 0, DP_SHAPE_CIRCLE = 1, DP_SHAPE_POLYGON = 2 } dp_shape_type_t;
+
+/* The name a file gives the type ("square", "circle", "polygon"); NULL for a value outside the enum. */
+const char *dp_shape_type_name(dp_shape_type_t type);
+/* The type of a name; -1 when name is none of them. */
+int dp_shape_type_parse(const char *name, dp_shape_type_t *type);
+
+/* A shape on the table, in workspace coordinates (m): what dp_shape_init builds from. */
+typedef struct {
+    dp_shape_type_t type;                      /* default square */
+    double center[2];                          /* m, default [0, 0]; square and circle */
+    double size;                               /* m, square: side, circle: diameter; default 0.10; (0, 1] */
+    size_t n_vertices;                         /* polygon: 3..DP_SHAPE_MAX_VERTICES */
+    double vertices[DP_SHAPE_MAX_VERTICES][2]; /* m, polygon: simple, either orientation */
+} dp_shape_def_t;
 
 /* Why a shape description was refused. DP_SHAPE_OK is 0; every refusal is non-zero. */
 typedef enum {
@@ -18,7 +33,7 @@ typedef enum {
     DP_SHAPE_ERR_TYPE,         /* type is not square, circle or polygon */
     DP_SHAPE_ERR_SIZE,         /* square or circle: size not finite or <= 0 */
     DP_SHAPE_ERR_NOT_FINITE,   /* a centre or vertex coordinate is NaN or infinite */
-    DP_SHAPE_ERR_VERTEX_COUNT, /* polygon: fewer than 3 or more than DP_CONFIG_MAX_VERTICES vertices */
+    DP_SHAPE_ERR_VERTEX_COUNT, /* polygon: fewer than 3 or more than DP_SHAPE_MAX_VERTICES vertices */
     DP_SHAPE_ERR_DEGENERATE,   /* polygon: two consecutive vertices equal, or (numerically) zero area */
     DP_SHAPE_ERR_NOT_SIMPLE    /* polygon: two edges cross, touch, or fold back on each other */
 } dp_shape_status_t;
@@ -33,13 +48,13 @@ typedef struct {
     double center[2];                    /* m; square and circle; polygon: mean of the vertices */
     double radius;                       /* m; circle only */
     size_t n;                            /* boundary vertices: square 4, polygon n, circle 0 */
-    double v[DP_CONFIG_MAX_VERTICES][2]; /* m; in the order given (either orientation) */
+    double v[DP_SHAPE_MAX_VERTICES][2]; /* m; in the order given (either orientation) */
     double area;                         /* m^2 */
     double lo[2], hi[2];                 /* m; axis-aligned bounding box */
 } dp_shape_t;
 
 /* Builds *s from a description; on a refusal *s is left zeroed with type as given. */
-dp_shape_status_t dp_shape_init(dp_shape_t *s, const dp_shape_config_t *cfg);
+dp_shape_status_t dp_shape_init(dp_shape_t *s, const dp_shape_def_t *def);
 /* A short English phrase for a status ("polygon edges cross", ...); never NULL. */
 const char *dp_shape_status_message(dp_shape_status_t status);
 
@@ -59,27 +74,10 @@ double dp_shape_distance(const dp_shape_t *s, const double p[2]);
  * crossing per edge and a binary search: the coverage raster's per-shape precomputation.
  * Returns the number of spans m (at most DP_SHAPE_MAX_SPANS, enough for any valid shape).
  */
-#define DP_SHAPE_MAX_SPANS (DP_CONFIG_MAX_VERTICES / 2 + 1)
+#define DP_SHAPE_MAX_SPANS (DP_SHAPE_MAX_VERTICES / 2 + 1)
 size_t dp_shape_row_spans(const dp_shape_t *s, double y, double x0, double dx, long n, long spans[2 * DP_SHAPE_MAX_SPANS]);
 double dp_shape_area(const dp_shape_t *s);                           /* m^2 */
 void dp_shape_bbox(const dp_shape_t *s, double lo[2], double hi[2]); /* m */
-
-/* What the table reports for one pen position. */
-typedef struct {
-    double xy[2]; /* measured pen position, m (same frame as the shape) */
-    double d;     /* distance from the measured position to the boundary, m */
-    bool inside;  /* measured position in the shape */
-} dp_reactable_reading_t;
-
-/*
- * The measured pen position: true_xy plus independent N(0, noise^2) on each axis (noise in m,
- * >= 0). Always draws two normals from rng, also when noise is 0, so a stream's later draws do
- * not depend on the noise level.
- */
-void dp_reactable_measure(const double true_xy[2], double noise, dp_rng_t *rng, double meas_xy[2]);
-/* Measures, then gives d and inside from the measured position (model.md §1, Reactable). */
-void dp_reactable_read(const dp_shape_t *s, const double true_xy[2], double noise, dp_rng_t *rng,
-                       dp_reactable_reading_t *out);
 
 #ifdef __cplusplus
 }

@@ -4,8 +4,6 @@
 
 #include <stdbool.h>
 
-#include "dacpaint/config.h"
-
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -24,10 +22,22 @@ typedef struct {
     double kp;               /* 1/s; servo position gain; default 20; (0, 1000] */
     double max_torque[3];    /* N m; motor torque bounds; default 12, 6, 1.5 */
     double period;           /* s; one dp_arm2d_step; default 0.02 */
-    int substeps;            /* physics steps per period; default 10 (500 Hz); 1..1000 */
+    int substeps;            /* physics steps per period; default 10 (500 Hz); 1..DP_ARM2D_MAX_SUBSTEPS */
     int velocity_iterations; /* Box2D solver; default 8 */
     int position_iterations; /* Box2D solver; default 3 */
 } dp_arm2d_def_t;
+
+/*
+ * The physics-steps rule, the one definition the config check and the arm share: a period holds
+ * physics_rate * period physics steps, a whole number (within DP_ARM2D_SUBSTEP_TOL) from 1 to
+ * DP_ARM2D_MAX_SUBSTEPS, the most that docs/config.md's ranges allow (arm.physics_rate <= 20000 Hz
+ * times experiment.period <= 0.1 s).
+ */
+#define DP_ARM2D_MAX_SUBSTEPS 2000
+#define DP_ARM2D_SUBSTEP_TOL 1e-9
+#define DP_ARM2D_SUBSTEPS_RULE "physics_rate * period must be a whole number of physics steps from 1 to 2000"
+/* The steps per period of that rule, or 0 when physics_rate * period breaks it. */
+int dp_arm2d_substeps(double physics_rate, double period);
 
 typedef enum {
     DP_ARM2D_OK = 0,
@@ -35,8 +45,8 @@ typedef enum {
     DP_ARM2D_ERR_LIMITS,   /* q_min >= q_max, or a limit outside (-pi, pi) */
     DP_ARM2D_ERR_POSE,     /* q0 outside the limits */
     DP_ARM2D_ERR_SERVO,    /* kp or a torque bound not finite or <= 0 */
-    DP_ARM2D_ERR_TIMING,   /* period <= 0, substeps or solver iterations out of range */
-    DP_ARM2D_ERR_CONFIG,   /* physics_rate * period is not a whole number */
+    DP_ARM2D_ERR_TIMING,   /* period <= 0 or solver iterations out of range */
+    DP_ARM2D_ERR_SUBSTEPS, /* substeps outside 1..DP_ARM2D_MAX_SUBSTEPS (DP_ARM2D_SUBSTEPS_RULE) */
     DP_ARM2D_ERR_NOMEM
 } dp_arm2d_status_t;
 
@@ -50,12 +60,7 @@ typedef struct {
 
 typedef struct dp_arm2d dp_arm2d_t;
 
-void dp_arm2d_default_def(dp_arm2d_def_t *def);
-/*
- * Defaults, then links, masses, kp, period and substeps = physics_rate * period from cfg. Joint
- * limits and q0 stay at their defaults: the caller sets them from the kinematics module.
- */
-dp_arm2d_status_t dp_arm2d_def_from_config(dp_arm2d_def_t *def, const dp_config_t *cfg);
+void dp_arm2d_def_default(dp_arm2d_def_t *def);
 dp_arm2d_status_t dp_arm2d_def_check(const dp_arm2d_def_t *def);
 const char *dp_arm2d_status_message(dp_arm2d_status_t status);
 

@@ -22,7 +22,7 @@ typedef enum {
                              squeezes harder while it does not (insist) */
 } dp_teacher_model_t;
 
-/* The teacher's definition (SI units); dp_teacher_default_params gives model.md §1's values. */
+/* The teacher's definition (SI units); dp_teacher_params_default gives model.md §1's values. */
 typedef struct {
     dp_teacher_model_t model;
     double period;       /* s, Ts: one dp_teacher_step per period; > 0 */
@@ -76,7 +76,7 @@ typedef struct {
 } dp_teacher_t;
 
 /* model.md §1: the step model, r_on ~ N(0.30, 0.08) s, r_off ~ N(0.20, 0.05) s, g ~ N(0.9, 0.05), Ts 0.02 s. */
-dp_teacher_params_t dp_teacher_default_params(void);
+void dp_teacher_params_default(dp_teacher_params_t *p);
 
 /* DP_OK; DP_E_NOTFINITE or DP_E_RANGE when a parameter is not (t is then unusable). rng must outlive t. */
 dp_status_t dp_teacher_init(dp_teacher_t *t, const dp_teacher_params_t *p, dp_rng_t *rng);

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "dacpaint/coeffs.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/render.h"
 
 const char *pydp_status_text(dp_status_t st)
@@ -34,7 +35,7 @@ dp_status_t pydp_cereb_init(pydp_cereb_t *p, const dp_config_t *cfg, char *err, 
 {
     dp_cereb_config_t cc;
     const char *why = NULL;
-    dp_status_t st = dp_coeffs_cereb(cfg, &cc, &why);
+    dp_status_t st = dp_config_map_cereb(cfg, &cc, &why);
     if (st != DP_OK) {
         snprintf(err, err_len, "%s", why ? why : pydp_status_text(st));
         return st;
@@ -83,7 +84,7 @@ int pydp_ctrl_init(pydp_ctrl_t *p, const dp_config_t *cfg, uint32_t seed, int ad
     dp_cereb_config_t cc;
     dp_reactive_config_t rc;
     const char *why = NULL;
-    if (dp_coeffs_cereb(cfg, &cc, &why) != DP_OK || dp_coeffs_reactive(cfg, seed, &rc, &why) != DP_OK) {
+    if (dp_config_map_cereb(cfg, &cc, &why) != DP_OK || dp_config_map_reactive(cfg, seed, &rc, &why) != DP_OK) {
         snprintf(err, err_len, "%s", why ? why : "controller config refused");
         return -1;
     }
@@ -167,7 +168,9 @@ int pydp_run(const dp_config_t *cfg, int adaptive, uint32_t seed, const uint8_t 
         if (t->n)
             memcpy(res->trace.rows, t->rows, t->n * sizeof *t->rows);
         res->trace.n = t->n;
-        if (dp_metrics_compute(&res->trace, cfg, &res->metrics) != 0) {
+        dp_metrics_def_t md_;
+        dp_config_map_metrics(cfg, &md_);
+        if (dp_metrics_compute(&res->trace, &md_, &res->metrics) != 0) {
             snprintf(err, err_len, "metrics could not be computed");
         } else {
             res->n_weights = dp_run_weights(r, res->weights, DP_CEREB_MAX_BASES);
@@ -194,7 +197,7 @@ int pydp_render_painting(const dp_config_t *cfg, const dp_trace_t *t, const char
         return -1;
     }
     dp_render_scene_t scene;
-    dp_render_scene_from_config(&scene, cfg);
+    dp_config_map_scene(cfg, &scene);
     dp_render_painting_opts_t opts;
     dp_render_painting_opts_default(&opts);
     opts.title = title;

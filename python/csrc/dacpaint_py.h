@@ -7,6 +7,7 @@
 
 #include "dacpaint/cereb.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/shape.h"
@@ -21,7 +22,7 @@ typedef struct {
     dp_cereb_storage_t mem;
 } pydp_cereb_t;
 
-/* Converts cfg's cerebellum section (dp_coeffs_cereb) and initialises p; DP_OK, or a status with err filled. */
+/* Converts cfg's cerebellum section (dp_config_map_cereb) and initialises p; DP_OK, or a status with err filled. */
 dp_status_t pydp_cereb_init(pydp_cereb_t *p, const dp_config_t *cfg, char *err, size_t err_len);
 /*
  * n steps, as cereb_replay does them: cs[k] a 5-bit mask, us[k] in [0, 1] converted with

@@ -11,6 +11,7 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/shape.h"
+#include "dacpaint/sim2d.h"
 
 _Static_assert(DP_CONFIG_MAX_REPLICAS == DP_CEREB_MAX_REPLICAS, "host and core replica capacities differ");
 _Static_assert(DP_CONFIG_N_THRESHOLDS == DP_CEREB_N_CS, "host and core CS counts differ");
@@ -124,7 +125,7 @@ const dp_cfg_range_t dp_cfg_range_ratio = {0, 1, true, false};
 const dp_cfg_range_t dp_cfg_range_coord = {-1, 1, false, false};
 const dp_cfg_range_t dp_cfg_range_size = {0, 1, true, false};
 
-static void default_shape(dp_shape_config_t *s)
+static void default_shape(dp_shape_def_t *s)
 {
     memset(s, 0, sizeof *s);
     s->type = DP_SHAPE_SQUARE;
@@ -286,19 +287,6 @@ static dp_cfg_mark_t first_mark(const dp_cfg_mark_t *const *marks, size_t n)
     first_mark((const dp_cfg_mark_t *const[]){__VA_ARGS__},                                                            \
                sizeof((const dp_cfg_mark_t *const[]){__VA_ARGS__}) / sizeof(const dp_cfg_mark_t *))
 
-static const char *type_name(dp_shape_type_t t)
-{
-    switch (t) {
-    case DP_SHAPE_SQUARE:
-        return "square";
-    case DP_SHAPE_CIRCLE:
-        return "circle";
-    case DP_SHAPE_POLYGON:
-        return "polygon";
-    }
-    return "?";
-}
-
 static int range_fail(dp_cfg_errctx_t *e, dp_cfg_mark_t where, const char *path, long index, const dp_cfg_range_t *r,
                       double v)
 {
@@ -313,7 +301,7 @@ static int range_fail(dp_cfg_errctx_t *e, dp_cfg_mark_t where, const char *path,
 static const dp_cfg_shape_marks_t no_shape_marks;
 static const dp_cfg_marks_t no_marks;
 
-int dp_cfg_check_shape(const dp_shape_config_t *s, const char *path, const dp_cfg_shape_marks_t *m, dp_cfg_errctx_t *e)
+int dp_cfg_check_shape(const dp_shape_def_t *s, const char *path, const dp_cfg_shape_marks_t *m, dp_cfg_errctx_t *e)
 {
     if (!m)
         m = &no_shape_marks;
@@ -330,9 +318,9 @@ int dp_cfg_check_shape(const dp_shape_config_t *s, const char *path, const dp_cf
             return range_fail(e, FIRST_MARK(&m->size, &m->map), sub, -1, &dp_cfg_range_size, s->size);
         return 0;
     case DP_SHAPE_POLYGON: {
-        if (s->n_vertices < 3 || s->n_vertices > DP_CONFIG_MAX_VERTICES)
+        if (s->n_vertices < 3 || s->n_vertices > DP_SHAPE_MAX_VERTICES)
             return dp_cfg_fail(e, FIRST_MARK(&m->vertices, &m->map),
-                               "%s.vertices: a polygon needs 3 to %d vertices, got %zu", path, DP_CONFIG_MAX_VERTICES,
+                               "%s.vertices: a polygon needs 3 to %d vertices, got %zu", path, DP_SHAPE_MAX_VERTICES,
                                s->n_vertices);
         for (size_t i = 0; i < s->n_vertices; i++)
             for (int k = 0; k < 2; k++)
@@ -370,7 +358,7 @@ static double field_value(const dp_config_t *cfg, const dp_cfg_field_t *f, size_
 }
 
 /* The shape stays inside the working area: every vertex, or the circle's bounding box. */
-static int shape_inside(const dp_shape_config_t *s, const double half[2], const char *path,
+static int shape_inside(const dp_shape_def_t *s, const double half[2], const char *path,
                         const dp_cfg_shape_marks_t *m, dp_cfg_mark_t fallback, dp_cfg_errctx_t *e)
 {
     if (s->type == DP_SHAPE_POLYGON) {
@@ -393,7 +381,7 @@ static int shape_inside(const dp_shape_config_t *s, const double half[2], const 
             return dp_cfg_fail(e, at,
                                "%s: the %s of size %.10g m at [%.10g, %.10g] reaches outside the working area "
                                "(x within +-%.10g m, y within +-%.10g m)",
-                               path, type_name(s->type), s->size, s->center[0], s->center[1], half[0], half[1]);
+                               path, dp_shape_type_name(s->type), s->size, s->center[0], s->center[1], half[0], half[1]);
         }
     }
     return 0;
@@ -420,7 +408,7 @@ static int check_taus(const dp_config_t *cfg, const double *tau, const char *pat
 }
 
 /* Strictly inside (not on the border): a shape that fails dp_shape_init was reported before this. */
-static bool home_in_shape(const dp_shape_config_t *sc, const double home[2])
+static bool home_in_shape(const dp_shape_def_t *sc, const double home[2])
 {
     dp_shape_t sh;
     if (dp_shape_init(&sh, sc) != DP_SHAPE_OK)
@@ -509,13 +497,11 @@ int dp_cfg_check(const dp_config_t *cfg, const dp_cfg_marks_t *marks, dp_cfg_err
                                h2[0], h2[1]);
     }
 
-    double steps = cfg->physics_rate * cfg->period;
-    double whole = floor(steps + 0.5);
-    if (whole < 1.0 || fabs(steps - whole) > DP_CFG_SUBSTEP_TOL)
+    if (dp_arm2d_substeps(cfg->physics_rate, cfg->period) == 0)
         return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_PHYSICS_RATE], &k[DP_CFG_KEY_PERIOD]),
-                           "arm.physics_rate * experiment.period = %.10g physics steps per iteration, "
-                           "not a whole number >= 1",
-                           steps);
+                           "arm.physics_rate * experiment.period = %.10g physics steps per iteration: "
+                           DP_ARM2D_SUBSTEPS_RULE,
+                           cfg->physics_rate * cfg->period);
     long delay = dp_coeffs_delay_iterations(cfg->delta, cfg->period);
     if (delay > DP_CEREB_MAX_DELAY)
         return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_DELTA], &k[DP_CFG_KEY_PERIOD]),

@@ -430,7 +430,7 @@ static int read_conditions(loader_t *L, const char *path)
     return 0;
 }
 
-static int read_vertices(loader_t *L, const char *path, double out[DP_CONFIG_MAX_VERTICES][2], size_t *count,
+static int read_vertices(loader_t *L, const char *path, double out[DP_SHAPE_MAX_VERTICES][2], size_t *count,
                          dp_cfg_mark_t *elem_marks)
 {
     if (expect_list(L, path, "a list of [x, y] points"))
@@ -444,7 +444,7 @@ static int read_vertices(loader_t *L, const char *path, double out[DP_CONFIG_MAX
         double xy[2];
         if (read_point(L, sub, "an [x, y] point", xy))
             return -1;
-        if (n < DP_CONFIG_MAX_VERTICES) {
+        if (n < DP_SHAPE_MAX_VERTICES) {
             out[n][0] = xy[0];
             out[n][1] = xy[1];
             elem_marks[n] = at;
@@ -453,8 +453,8 @@ static int read_vertices(loader_t *L, const char *path, double out[DP_CONFIG_MAX
     }
     if (more < 0)
         return -1;
-    if (n < 3 || n > DP_CONFIG_MAX_VERTICES)
-        return FAIL(L, list_mark, "%s: a polygon needs 3 to %d vertices, got %zu", path, DP_CONFIG_MAX_VERTICES, n);
+    if (n < 3 || n > DP_SHAPE_MAX_VERTICES)
+        return FAIL(L, list_mark, "%s: a polygon needs 3 to %d vertices, got %zu", path, DP_SHAPE_MAX_VERTICES, n);
     *count = n;
     return 0;
 }
@@ -463,7 +463,7 @@ static int read_vertices(loader_t *L, const char *path, double out[DP_CONFIG_MAX
  * A shape map on top of *shape. Key order is free, so the type is known only at the end of the
  * map; then the keys given are checked against it (a square has no vertices, a polygon no size).
  */
-static int read_shape(loader_t *L, const char *path, dp_shape_config_t *shape, dp_cfg_shape_marks_t *m)
+static int read_shape(loader_t *L, const char *path, dp_shape_def_t *shape, dp_cfg_shape_marks_t *m)
 {
     enum { K_TYPE, K_CENTER, K_SIZE, K_VERTICES, K_N };
     static const char *const names[K_N] = {"type", "center", "size", "vertices"};
@@ -471,8 +471,8 @@ static int read_shape(loader_t *L, const char *path, dp_shape_config_t *shape, d
         return -1;
     memset(m, 0, sizeof *m);
     m->map = here(L);
-    dp_shape_config_t s = *shape;
-    double verts[DP_CONFIG_MAX_VERTICES][2];
+    dp_shape_def_t s = *shape;
+    double verts[DP_SHAPE_MAX_VERTICES][2];
     size_t n_verts = 0;
     dp_cfg_mark_t seen[K_N] = {{0, 0}};
     size_t i;
@@ -484,13 +484,7 @@ static int read_shape(loader_t *L, const char *path, dp_shape_config_t *shape, d
             const char *t = NULL;
             if (read_string(L, sub, &t))
                 return -1;
-            if (strcmp(t, "square") == 0)
-                s.type = DP_SHAPE_SQUARE;
-            else if (strcmp(t, "circle") == 0)
-                s.type = DP_SHAPE_CIRCLE;
-            else if (strcmp(t, "polygon") == 0)
-                s.type = DP_SHAPE_POLYGON;
-            else
+            if (dp_shape_type_parse(t, &s.type) != 0)
                 return FAIL(L, here(L), "%s: unknown shape type '%.40s' (square, circle or polygon)", sub, t);
         } else if (i == K_CENTER) {
             if (read_point(L, sub, "a list of numbers", s.center))
@@ -524,7 +518,7 @@ static int read_shape(loader_t *L, const char *path, dp_shape_config_t *shape, d
     } else {
         if (seen[K_VERTICES].line)
             return FAIL(L, seen[K_VERTICES], "%s.vertices: only a polygon has vertices (this is a %s)", path,
-                        s.type == DP_SHAPE_SQUARE ? "square" : "circle");
+                        dp_shape_type_name(s.type));
         memset(s.vertices, 0, sizeof s.vertices);
         s.n_vertices = 0;
     }

@@ -115,8 +115,6 @@ extern const dp_cfg_range_t dp_cfg_range_size;      /* m, square side or circle 
 
 /* Slack when comparing positions with the working area's edges: decimal input rounds in the last bit. */
 #define DP_CFG_AREA_TOL 1e-9 /* m */
-/* How far physics_rate * period may be from an integer. */
-#define DP_CFG_SUBSTEP_TOL 1e-9
 
 /* Where something was given in the file; line 0: not given (or unknown). 1-based. */
 typedef struct {
@@ -125,7 +123,7 @@ typedef struct {
 
 typedef struct {
     dp_cfg_mark_t map, type, center, size, vertices;
-    dp_cfg_mark_t vertex[DP_CONFIG_MAX_VERTICES];
+    dp_cfg_mark_t vertex[DP_SHAPE_MAX_VERTICES];
 } dp_cfg_shape_marks_t;
 
 typedef struct {
@@ -154,7 +152,7 @@ void dp_cfg_rise_from_ratio(double ratio, const double decay[DP_CONFIG_MAX_REPLI
                             double rise[DP_CONFIG_MAX_REPLICAS]);
 
 /* A shape on its own: type, ranges, vertex count, simple polygon. marks may be NULL. */
-int dp_cfg_check_shape(const dp_shape_config_t *s, const char *path, const dp_cfg_shape_marks_t *m, dp_cfg_errctx_t *e);
+int dp_cfg_check_shape(const dp_shape_def_t *s, const char *path, const dp_cfg_shape_marks_t *m, dp_cfg_errctx_t *e);
 /* dp_config_check with the marks of a loaded file (marks may be NULL). Needs the C locale (guard). */
 int dp_cfg_check(const dp_config_t *cfg, const dp_cfg_marks_t *marks, dp_cfg_errctx_t *e);
 

@@ -40,17 +40,17 @@ static void put_comment(writer_t *w, const char *comment)
     fputc('\n', w->f);
 }
 
-static void put_shape(writer_t *w, const dp_shape_config_t *s, const char *indent)
+static void put_shape(writer_t *w, const dp_shape_def_t *s, const char *indent)
 {
-    static const char *const types[] = {"square", "circle", "polygon"};
-    if ((unsigned)s->type > DP_SHAPE_POLYGON) {
+    const char *type = dp_shape_type_name(s->type);
+    if (!type) {
         w->bad = true;
         return;
     }
-    fprintf(w->f, "%stype: %s\n", indent, types[s->type]);
+    fprintf(w->f, "%stype: %s\n", indent, type);
     if (s->type == DP_SHAPE_POLYGON) {
         fprintf(w->f, "%svertices:  # m, [x, y]\n", indent);
-        for (size_t i = 0; i < s->n_vertices && i < DP_CONFIG_MAX_VERTICES; i++) {
+        for (size_t i = 0; i < s->n_vertices && i < DP_SHAPE_MAX_VERTICES; i++) {
             fprintf(w->f, "%s  - ", indent);
             put_doubles(w, s->vertices[i], 2);
             fputc('\n', w->f);

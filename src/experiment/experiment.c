@@ -10,8 +10,10 @@
 
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/icub_kin.h"
 #include "dacpaint/rng.h"
+#include "dacpaint/reactable.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
 #include "dacpaint/teacher.h"
@@ -43,31 +45,6 @@ struct dp_run {
 const char *dp_condition_name(dp_condition_t c)
 {
     return c == DP_COND_ADAPTIVE ? "adaptive" : "reactive";
-}
-
-/* The kinematic arm of a config: the iCub's limits, the config's link lengths. */
-static dp_status_t kin_from_config(const dp_config_t *cfg, dp_kin_arm_t *kin)
-{
-    *kin = dp_kin_default_arm();
-    memcpy(kin->links, cfg->links, sizeof kin->links);
-    return dp_kin_arm_check(kin);
-}
-
-void dp_experiment_teacher_params(const dp_config_t *cfg, dp_teacher_params_t *p)
-{
-    *p = dp_teacher_default_params();
-    p->model = cfg->teacher_model == DP_CONFIG_TEACHER_PERSON ? DP_TEACHER_PERSON : DP_TEACHER_STEP;
-    p->period = cfg->period;
-    memcpy(p->delay_on, cfg->delay_on, sizeof p->delay_on);
-    memcpy(p->delay_off, cfg->delay_off, sizeof p->delay_off);
-    memcpy(p->intensity, cfg->intensity, sizeof p->intensity);
-    p->miss_prob = cfg->miss_prob;
-    p->has_stop = cfg->has_stop;
-    p->stop_at = cfg->stop_at;
-    p->rise = cfg->teacher_rise;
-    p->comply_speed = cfg->comply_speed;
-    p->commit = cfg->teacher_commit;
-    p->insist = cfg->insist;
 }
 
 static dp_run_t *fail(dp_run_t *r, char *err, size_t n, const char *what)
@@ -129,7 +106,7 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     dp_cereb_config_t cc;
     dp_reactive_config_t rc;
     const char *reason = NULL;
-    if (dp_coeffs_cereb(cfg, &cc, &reason) != DP_OK || dp_coeffs_reactive(cfg, seed, &rc, &reason) != DP_OK)
+    if (dp_config_map_cereb(cfg, &cc, &reason) != DP_OK || dp_config_map_reactive(cfg, seed, &rc, &reason) != DP_OK)
         return fail(r, err, err_len, reason ? reason : "controller config refused");
     const double *h2 = cfg->has_switch_home ? cfg->switch_home : cfg->home;
     if (dp_q24_from_double(h2[0], &r->switch_home_q24[0]) != DP_OK ||
@@ -142,7 +119,7 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
         return fail(r, err, err_len, "controller config refused by the core");
     if (cfg->context_enabled && cond == DP_COND_ADAPTIVE) {
         dp_context_config_t xc;
-        if (dp_coeffs_context(cfg, &xc, &reason) != DP_OK ||
+        if (dp_config_map_context(cfg, &xc, &reason) != DP_OK ||
             dp_context_init(&r->context, &xc, dp_context_storage_mem(&r->context_mem), &r->ctrl.cereb) != DP_OK)
             return fail(r, err, err_len, reason ? reason : "context: config refused by the core");
         r->ctrl.context = &r->context;
@@ -152,12 +129,12 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     dp_rng_seed(&r->teacher_rng, seed, DP_RNG_STREAM_TEACHER);
     dp_rng_seed(&r->sensor_rng, seed, DP_RNG_STREAM_SENSOR);
     dp_teacher_params_t tp;
-    dp_experiment_teacher_params(cfg, &tp);
+    dp_config_map_teacher(cfg, &tp);
     if (dp_teacher_init(&r->teacher, &tp, &r->teacher_rng) != DP_OK)
         return fail(r, err, err_len, "teacher: parameters out of range");
 
     /* The arm: kinematics, a reachable area, the pen at home to start. */
-    if (kin_from_config(cfg, &r->kin) != DP_OK)
+    if (dp_config_map_kin(cfg, &r->kin) != DP_OK)
         return fail(r, err, err_len, "arm.links: out of range");
     double home_sh[2], q0[3];
     dp_kin_ws_to_shoulder(cfg->ws_origin, cfg->home, home_sh);
@@ -167,7 +144,7 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
         return fail(r, err, err_len, "reactive.move_time or workspace: refused by the Cartesian controller");
     dp_mjc_set_smooth(&r->mjc, cfg->smooth_retarget);
     dp_arm2d_def_t def;
-    dp_arm2d_status_t as = dp_arm2d_def_from_config(&def, cfg);
+    dp_arm2d_status_t as = dp_config_map_arm2d(cfg, &def);
     memcpy(def.q_min, r->kin.q_min, sizeof def.q_min);
     memcpy(def.q_max, r->kin.q_max, sizeof def.q_max);
     memcpy(def.q0, q0, sizeof def.q0);
@@ -182,7 +159,9 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
         return fail(r, err, err_len, "arm: Box2D world could not be created");
     if (opts->keep_trace && dp_trace_init(&r->trace, (size_t)cfg->iterations) != 0)
         return fail(r, err, err_len, "out of memory for the trace");
-    r->metrics = dp_metrics_acc_create(cfg, cfg->iterations);
+    dp_metrics_def_t md;
+    dp_config_map_metrics(cfg, &md);
+    r->metrics = dp_metrics_acc_create(&md, cfg->iterations);
     if (!r->metrics)
         return fail(r, err, err_len, "out of memory for the metrics");
     if (opts->trace_path && dp_trace_writer_open(&r->writer, opts->trace_path) != 0) {
@@ -196,7 +175,7 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
 int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len)
 {
     dp_kin_arm_t kin;
-    if (kin_from_config(cfg, &kin) != DP_OK) {
+    if (dp_config_map_kin(cfg, &kin) != DP_OK) {
         snprintf(err, err_len, "arm.links: out of range");
         return -1;
     }

@@ -49,15 +49,15 @@ static int cell_inside(const grid_t *g, int i, int j)
 }
 
 /* The grid over the working area plus the stroke's half width on each side, and the shape's cells on it. */
-static int grid_init(grid_t *g, const dp_config_t *cfg, const dp_shape_config_t *sc)
+static int grid_init(grid_t *g, const dp_metrics_def_t *def, const dp_shape_def_t *sc)
 {
     memset(g, 0, sizeof *g);
     if (dp_shape_init(&g->shape, sc) != DP_SHAPE_OK)
         return -1;
-    g->x0 = -0.5 * cfg->ws_size[0] - DP_STROKE_WIDTH_M;
-    g->y0 = -0.5 * cfg->ws_size[1] - DP_STROKE_WIDTH_M;
-    g->nx = (int)ceil((cfg->ws_size[0] + 2 * DP_STROKE_WIDTH_M) / GRID_CELL_M) + 1;
-    g->ny = (int)ceil((cfg->ws_size[1] + 2 * DP_STROKE_WIDTH_M) / GRID_CELL_M) + 1;
+    g->x0 = -0.5 * def->area_size[0] - DP_STROKE_WIDTH_M;
+    g->y0 = -0.5 * def->area_size[1] - DP_STROKE_WIDTH_M;
+    g->nx = (int)ceil((def->area_size[0] + 2 * DP_STROKE_WIDTH_M) / GRID_CELL_M) + 1;
+    g->ny = (int)ceil((def->area_size[1] + 2 * DP_STROKE_WIDTH_M) / GRID_CELL_M) + 1;
     g->painted = calloc((size_t)g->nx * (size_t)g->ny, 1);
     g->span_at = malloc(((size_t)g->ny + 1) * sizeof *g->span_at);
     size_t cap = 4 * (size_t)g->ny, used = 0;
@@ -123,17 +123,17 @@ static void paint_segment(dp_metrics_acc_t *acc, int s, const double a[2], const
         }
 }
 
-dp_metrics_acc_t *dp_metrics_acc_create(const dp_config_t *cfg, long n_rows)
+dp_metrics_acc_t *dp_metrics_acc_create(const dp_metrics_def_t *def, long n_rows)
 {
     dp_metrics_acc_t *a = calloc(1, sizeof *a);
     if (!a)
         return NULL;
     a->n = n_rows;
-    a->n_shapes = cfg->has_switch ? 2 : 1;
+    a->n_shapes = def->n_shapes == 2 ? 2 : 1;
     a->first_anticipation = -1;
     a->prev_shape = -1;
-    if (grid_init(&a->g[0], cfg, &cfg->shape) != 0 ||
-        (a->n_shapes == 2 && grid_init(&a->g[1], cfg, &cfg->switch_shape) != 0)) {
+    if (grid_init(&a->g[0], def, &def->shapes[0]) != 0 ||
+        (a->n_shapes == 2 && grid_init(&a->g[1], def, &def->shapes[1]) != 0)) {
         dp_metrics_acc_destroy(a);
         return NULL;
     }
@@ -214,10 +214,10 @@ int dp_metrics_acc_result(const dp_metrics_acc_t *a, dp_metrics_t *m)
     return 0;
 }
 
-int dp_metrics_compute(const dp_trace_t *t, const dp_config_t *cfg, dp_metrics_t *m)
+int dp_metrics_compute(const dp_trace_t *t, const dp_metrics_def_t *def, dp_metrics_t *m)
 {
     memset(m, 0, sizeof *m);
-    dp_metrics_acc_t *a = dp_metrics_acc_create(cfg, (long)t->n);
+    dp_metrics_acc_t *a = dp_metrics_acc_create(def, (long)t->n);
     if (!a)
         return -1;
     for (size_t k = 0; k < t->n; ++k)

@@ -16,7 +16,7 @@
 /* Up to two hand angles per joint limit. */
 #define KIN_MAX_CAND 12
 
-dp_kin_arm_t dp_kin_default_arm(void)
+void dp_kin_arm_default(dp_kin_arm_t *out)
 {
     dp_kin_arm_t a;
     a.links[0] = DP_KIN_L1;
@@ -28,7 +28,7 @@ dp_kin_arm_t dp_kin_default_arm(void)
     a.q_max[1] = DP_KIN_ELBOW_MAX_DEG * KIN_DEG;
     a.q_min[2] = DP_KIN_WRIST_MIN_DEG * KIN_DEG;
     a.q_max[2] = DP_KIN_WRIST_MAX_DEG * KIN_DEG;
-    return a;
+    *out = a;
 }
 
 dp_status_t dp_kin_arm_check(const dp_kin_arm_t *arm)

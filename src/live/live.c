@@ -18,6 +18,7 @@
 
 #include <microhttpd.h>
 
+#include "dacpaint/config_map.h"
 #include "dacpaint/num.h"
 #include "dacpaint/render.h"
 #include "dacpaint/shape.h"
@@ -498,7 +499,7 @@ static size_t put(char *buf, size_t len, size_t cap, const char *fmt, ...)
     return n < 0 ? cap : len + (size_t)n;
 }
 
-static size_t put_shape(char *b, size_t n, size_t cap, const dp_shape_config_t *sc)
+static size_t put_shape(char *b, size_t n, size_t cap, const dp_shape_def_t *sc)
 {
     dp_shape_t s;
     if (dp_shape_init(&s, sc) != DP_SHAPE_OK)
@@ -515,7 +516,7 @@ static size_t put_shape(char *b, size_t n, size_t cap, const dp_shape_config_t *
 static int build_scene(dp_live_t *l)
 {
     dp_render_scene_t sc;
-    dp_render_scene_from_config(&sc, &l->cfg);
+    dp_config_map_scene(&l->cfg, &sc);
     char *b = malloc(SCENE_MAX);
     if (!b)
         return -1;

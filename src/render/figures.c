@@ -359,10 +359,10 @@ int dp_render_fig_switch(dp_render_t *r, const dp_render_scene_t *scene, const d
         char caption[128];
         long k0 = 0, k1 = 0;
         if (shape_span(t, i, &k0, &k1))
-            snprintf(caption, sizeof caption, "%s: %s, iterations %ld-%ld", when[i], dp_shape_name(&scene->shapes[i]),
+            snprintf(caption, sizeof caption, "%s: %s, iterations %ld-%ld", when[i], dp_shape_type_name(scene->shapes[i].type),
                      k0, k1);
         else
-            snprintf(caption, sizeof caption, "%s: %s, no iterations", when[i], dp_shape_name(&scene->shapes[i]));
+            snprintf(caption, sizeof caption, "%s: %s, no iterations", when[i], dp_shape_type_name(scene->shapes[i].type));
         dp_render_painting_opts_t o;
         dp_render_painting_opts_default(&o);
         o.shape_index = i;

@@ -7,30 +7,13 @@
 
 #define PI 3.14159265358979323846
 #define CM 0.01                 /* m */
-#define MAX_OUTLINE_POINTS 1024 /* a circle's outline; polygons have at most DP_CONFIG_MAX_VERTICES */
+#define MAX_OUTLINE_POINTS 1024 /* a circle's outline; polygons have at most DP_SHAPE_MAX_VERTICES */
 #define AREA_BORDER 0x8A8A8Au
 #define GRID_INK 0xE2DED3u /* 1 cm grid on the table */
 #define ARM_INK 0x4D4D4Du
 #define HOME_INK 0x333333u
 #define BODY_FILL 0xD5D5D5u
 #define INK 0x222222u
-
-void dp_render_scene_from_config(dp_render_scene_t *s, const dp_config_t *cfg)
-{
-    memset(s, 0, sizeof *s);
-    memcpy(s->area_origin, cfg->ws_origin, sizeof s->area_origin);
-    memcpy(s->area_size, cfg->ws_size, sizeof s->area_size);
-    memcpy(s->home[0], cfg->home, sizeof s->home[0]);
-    memcpy(s->home[1], cfg->has_switch_home ? cfg->switch_home : cfg->home, sizeof s->home[1]);
-    memcpy(s->links, cfg->links, sizeof s->links);
-    s->stroke_width = DP_STROKE_WIDTH_M;
-    s->n_shapes = 1;
-    s->shapes[0] = cfg->shape;
-    if (cfg->has_switch) {
-        s->n_shapes = 2;
-        s->shapes[1] = cfg->switch_shape;
-    }
-}
 
 void dp_render_painting_opts_default(dp_render_painting_opts_t *o)
 {
@@ -61,7 +44,7 @@ dp_box_t dp_painting_area_box(const dp_render_scene_t *s, const dp_render_xform_
 }
 
 /* The outline of a shape in workspace coordinates, points xy[2i], xy[2i+1]; detail: px per m of the picture. */
-static size_t shape_outline(const dp_shape_config_t *sh, double detail, double *xy, size_t max)
+static size_t shape_outline(const dp_shape_def_t *sh, double detail, double *xy, size_t max)
 {
     size_t n = 0;
     switch (sh->type) {
@@ -89,7 +72,7 @@ static size_t shape_outline(const dp_shape_config_t *sh, double detail, double *
         break;
     }
     case DP_SHAPE_POLYGON:
-        for (; n < sh->n_vertices && n < DP_CONFIG_MAX_VERTICES && n < max; ++n) {
+        for (; n < sh->n_vertices && n < DP_SHAPE_MAX_VERTICES && n < max; ++n) {
             xy[2 * n] = sh->vertices[n][0];
             xy[2 * n + 1] = sh->vertices[n][1];
         }
@@ -98,19 +81,7 @@ static size_t shape_outline(const dp_shape_config_t *sh, double detail, double *
     return n;
 }
 
-const char *dp_shape_name(const dp_shape_config_t *sh)
-{
-    switch (sh->type) {
-    case DP_SHAPE_SQUARE:
-        return "square";
-    case DP_SHAPE_CIRCLE:
-        return "circle";
-    default:
-        return "polygon";
-    }
-}
-
-static void draw_shape(dp_canvas_t *cv, const dp_shape_config_t *sh, const dp_render_xform_t *xf, double width,
+static void draw_shape(dp_canvas_t *cv, const dp_shape_def_t *sh, const dp_render_xform_t *xf, double width,
                        int dashed)
 {
     double xy[2 * MAX_OUTLINE_POINTS];

@@ -21,6 +21,5 @@ void dp_painting_draw(dp_canvas_t *cv, const dp_theme_t *th, const dp_render_sce
 /* A scale bar of the longest of 10, 5, 2, 1, 0.5 cm that fits max_px, its label's top left at (x, y). */
 void dp_painting_scale_bar(dp_canvas_t *cv, const dp_theme_t *th, const dp_render_xform_t *xf, double x, double y,
                            double max_px);
-const char *dp_shape_name(const dp_shape_config_t *sh);
 
 #endif

@@ -1,25 +1,13 @@
-// The planar 3R arm on Box2D 2.4.1: the only file that sees Box2D; it exports the dp_arm2d_* C API.
+// The planar 3R arm on Box2D 2.4.1: the only file that sees Box2D; it exports the dp_arm2d_* C API (its def: arm2d_def.c).
 #include "dacpaint/sim2d.h"
 
-#include "dacpaint/icub_kin.h"
-
-extern "C" {
-#include "dacpaint/assert.h" // a C header without its own extern "C" guard
-}
+#include "dacpaint/assert.h"
 
 #include <box2d/box2d.h>
 
 #include <cmath>
 #include <cstring>
 #include <new>
-
-namespace
-{
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0; // rad per degree
-constexpr double kPi = 3.14159265358979323846;
-
-} // namespace
 
 struct dp_arm2d {
     dp_arm2d_def_t def;
@@ -31,102 +19,6 @@ struct dp_arm2d {
 };
 
 extern "C" {
-
-void dp_arm2d_default_def(dp_arm2d_def_t *def)
-{
-    DP_ASSERT(def != nullptr);
-    std::memset(def, 0, sizeof *def);
-    // The kinematics module owns the arm's geometry and joint ranges; the physics uses the same numbers.
-    const double links[3] = {DP_KIN_L1, DP_KIN_L2, DP_KIN_L3};
-    const double masses[3] = {1.10, 0.90, 0.29}; // kg, iCub upper arm, forearm, hand
-    const double q_min[3] = {DP_KIN_SHOULDER_MIN_DEG * kDeg, DP_KIN_ELBOW_MIN_DEG * kDeg, DP_KIN_WRIST_MIN_DEG * kDeg};
-    const double q_max[3] = {DP_KIN_SHOULDER_MAX_DEG * kDeg, DP_KIN_ELBOW_MAX_DEG * kDeg, DP_KIN_WRIST_MAX_DEG * kDeg};
-    const double max_torque[3] = {12.0, 6.0, 1.5}; // N m; docs/simulation.md says why
-    for (int i = 0; i < 3; i++) {
-        def->links[i] = links[i];
-        def->masses[i] = masses[i];
-        def->q_min[i] = q_min[i];
-        def->q_max[i] = q_max[i];
-        def->q0[i] = 0.5 * (q_min[i] + q_max[i]); // any admissible pose; callers start from the IK's
-        def->max_torque[i] = max_torque[i];
-    }
-    def->kp = 20.0;
-    def->period = 0.02;
-    def->substeps = 10;
-    def->velocity_iterations = 8;
-    def->position_iterations = 3;
-}
-
-dp_arm2d_status_t dp_arm2d_def_from_config(dp_arm2d_def_t *def, const dp_config_t *cfg)
-{
-    DP_ASSERT(def != nullptr && cfg != nullptr);
-    dp_arm2d_default_def(def);
-    for (int i = 0; i < 3; i++) {
-        def->links[i] = cfg->links[i];
-        def->masses[i] = cfg->masses[i];
-    }
-    def->kp = cfg->kp;
-    def->period = cfg->period;
-    double n = cfg->physics_rate * cfg->period;
-    double r = std::floor(n + 0.5);
-    if (!std::isfinite(n) || r < 1.0 || r > 1000.0 || std::fabs(n - r) > 1e-9 * r)
-        return DP_ARM2D_ERR_CONFIG;
-    def->substeps = static_cast<int>(r);
-    return dp_arm2d_def_check(def);
-}
-
-dp_arm2d_status_t dp_arm2d_def_check(const dp_arm2d_def_t *def)
-{
-    DP_ASSERT(def != nullptr);
-    for (int i = 0; i < 3; i++) {
-        if (!std::isfinite(def->links[i]) || !(def->links[i] > 0.0) || !std::isfinite(def->masses[i]) ||
-            !(def->masses[i] > 0.0))
-            return DP_ARM2D_ERR_GEOMETRY;
-    }
-    for (int i = 0; i < 3; i++) {
-        if (!std::isfinite(def->q_min[i]) || !std::isfinite(def->q_max[i]) || !(def->q_min[i] < def->q_max[i]) ||
-            def->q_min[i] <= -kPi || def->q_max[i] >= kPi)
-            return DP_ARM2D_ERR_LIMITS;
-    }
-    for (int i = 0; i < 3; i++) {
-        if (!(def->q0[i] >= def->q_min[i]) || !(def->q0[i] <= def->q_max[i]))
-            return DP_ARM2D_ERR_POSE;
-    }
-    if (!std::isfinite(def->kp) || !(def->kp > 0.0) || def->kp > 1000.0)
-        return DP_ARM2D_ERR_SERVO;
-    for (int i = 0; i < 3; i++) {
-        if (!std::isfinite(def->max_torque[i]) || !(def->max_torque[i] > 0.0))
-            return DP_ARM2D_ERR_SERVO;
-    }
-    if (!std::isfinite(def->period) || !(def->period > 0.0) || def->substeps < 1 || def->substeps > 1000 ||
-        def->velocity_iterations < 1 || def->velocity_iterations > 100 || def->position_iterations < 0 ||
-        def->position_iterations > 100)
-        return DP_ARM2D_ERR_TIMING;
-    return DP_ARM2D_OK;
-}
-
-const char *dp_arm2d_status_message(dp_arm2d_status_t status)
-{
-    switch (status) {
-    case DP_ARM2D_OK:
-        return "ok";
-    case DP_ARM2D_ERR_GEOMETRY:
-        return "arm link lengths and masses must be positive";
-    case DP_ARM2D_ERR_LIMITS:
-        return "arm joint limits must satisfy -pi < min < max < pi";
-    case DP_ARM2D_ERR_POSE:
-        return "arm initial pose outside the joint limits";
-    case DP_ARM2D_ERR_SERVO:
-        return "arm servo gain and torque bounds must be positive";
-    case DP_ARM2D_ERR_TIMING:
-        return "arm period, substeps or solver iterations out of range";
-    case DP_ARM2D_ERR_CONFIG:
-        return "physics_rate * period must be a whole number of substeps";
-    case DP_ARM2D_ERR_NOMEM:
-        return "out of memory";
-    }
-    return "unknown arm status";
-}
 
 dp_arm2d_t *dp_arm2d_create(const dp_arm2d_def_t *def)
 {

@@ -93,27 +93,51 @@ static dp_shape_status_t check_polygon(const dp_shape_t *s)
     return DP_SHAPE_OK;
 }
 
-dp_shape_status_t dp_shape_init(dp_shape_t *s, const dp_shape_config_t *cfg)
+const char *dp_shape_type_name(dp_shape_type_t type)
 {
-    DP_ASSERT(s != NULL && cfg != NULL);
+    switch (type) {
+    case DP_SHAPE_SQUARE:
+        return "square";
+    case DP_SHAPE_CIRCLE:
+        return "circle";
+    case DP_SHAPE_POLYGON:
+        return "polygon";
+    }
+    return NULL;
+}
+
+int dp_shape_type_parse(const char *name, dp_shape_type_t *type)
+{
+    static const dp_shape_type_t all[] = {DP_SHAPE_SQUARE, DP_SHAPE_CIRCLE, DP_SHAPE_POLYGON};
+    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
+        if (strcmp(name, dp_shape_type_name(all[i])) == 0) {
+            *type = all[i];
+            return 0;
+        }
+    return -1;
+}
+
+dp_shape_status_t dp_shape_init(dp_shape_t *s, const dp_shape_def_t *def)
+{
+    DP_ASSERT(s != NULL && def != NULL);
     memset(s, 0, sizeof *s);
-    s->type = cfg->type;
+    s->type = def->type;
     dp_shape_status_t st = DP_SHAPE_OK;
-    switch (cfg->type) {
+    switch (def->type) {
     case DP_SHAPE_SQUARE:
     case DP_SHAPE_CIRCLE:
-        if (!isfinite(cfg->center[0]) || !isfinite(cfg->center[1]))
+        if (!isfinite(def->center[0]) || !isfinite(def->center[1]))
             st = DP_SHAPE_ERR_NOT_FINITE;
-        else if (!isfinite(cfg->size) || !(cfg->size > 0.0))
+        else if (!isfinite(def->size) || !(def->size > 0.0))
             st = DP_SHAPE_ERR_SIZE;
         break;
     case DP_SHAPE_POLYGON:
-        if (cfg->n_vertices < 3 || cfg->n_vertices > DP_CONFIG_MAX_VERTICES) {
+        if (def->n_vertices < 3 || def->n_vertices > DP_SHAPE_MAX_VERTICES) {
             st = DP_SHAPE_ERR_VERTEX_COUNT;
             break;
         }
-        for (size_t i = 0; i < cfg->n_vertices; i++)
-            if (!isfinite(cfg->vertices[i][0]) || !isfinite(cfg->vertices[i][1]))
+        for (size_t i = 0; i < def->n_vertices; i++)
+            if (!isfinite(def->vertices[i][0]) || !isfinite(def->vertices[i][1]))
                 st = DP_SHAPE_ERR_NOT_FINITE;
         break;
     default:
@@ -123,10 +147,10 @@ dp_shape_status_t dp_shape_init(dp_shape_t *s, const dp_shape_config_t *cfg)
     if (st != DP_SHAPE_OK)
         return st;
 
-    if (cfg->type == DP_SHAPE_CIRCLE) {
-        s->center[0] = cfg->center[0];
-        s->center[1] = cfg->center[1];
-        s->radius = 0.5 * cfg->size;
+    if (def->type == DP_SHAPE_CIRCLE) {
+        s->center[0] = def->center[0];
+        s->center[1] = def->center[1];
+        s->radius = 0.5 * def->size;
         s->area = DP_PI * s->radius * s->radius;
         s->lo[0] = s->center[0] - s->radius;
         s->lo[1] = s->center[1] - s->radius;
@@ -134,27 +158,27 @@ dp_shape_status_t dp_shape_init(dp_shape_t *s, const dp_shape_config_t *cfg)
         s->hi[1] = s->center[1] + s->radius;
         return DP_SHAPE_OK;
     }
-    if (cfg->type == DP_SHAPE_SQUARE) {
-        double h = 0.5 * cfg->size;
+    if (def->type == DP_SHAPE_SQUARE) {
+        double h = 0.5 * def->size;
         static const double corner[4][2] = {{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}};
         s->n = 4;
         for (size_t i = 0; i < 4; i++) {
-            s->v[i][0] = cfg->center[0] + h * corner[i][0];
-            s->v[i][1] = cfg->center[1] + h * corner[i][1];
+            s->v[i][0] = def->center[0] + h * corner[i][0];
+            s->v[i][1] = def->center[1] + h * corner[i][1];
         }
         finish_polygon(s);
         /* The mean of the corners may differ from the given centre in the last bit; keep the given one. */
-        s->center[0] = cfg->center[0];
-        s->center[1] = cfg->center[1];
+        s->center[0] = def->center[0];
+        s->center[1] = def->center[1];
         return DP_SHAPE_OK;
     }
-    s->n = cfg->n_vertices;
-    memcpy(s->v, cfg->vertices, s->n * sizeof s->v[0]);
+    s->n = def->n_vertices;
+    memcpy(s->v, def->vertices, s->n * sizeof s->v[0]);
     finish_polygon(s);
     st = check_polygon(s);
     if (st != DP_SHAPE_OK) {
         memset(s, 0, sizeof *s);
-        s->type = cfg->type;
+        s->type = def->type;
     }
     return st;
 }
@@ -267,7 +291,7 @@ size_t dp_shape_row_spans(const dp_shape_t *s, double y, double x0, double dx, l
         return 1;
     }
     /* dp_shape_contains toggles once per edge crossed with x < crossing: inside where an odd number of cuts lie above i */
-    long cut[DP_CONFIG_MAX_VERTICES];
+    long cut[DP_SHAPE_MAX_VERTICES];
     size_t m = 0;
     for (size_t i = 0, j = s->n - 1; i < s->n; j = i++) {
         const double *a = s->v[i], *b = s->v[j];
@@ -319,20 +343,4 @@ void dp_shape_bbox(const dp_shape_t *s, double lo[2], double hi[2])
     lo[1] = s->lo[1];
     hi[0] = s->hi[0];
     hi[1] = s->hi[1];
-}
-
-void dp_reactable_measure(const double true_xy[2], double noise, dp_rng_t *rng, double meas_xy[2])
-{
-    double nx = dp_rng_normal(rng);
-    double ny = dp_rng_normal(rng);
-    meas_xy[0] = true_xy[0] + noise * nx;
-    meas_xy[1] = true_xy[1] + noise * ny;
-}
-
-void dp_reactable_read(const dp_shape_t *s, const double true_xy[2], double noise, dp_rng_t *rng,
-                       dp_reactable_reading_t *out)
-{
-    dp_reactable_measure(true_xy, noise, rng, out->xy);
-    out->d = dp_shape_distance(s, out->xy);
-    out->inside = dp_shape_contains(s, out->xy);
 }

@@ -6,7 +6,7 @@
 #include <math.h>
 #include <string.h>
 
-dp_teacher_params_t dp_teacher_default_params(void)
+void dp_teacher_params_default(dp_teacher_params_t *out)
 {
     dp_teacher_params_t p;
     memset(&p, 0, sizeof p);
@@ -18,7 +18,7 @@ dp_teacher_params_t dp_teacher_default_params(void)
     p.delay_off[1] = 0.05;
     p.intensity[0] = 0.9;
     p.intensity[1] = 0.05;
-    return p;
+    *out = p;
 }
 
 static bool pair_finite(const double ms[2])

@@ -139,7 +139,7 @@ uint32_t dp_golden_edge_hash(void)
 
 /* ---- The controller's closed-loop stream ---- */
 
-/* dp_coeffs_reactive of the default config with seed 1 (test_embedded checks it field by field). */
+/* dp_config_map_reactive of the default config with seed 1 (test_embedded checks it field by field). */
 const dp_reactive_config_t dp_golden_reactive_config = {
     .epsilon_q30 = 107374182,
     .rehome_q30 = 107374182,
