@@ -6,6 +6,7 @@
 #include "board.h"
 #include "fw_util.h"
 #include "support/golden.h"
+#include "support/xorshift32.h"
 
 /* src/cereb/cereb_bases.c compiled under this name for this image (mk/cross.mk); the core's own is the tuned one. */
 int64_t dp_cereb_bases_step_plain(dp_cereb_t *c, unsigned cs, unsigned cs_delayed, int32_t g_q31);
@@ -16,26 +17,17 @@ static dp_cereb_t cereb;
 static dp_cereb_storage_t storage;
 static dp_cereb_basis_t plain_basis[DP_CEREB_MAX_BASES], tuned_basis[DP_CEREB_MAX_BASES];
 
-static uint32_t xorshift32(uint32_t *s)
-{
-    uint32_t x = *s;
-    x ^= x << 13;
-    x ^= x >> 17;
-    x ^= x << 5;
-    return *s = x;
-}
-
 /* A value in [0, limit), one time in eight at an end of it. */
 static uint32_t pick(uint32_t *rng, uint32_t limit)
 {
-    uint32_t r = xorshift32(rng);
+    uint32_t r = dp_xorshift32(rng);
     switch (r & 15u) {
     case 0:
         return 0;
     case 1:
         return limit - 1u;
     default:
-        return xorshift32(rng) % limit;
+        return dp_xorshift32(rng) % limit;
     }
 }
 
@@ -52,7 +44,7 @@ int main(void)
             cfg.c_rise_u16[j] = (uint16_t)(1u + pick(&rng, 65535u));
             cfg.c_decay_u16[j] = (uint16_t)(1u + pick(&rng, 65535u));
         }
-        cfg.w_max_q28 = w_maxes[xorshift32(&rng) % (sizeof w_maxes / sizeof w_maxes[0])];
+        cfg.w_max_q28 = w_maxes[dp_xorshift32(&rng) % (sizeof w_maxes / sizeof w_maxes[0])];
         if (dp_cereb_init(&cereb, &cfg, dp_cereb_storage_mem(&storage)) != DP_OK)
             return 1;
         const unsigned n_basis = DP_CEREB_N_CS * cfg.n_replicas;
@@ -65,9 +57,9 @@ int main(void)
             s->w = (int32_t)(pick(&rng, 2u * (uint32_t)cfg.w_max_q28 + 1u) - (uint32_t)cfg.w_max_q28);
         }
         memcpy(tuned_basis, plain_basis, sizeof plain_basis);
-        const unsigned cs = xorshift32(&rng) & 31u, cs_delayed = xorshift32(&rng) & 31u;
-        uint32_t r = xorshift32(&rng);
-        const int32_t g = (r & 3u) ? (int32_t)xorshift32(&rng) : gains[(r >> 2) % (sizeof gains / sizeof gains[0])];
+        const unsigned cs = dp_xorshift32(&rng) & 31u, cs_delayed = dp_xorshift32(&rng) & 31u;
+        uint32_t r = dp_xorshift32(&rng);
+        const int32_t g = (r & 3u) ? (int32_t)dp_xorshift32(&rng) : gains[(r >> 2) % (sizeof gains / sizeof gains[0])];
 
         cereb.stats.w_sat = 0;
         cereb.mem.basis = plain_basis;

@@ -12,6 +12,7 @@
 #include "support/cereb_ref.h"
 #include "support/cu_run.h"
 #include "support/golden.h"
+#include "support/xorshift32.h"
 
 /* A cerebellum with its own maximum-capacity memory. */
 typedef struct {
@@ -73,18 +74,9 @@ static void variant(int v, dp_config_t *cfg)
     }
 }
 
-/* Deterministic input generator (xorshift32): tests must not depend on libc's rand(). */
-static uint32_t xs32(uint32_t *s)
-{
-    uint32_t x = *s;
-    x ^= x << 13;
-    x ^= x >> 17;
-    x ^= x << 5;
-    return *s = x;
-}
 static double unif(uint32_t *s)
 {
-    return (xs32(s) >> 8) / 16777216.0;
+    return (dp_xorshift32(s) >> 8) / 16777216.0;
 }
 
 /* Random input: CS bits flip with probability 0.05 each, US is 0 or a held random level. */

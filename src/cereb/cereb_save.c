@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cereb_bases.h"
+#include "image_bytes.h"
 #include "dacpaint/assert.h"
 
 #define SAVE_MAGIC0 'D'
@@ -24,18 +25,6 @@ size_t dp_cereb_save_size(const dp_cereb_t *c)
     return DP_CEREB_SAVE_HEADER_BYTES + config_bytes(n) + 20u * DP_CEREB_N_CS * n + 5u * D + 16u + 4u;
 }
 
-/* Bitwise CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320): no table, so no RAM and little flash. */
-static uint32_t crc32_bytes(const uint8_t *p, size_t n)
-{
-    uint32_t crc = 0xFFFFFFFFu;
-    for (size_t i = 0; i < n; ++i) {
-        crc ^= p[i];
-        for (unsigned b = 0; b < 8; ++b)
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
-}
-
 typedef struct {
     uint8_t *p;
 } writer_t;
@@ -46,13 +35,11 @@ static void put_u8(writer_t *w, uint32_t v)
 }
 static void put_u16(writer_t *w, uint32_t v)
 {
-    put_u8(w, v & 0xFFu);
-    put_u8(w, (v >> 8) & 0xFFu);
+    w->p = dp_le_put_u16(w->p, v);
 }
 static void put_u32(writer_t *w, uint32_t v)
 {
-    put_u16(w, v & 0xFFFFu);
-    put_u16(w, v >> 16);
+    w->p = dp_le_put_u32(w->p, v);
 }
 /* Two's complement bytes of a signed value: the conversion to uint32_t is defined for every int32_t. */
 static void put_s32(writer_t *w, int32_t v)
@@ -70,19 +57,21 @@ static uint32_t get_u8(reader_t *r)
 }
 static uint32_t get_u16(reader_t *r)
 {
-    uint32_t lo = get_u8(r);
-    return lo | (get_u8(r) << 8);
+    uint32_t v = dp_le_get_u16(r->p);
+    r->p += 2;
+    return v;
 }
 static uint32_t get_u32(reader_t *r)
 {
-    uint32_t lo = get_u16(r);
-    return lo | (get_u16(r) << 16);
+    uint32_t v = dp_le_get_u32(r->p);
+    r->p += 4;
+    return v;
 }
-/* From two's complement bytes without an implementation-defined conversion. */
 static int32_t get_s32(reader_t *r)
 {
-    uint32_t u = get_u32(r);
-    return u <= (uint32_t)INT32_MAX ? (int32_t)u : (int32_t)(u - 0x80000000u) + INT32_MIN;
+    int32_t v = dp_le_get_s32(r->p);
+    r->p += 4;
+    return v;
 }
 
 /* One basis; 0 when a value is outside its range (cereb.h: Q30 below 2^30, Q29 below 2^29, |w| <= w_max). */
@@ -145,7 +134,7 @@ size_t dp_cereb_save(const dp_cereb_t *c, uint8_t *buf, size_t cap)
     put_u32(&w, c->stats.cr_low);
     put_u32(&w, c->stats.cr_high);
     put_u32(&w, c->stats.us_clamp);
-    put_u32(&w, crc32_bytes(buf, size - 4u));
+    put_u32(&w, dp_image_crc32(buf, size - 4u));
     return size;
 }
 
@@ -176,7 +165,7 @@ dp_status_t dp_cereb_load(dp_cereb_t *c, const uint8_t *buf, size_t len)
     if (len != dp_cereb_save_size(c))
         return DP_E_FORMAT;
     reader_t crc_r = {buf + len - 4u};
-    if (get_u32(&crc_r) != crc32_bytes(buf, len - 4u))
+    if (get_u32(&crc_r) != dp_image_crc32(buf, len - 4u))
         return DP_E_FORMAT;
     if ((D > 0 && ring_pos >= D) || (D == 0 && ring_pos != 0))
         return DP_E_FORMAT;

@@ -3,6 +3,7 @@
 
 #include <string.h>
 
+#include "../cereb/image_bytes.h"
 #include "dacpaint/assert.h"
 
 #define SAVE_VERSION 1u
@@ -15,42 +16,6 @@ size_t dp_context_save_size(const dp_context_t *x)
     return FIXED_BYTES + 8u * (size_t)x->n_basis;
 }
 
-/*
- * Bitwise CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320), the cerebellum image's checksum:
- * no table, so no RAM and little flash.
- */
-static uint32_t crc32_bytes(const uint8_t *p, size_t n)
-{
-    uint32_t crc = 0xFFFFFFFFu;
-    for (size_t i = 0; i < n; ++i) {
-        crc ^= p[i];
-        for (unsigned b = 0; b < 8; ++b)
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
-}
-
-static uint8_t *put_u32(uint8_t *p, uint32_t v)
-{
-    p[0] = (uint8_t)(v & 0xFFu);
-    p[1] = (uint8_t)((v >> 8) & 0xFFu);
-    p[2] = (uint8_t)((v >> 16) & 0xFFu);
-    p[3] = (uint8_t)(v >> 24);
-    return p + 4;
-}
-
-static uint32_t get_u32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-/* From two's complement bytes without an implementation-defined conversion. */
-static int32_t get_s32(const uint8_t *p)
-{
-    uint32_t u = get_u32(p);
-    return u <= (uint32_t)INT32_MAX ? (int32_t)u : (int32_t)(u - 0x80000000u) + INT32_MIN;
-}
-
 size_t dp_context_save(const dp_context_t *x, uint8_t *buf, size_t cap)
 {
     DP_ASSERT(x != NULL && buf != NULL);
@@ -60,25 +25,25 @@ size_t dp_context_save(const dp_context_t *x, uint8_t *buf, size_t cap)
     uint8_t *p = buf;
     memcpy(p, "DPCX", 4);
     p += 4;
-    p = put_u32(p, SAVE_VERSION);
-    p = put_u32(p, (uint32_t)n);
-    p = put_u32(p, x->cfg.absence_iterations);
-    p = put_u32(p, x->n_basis);
-    p = put_u32(p, (uint32_t)x->w_max_q28);
-    p = put_u32(p, x->quiet);
+    p = dp_le_put_u32(p, SAVE_VERSION);
+    p = dp_le_put_u32(p, (uint32_t)n);
+    p = dp_le_put_u32(p, x->cfg.absence_iterations);
+    p = dp_le_put_u32(p, x->n_basis);
+    p = dp_le_put_u32(p, (uint32_t)x->w_max_q28);
+    p = dp_le_put_u32(p, x->quiet);
     *p++ = x->has_memory;
     *p++ = x->absent;
     *p++ = x->us_prev;
     *p++ = x->learning_own;
-    p = put_u32(p, x->stats.consolidations);
-    p = put_u32(p, x->stats.retrievals);
-    p = put_u32(p, x->stats.yields);
-    p = put_u32(p, x->stats.gated);
+    p = dp_le_put_u32(p, x->stats.consolidations);
+    p = dp_le_put_u32(p, x->stats.retrievals);
+    p = dp_le_put_u32(p, x->stats.yields);
+    p = dp_le_put_u32(p, x->stats.gated);
     for (uint32_t b = 0; b < x->n_basis; ++b)
-        p = put_u32(p, (uint32_t)x->mem.w[b]);
+        p = dp_le_put_u32(p, (uint32_t)x->mem.w[b]);
     for (uint32_t b = 0; b < x->n_basis; ++b)
-        p = put_u32(p, (uint32_t)x->mem.onset[b]);
-    p = put_u32(p, crc32_bytes(buf, (size_t)(p - buf)));
+        p = dp_le_put_u32(p, (uint32_t)x->mem.onset[b]);
+    p = dp_le_put_u32(p, dp_image_crc32(buf, (size_t)(p - buf)));
     DP_ASSERT((size_t)(p - buf) == n);
     return n;
 }
@@ -88,15 +53,15 @@ dp_status_t dp_context_check(const dp_context_t *x, const uint8_t *buf, size_t l
     DP_ASSERT(x != NULL && buf != NULL);
     if (len < DP_CONTEXT_SAVE_HEADER_BYTES || memcmp(buf, "DPCX", 4) != 0)
         return DP_E_FORMAT;
-    if (get_u32(buf + 4) != SAVE_VERSION)
+    if (dp_le_get_u32(buf + 4) != SAVE_VERSION)
         return DP_E_VERSION;
     const size_t n = dp_context_save_size(x);
-    if (get_u32(buf + 8) != len || len < FIXED_BYTES)
+    if (dp_le_get_u32(buf + 8) != len || len < FIXED_BYTES)
         return DP_E_FORMAT;
-    if (crc32_bytes(buf, len - 4u) != get_u32(buf + len - 4u))
+    if (dp_image_crc32(buf, len - 4u) != dp_le_get_u32(buf + len - 4u))
         return DP_E_FORMAT;
     const uint8_t *p = buf + DP_CONTEXT_SAVE_HEADER_BYTES;
-    if (get_u32(p) != x->cfg.absence_iterations || get_u32(p + 4) != x->n_basis || get_s32(p + 8) != x->w_max_q28 ||
+    if (dp_le_get_u32(p) != x->cfg.absence_iterations || dp_le_get_u32(p + 4) != x->n_basis || dp_le_get_s32(p + 8) != x->w_max_q28 ||
         len != n)
         return DP_E_MISMATCH;
     p += 12;
@@ -108,7 +73,7 @@ dp_status_t dp_context_check(const dp_context_t *x, const uint8_t *buf, size_t l
         return DP_E_FORMAT;
     /* The LTM goes back into the cerebellum on a retrieval: both arrays must hold weights the cerebellum can hold. */
     for (uint32_t b = 0; b < 2u * x->n_basis; ++b) {
-        const int32_t w = get_s32(p + 24 + 4u * b);
+        const int32_t w = dp_le_get_s32(p + 24 + 4u * b);
         if (w > x->w_max_q28 || w < -x->w_max_q28)
             return DP_E_FORMAT;
     }
@@ -122,22 +87,22 @@ dp_status_t dp_context_load(dp_context_t *x, const uint8_t *buf, size_t len)
         return st;
     const uint8_t *p = buf + DP_CONTEXT_SAVE_HEADER_BYTES + 12u;
     const uint8_t *f = p + 4;
-    x->quiet = get_u32(p);
+    x->quiet = dp_le_get_u32(p);
     x->has_memory = f[0];
     x->absent = f[1];
     x->us_prev = f[2];
     x->learning_own = f[3];
     x->recall = 0; /* acted on within the step that set it: never pending between steps */
     p += 8;
-    x->stats.consolidations = get_u32(p);
-    x->stats.retrievals = get_u32(p + 4);
-    x->stats.yields = get_u32(p + 8);
-    x->stats.gated = get_u32(p + 12);
+    x->stats.consolidations = dp_le_get_u32(p);
+    x->stats.retrievals = dp_le_get_u32(p + 4);
+    x->stats.yields = dp_le_get_u32(p + 8);
+    x->stats.gated = dp_le_get_u32(p + 12);
     p += 16;
     for (uint32_t b = 0; b < x->n_basis; ++b, p += 4)
-        x->mem.w[b] = get_s32(p);
+        x->mem.w[b] = dp_le_get_s32(p);
     for (uint32_t b = 0; b < x->n_basis; ++b, p += 4)
-        x->mem.onset[b] = get_s32(p);
+        x->mem.onset[b] = dp_le_get_s32(p);
     return DP_OK;
 }
 
@@ -156,7 +121,7 @@ size_t dp_context_bundle_save(const dp_cereb_t *c, const dp_context_t *x, uint8_
     if (cap < DP_CONTEXT_BUNDLE_HEADER_BYTES + nc + nx)
         return 0;
     memcpy(buf, "DPRS", 4);
-    (void)put_u32(put_u32(put_u32(buf + 4, BUNDLE_VERSION), (uint32_t)nc), (uint32_t)nx);
+    (void)dp_le_put_u32(dp_le_put_u32(dp_le_put_u32(buf + 4, BUNDLE_VERSION), (uint32_t)nc), (uint32_t)nx);
     uint8_t *p = buf + DP_CONTEXT_BUNDLE_HEADER_BYTES;
     if (dp_cereb_save(c, p, nc) != nc || dp_context_save(x, p + nc, nx) != nx)
         return 0;
@@ -168,9 +133,9 @@ dp_status_t dp_context_bundle_split(const uint8_t *buf, size_t len, dp_context_b
     DP_ASSERT(buf != NULL && parts != NULL);
     if (len < DP_CONTEXT_BUNDLE_HEADER_BYTES || memcmp(buf, "DPRS", 4) != 0)
         return DP_E_FORMAT;
-    if (get_u32(buf + 4) != BUNDLE_VERSION)
+    if (dp_le_get_u32(buf + 4) != BUNDLE_VERSION)
         return DP_E_VERSION;
-    const size_t nc = get_u32(buf + 8), nx = get_u32(buf + 12), body = len - DP_CONTEXT_BUNDLE_HEADER_BYTES;
+    const size_t nc = dp_le_get_u32(buf + 8), nx = dp_le_get_u32(buf + 12), body = len - DP_CONTEXT_BUNDLE_HEADER_BYTES;
     if (nc > body || nx != body - nc)
         return DP_E_FORMAT;
     parts->cereb = buf + DP_CONTEXT_BUNDLE_HEADER_BYTES;

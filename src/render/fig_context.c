@@ -5,7 +5,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#define INK 0x222222u
 #define SUBTLE 0x555555u
 #define BAND_ALPHA 56
 #define MARK_RGB 0x777777u /* the teacher's departure and the switch */
@@ -80,32 +79,17 @@ int dp_render_fig_context(dp_render_t *r, const dp_trace_t *with, size_t n_with,
     dp_theme_t th;
     dp_theme_for(&th, r->w, r->h);
     char text[160];
-    dp_cv_text(cv, th.pad, th.pad, "Time outside the shape, with and without the contextual layer", th.fs_title,
-               dp_rgb(INK), DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
-    double y = th.pad + 8.0 * th.fs_title + th.pad * 0.7;
     snprintf(text, sizeof text, "adaptive runs, share of iterations outside per %ld: mean \xc2\xb1 s.e. over runs",
              window);
-    dp_cv_text(cv, th.pad, y, text, th.fs, dp_rgb(SUBTLE), DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
-    y += 10.0 * th.fs + th.pad;
     char lab[2][64];
     snprintf(lab[0], sizeof lab[0], "without the layer (%zu runs)", n_without);
     snprintf(lab[1], sizeof lab[1], "with the layer (%zu runs)", n_with);
     dp_legend_item_t items[2] = {{DP_KEY_BAND, DP_RGBA_OF(DP_RENDER_RGB_NO_CONTEXT), lab[0]},
                                  {DP_KEY_BAND, DP_RGBA_OF(DP_RENDER_RGB_CONTEXT), lab[1]}};
-    double left = 48.0 * th.fs;
-    dp_legend_draw(cv, &th, left, y, items, 2, 1, 0.0);
-    y += 12.0 * th.fs + th.pad;
     size_t most = nw[0] > nw[1] ? nw[0] : nw[1];
-    dp_axes_t ax = {{left, y, r->w - left - 2.0 * th.pad, r->h - y - 32.0 * th.fs},
-                    0.0,
-                    most ? (double)most * (double)window : 1.0,
-                    0.0,
-                    1.0};
-    double ticks[32], step;
-    size_t nt = dp_nice_ticks(0.0, 1.0, 5, ticks, 32, &step);
-    for (size_t i = 1; i < nt; ++i)
-        dp_cv_line(cv, ax.box.x, dp_ax_py(&ax, ticks[i]), ax.box.x + ax.box.w, dp_ax_py(&ax, ticks[i]), 1.0,
-                   dp_rgb(0xE6E6E6));
+    dp_axes_t ax;
+    dp_two_band_layout(cv, &th, r->w, r->h, "Time outside the shape, with and without the contextual layer", text,
+                       items, most ? (double)most * (double)window : 1.0, 1.0, &ax);
     if (stop_at >= 0)
         mark(cv, &th, &ax, stop_at, "teacher leaves");
     if (switch_at >= 0)

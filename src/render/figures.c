@@ -174,6 +174,26 @@ int dp_render_fig_trace(dp_render_t *r, const dp_render_scene_t *scene, const dp
     return dp_render_end(r, png_path);
 }
 
+void dp_two_band_layout(dp_canvas_t *cv, const dp_theme_t *th, int w, int h, const char *title, const char *subtitle,
+                        const dp_legend_item_t items[2], double x_max, double y_max, dp_axes_t *ax)
+{
+    dp_cv_text(cv, th->pad, th->pad, title, th->fs_title, dp_rgb(INK), DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
+    double y = th->pad + 8.0 * th->fs_title + th->pad * 0.7;
+    dp_cv_text(cv, th->pad, y, subtitle, th->fs, dp_rgb(SUBTLE), DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
+    y += 10.0 * th->fs + th->pad;
+    double left = 48.0 * th->fs;
+    dp_legend_draw(cv, th, left, y, items, 2, 1, 0.0);
+    y += 12.0 * th->fs + th->pad;
+    dp_axes_t a = {{left, y, w - left - 2.0 * th->pad, h - y - 32.0 * th->fs}, 0.0, x_max, 0.0, y_max};
+    /* light horizontal guides at the y ticks */
+    double ticks[32], step;
+    size_t nt = dp_nice_ticks(0.0, y_max, 5, ticks, 32, &step);
+    for (size_t i = 1; i < nt; ++i)
+        dp_cv_line(cv, a.box.x, dp_ax_py(&a, ticks[i]), a.box.x + a.box.w, dp_ax_py(&a, ticks[i]), 1.0,
+                   dp_rgb(0xE6E6E6));
+    *ax = a;
+}
+
 size_t dp_render_window_share(const dp_trace_t *runs, size_t n_runs, long window, int (*holds)(const dp_trace_row_t *),
                               double *mean, double *se, size_t max_windows)
 {
@@ -248,39 +268,20 @@ int dp_render_fig_feedback(dp_render_t *r, const dp_trace_t *reactive, size_t n_
     }
     dp_theme_t th;
     dp_theme_for(&th, r->w, r->h);
-    dp_rgba_t ink = dp_rgb(INK);
     char text[160];
-    dp_cv_text(cv, th.pad, th.pad, "Feedback over time, reactive and adaptive", th.fs_title, ink, DP_ALIGN_LEFT,
-               DP_ALIGN_TOP, 0);
-    double y = th.pad + 8.0 * th.fs_title + th.pad * 0.7;
     snprintf(text, sizeof text,
              "share of iterations with US > 0 in windows of %ld iterations: mean \xc2\xb1 standard error over runs",
              window);
-    dp_cv_text(cv, th.pad, y, text, th.fs, dp_rgb(SUBTLE), DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
-    y += 10.0 * th.fs + th.pad;
-
     char lab[2][48];
     snprintf(lab[0], sizeof lab[0], "reactive (%zu runs)", n_reactive);
     snprintf(lab[1], sizeof lab[1], "adaptive (%zu runs)", n_adaptive);
     dp_legend_item_t items[2] = {{DP_KEY_BAND, DP_RGBA_OF(DP_RENDER_RGB_REACTIVE), lab[0]},
                                  {DP_KEY_BAND, DP_RGBA_OF(DP_RENDER_RGB_ADAPTIVE), lab[1]}};
-    double left = 48.0 * th.fs;
-    dp_legend_draw(cv, &th, left, y, items, 2, 1, 0.0);
-    y += 12.0 * th.fs + th.pad;
-
     size_t most = nw[0] > nw[1] ? nw[0] : nw[1];
     double ymax = top > 0.0 ? fmin(1.0, top * 1.15) : 1.0;
-    dp_axes_t ax = {{left, y, r->w - left - 2.0 * th.pad, r->h - y - 32.0 * th.fs},
-                    0.0,
-                    most ? (double)most * (double)window : 1.0,
-                    0.0,
-                    ymax};
-    /* light horizontal guides at the y ticks */
-    double ticks[32], step;
-    size_t nt = dp_nice_ticks(0.0, ymax, 5, ticks, 32, &step);
-    for (size_t i = 1; i < nt; ++i)
-        dp_cv_line(cv, ax.box.x, dp_ax_py(&ax, ticks[i]), ax.box.x + ax.box.w, dp_ax_py(&ax, ticks[i]), 1.0,
-                   dp_rgb(0xE6E6E6));
+    dp_axes_t ax;
+    dp_two_band_layout(cv, &th, r->w, r->h, "Feedback over time, reactive and adaptive", text, items,
+                       most ? (double)most * (double)window : 1.0, ymax, &ax);
     static const uint32_t colours[2] = {DP_RENDER_RGB_REACTIVE, DP_RENDER_RGB_ADAPTIVE};
     for (int c = 0; c < 2; ++c) {
         dp_rgba_t band = dp_rgba(colours[c], BAND_ALPHA), line = dp_rgb(colours[c]);

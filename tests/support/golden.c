@@ -1,5 +1,6 @@
 /* The golden-vector stream for the core: freestanding, so the same file runs on the host and on the boards. */
 #include "golden.h"
+#include "xorshift32.h"
 
 const dp_cereb_config_t dp_golden_cereb_config = {
     .threshold_q24 = {83886, 167772, 251658, 335544, 419430},
@@ -35,15 +36,6 @@ static uint32_t hash_weights(uint32_t h, const dp_cereb_basis_t *basis, unsigned
     return h;
 }
 
-static uint32_t xorshift32(uint32_t *s)
-{
-    uint32_t x = *s;
-    x ^= x << 13;
-    x ^= x >> 17;
-    x ^= x << 5;
-    return *s = x;
-}
-
 /* A distance in Q24 that wanders over [0, 4 cm] with a bounded, random velocity. */
 typedef struct {
     int32_t d_q24, v_q24;
@@ -53,7 +45,7 @@ typedef struct {
 
 static void walk_step(golden_walk_t *w)
 {
-    int32_t kick = (int32_t)(xorshift32(&w->rng) & 0x3FFu) - 0x200; /* ±512 LSB = ±30 um per step */
+    int32_t kick = (int32_t)(dp_xorshift32(&w->rng) & 0x3FFu) - 0x200; /* ±512 LSB = ±30 um per step */
     w->v_q24 = w->v_q24 - w->v_q24 / 16 + kick;
     w->d_q24 += w->v_q24;
     const int32_t top = 671089; /* 4 cm */
@@ -110,7 +102,7 @@ static uint32_t edge_run(uint32_t h, int32_t k_noi_q30, int32_t w_max_q28, uint1
     uint8_t cs = 0;
     int32_t us = 0;
     for (int k = 0; k < steps; ++k) {
-        uint32_t r = xorshift32(&rng);
+        uint32_t r = dp_xorshift32(&rng);
         if ((r & 0x7u) == 0) /* a CS bit flips every 8 steps on average */
             cs = (uint8_t)(cs ^ (1u << ((r >> 3) % 5u)));
         if (((r >> 8) & 0x3Fu) == 0) { /* a new US level every 64 steps on average */

@@ -1,0 +1,54 @@
+/* Private to the core: the little-endian byte helpers and the CRC-32 of its saved images (cereb_save.c, context_save.c). */
+#ifndef DACPAINT_IMAGE_BYTES_H
+#define DACPAINT_IMAGE_BYTES_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Bitwise CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320): no table, so no RAM and little flash. */
+static inline uint32_t dp_image_crc32(const uint8_t *p, size_t n)
+{
+    uint32_t crc = 0xFFFFFFFFu;
+    for (size_t i = 0; i < n; ++i) {
+        crc ^= p[i];
+        for (unsigned b = 0; b < 8; ++b)
+            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+}
+
+/* The low 16 bits of v at p, least significant byte first; returns the byte after them. */
+static inline uint8_t *dp_le_put_u16(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFu);
+    p[1] = (uint8_t)((v >> 8) & 0xFFu);
+    return p + 2;
+}
+
+static inline uint8_t *dp_le_put_u32(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFu);
+    p[1] = (uint8_t)((v >> 8) & 0xFFu);
+    p[2] = (uint8_t)((v >> 16) & 0xFFu);
+    p[3] = (uint8_t)(v >> 24);
+    return p + 4;
+}
+
+static inline uint32_t dp_le_get_u16(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8;
+}
+
+static inline uint32_t dp_le_get_u32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+/* From two's complement bytes without an implementation-defined conversion. */
+static inline int32_t dp_le_get_s32(const uint8_t *p)
+{
+    uint32_t u = dp_le_get_u32(p);
+    return u <= (uint32_t)INT32_MAX ? (int32_t)u : (int32_t)(u - 0x80000000u) + INT32_MIN;
+}
+
+#endif
