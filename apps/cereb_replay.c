@@ -86,15 +86,15 @@ int main(int argc, char **argv)
     }
     dp_config_t cfg;
     dp_config_default(&cfg);
-    dp_config_error_t err;
+    dp_error_t err;
     if (config && (dp_config_load_file(&cfg, config, &err) != 0 || dp_config_check(&cfg, &err) != 0)) {
-        fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
+        dp_error_print(stderr, PROG, &err);
         return 2;
     }
     dp_cereb_config_t cc;
     const char *why = NULL;
     if (dp_config_map_cereb(&cfg, &cc, &why) != DP_OK) {
-        fprintf(stderr, PROG ": %s:0:0: %s\n", config ? config : "(built-in default)", why);
+        fprintf(stderr, PROG ": %s: %s\n", config ? config : "(built-in default)", why);
         return 2;
     }
     static dp_cereb_storage_t mem;
@@ -104,7 +104,7 @@ int main(int argc, char **argv)
         return 2;
     }
 
-    char line[DP_REPLAY_MAX_LINE + 1], msg[160];
+    char line[DP_REPLAY_MAX_LINE + 1];
     size_t len = 0;
     unsigned long n = 1;
     int got = read_line(stdin, line, DP_REPLAY_MAX_LINE, &len);
@@ -112,8 +112,11 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": line 1: no header (empty input)\n");
         return 2;
     }
-    if (got < 0 || dp_replay_check_header(line, len, msg, sizeof msg) != 0) {
-        fprintf(stderr, PROG ": line 1: %s\n", got < 0 ? "line too long" : msg);
+    if (got < 0)
+        dp_error_set(&err, "line too long");
+    if (got < 0 || dp_replay_check_header(line, len, &err) != 0) {
+        err.line = 1; /* the forms of interfaces.md: "cereb_replay: line N: what is wrong" */
+        dp_error_print(stderr, PROG, &err);
         return 2;
     }
     /* The output is kept until every row has been read: a bad row leaves stdout empty, not cut short. */
@@ -137,8 +140,9 @@ int main(int argc, char **argv)
             free(ob.p);
             return 2;
         }
-        if (dp_replay_parse_row(line, len, &row, msg, sizeof msg) != 0) {
-            fprintf(stderr, PROG ": line %lu: %s\n", n, msg);
+        if (dp_replay_parse_row(line, len, &row, &err) != 0) {
+            err.line = n;
+            dp_error_print(stderr, PROG, &err);
             free(ob.p);
             return 2;
         }

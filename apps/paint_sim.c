@@ -247,9 +247,12 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     dp_run_opts_default(&ro);
     ro.keep_trace = p->keep_traces;
     ro.trace_path = p->o->no_trace ? NULL : path;
-    dp_run_t *r = dp_run_create_ex(cfg, c, seed, &ro, why, sizeof p->error[idx]);
-    if (!r)
+    dp_error_t err;
+    dp_run_t *r = dp_run_create_ex(cfg, c, seed, &ro, &err);
+    if (!r) {
+        snprintf(why, sizeof p->error[idx], "%s", err.message);
         return NULL;
+    }
     if (c == DP_COND_ADAPTIVE && p->weights && dp_run_load_state(r, p->weights, p->weights_len) != DP_OK) {
         snprintf(why, sizeof p->error[idx], "%s: could not be loaded", p->o->load_weights);
         dp_run_destroy(r);
@@ -441,8 +444,7 @@ static int load_weights(const dp_config_t *cfg, const char *path, uint8_t **buf,
         fprintf(stderr, PROG ": %s: cannot read: %s\n", path, strerror(errno));
         return -1;
     }
-    char why[512];
-    dp_run_t *probe = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, why, sizeof why);
+    dp_run_t *probe = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, NULL);
     dp_status_t st = probe ? dp_run_load_state(probe, *buf, *len) : DP_E_RANGE;
     dp_run_destroy(probe);
     if (st == DP_OK)
@@ -461,9 +463,9 @@ static int load_weights(const dp_config_t *cfg, const char *path, uint8_t **buf,
 /* fig_context.png: the adaptive runs (with the layer) against the same runs without it, run here. 0 or 1. */
 static int render_context(dp_render_t *rr, const dp_config_t *cfg, const dp_trace_t *with, const char *dir)
 {
-    char why[512], path[4096];
+    char path[4096];
     dp_trace_t *without = calloc((size_t)cfg->runs, sizeof *without);
-    int failed = !without || dp_run_without_context(cfg, without, (size_t)cfg->runs, why, sizeof why) != 0;
+    int failed = !without || dp_run_without_context(cfg, without, (size_t)cfg->runs, NULL) != 0;
     snprintf(path, sizeof path, "%s/fig_context.png", dir);
     failed = failed || dp_render_set_size(rr, cfg->render_size[0], cfg->render_size[1]) != 0 ||
              dp_render_fig_context(rr, with, (size_t)cfg->runs, without, (size_t)cfg->runs, DP_RENDER_FEEDBACK_WINDOW,
@@ -483,9 +485,9 @@ int main(int argc, char **argv)
 
     dp_config_t cfg;
     dp_config_default(&cfg);
-    dp_config_error_t err;
+    dp_error_t err;
     if (o.config && dp_config_load_file(&cfg, o.config, &err) != 0) {
-        fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
+        dp_error_print(stderr, PROG, &err);
         return 2;
     }
     if (o.has_runs)
@@ -507,14 +509,13 @@ int main(int argc, char **argv)
     }
     if (dp_config_check(&cfg, &err) != 0) {
         /* The file alone was valid: the clash comes with the command-line options. */
-        fprintf(stderr, PROG ": %s:0:0: %s (with the command-line options)\n",
-                o.config ? o.config : "(built-in default)", err.message);
+        fprintf(stderr, PROG ": %s: %s (with the command-line options)\n", o.config ? o.config : "(built-in default)",
+                err.message);
         return 2;
     }
     /* The config must also build a run (reachable area, valid shapes) before any file is written. */
-    char why[512];
-    if (dp_run_check(&cfg, why, sizeof why) != 0) {
-        fprintf(stderr, PROG ": %s:0:0: %s\n", o.config ? o.config : "(built-in default)", why);
+    if (dp_run_check(&cfg, &err) != 0) {
+        fprintf(stderr, PROG ": %s: %s\n", o.config ? o.config : "(built-in default)", err.message);
         return 2;
     }
     uint8_t *weights = NULL;
@@ -541,9 +542,9 @@ int main(int argc, char **argv)
     }
     dp_live_t *live = NULL;
     if (o.live.serve) {
-        live = dp_live_create(&o.live, &cfg, cfg.run_adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, why, sizeof why);
+        live = dp_live_create(&o.live, &cfg, cfg.run_adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, &err);
         if (!live) {
-            fprintf(stderr, PROG ": %s\n", why);
+            dp_error_print(stderr, PROG, &err);
             free(weights);
             return 1;
         }

@@ -167,10 +167,10 @@ int main(int argc, char **argv)
     int rc = parse_options(argc, argv, &o);
     if (rc)
         return rc;
-    dp_config_error_t err;
+    dp_error_t err;
     dp_sweep_t *s = dp_sweep_load(o.spec, &err);
     if (!s) {
-        fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
+        dp_error_print(stderr, PROG, &err);
         return 2;
     }
     char paint_sim[PATH_MAX], why[1024];

@@ -143,13 +143,11 @@ int main(int argc, char **argv)
     dp_config_t cfg;
     dp_config_default(&cfg);
     if (config) {
-        dp_config_error_t err;
+        dp_error_t err;
         if (dp_config_load_file(&cfg, config, &err) != 0 || dp_config_check(&cfg, &err) != 0) {
-            if (err.line > 0)
-                fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", err.file[0] ? err.file : config, err.line, err.column,
-                        err.message);
-            else
-                fprintf(stderr, PROG ": %s: %s\n", err.file[0] ? err.file : config, err.message);
+            if (!err.file[0])
+                snprintf(err.file, sizeof err.file, "%s", config);
+            dp_error_print(stderr, PROG, &err);
             free(files);
             return 2;
         }
@@ -165,9 +163,9 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < n_in && rc == 0; ++i) {
         in[i].path = files[i];
         name_input(&in[i]);
-        char err[320];
-        if (dp_trace_read_csv(&in[i].t, in[i].path, err, sizeof err) != 0) {
-            fprintf(stderr, PROG ": %s: %s\n", in[i].path, err);
+        dp_error_t err;
+        if (dp_trace_read_csv(&in[i].t, in[i].path, &err) != 0) {
+            dp_error_print(stderr, PROG, &err);
             rc = 2;
         }
     }

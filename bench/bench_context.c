@@ -7,6 +7,7 @@
 #include "dacpaint/config.h"
 #include "dacpaint/config_map.h"
 #include "dacpaint/context.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 
 /*

@@ -21,10 +21,10 @@ int main(void)
     long iters = 0;
     double run_time = 0, metrics_time = 0;
     for (int r = 0; r < runs; ++r) {
-        char err[256];
-        dp_run_t *run = dp_run_create(&cfg, DP_COND_ADAPTIVE, (unsigned)(1 + r), err, sizeof err);
+        dp_error_t err;
+        dp_run_t *run = dp_run_create(&cfg, DP_COND_ADAPTIVE, (unsigned)(1 + r), &err);
         if (!run) {
-            fprintf(stderr, "bench_experiment: %s\n", err);
+            fprintf(stderr, "bench_experiment: %s\n", err.message);
             return 1;
         }
         double t0 = dp_bench_now_s();
@@ -53,15 +53,15 @@ int main(void)
     double parts[DP_RUN_N_PARTS] = {0};
     long n = 0;
     for (int r = 0; r < runs; ++r) {
-        char err[256];
+        dp_error_t err;
         dp_run_opts_t o;
         dp_run_opts_default(&o);
         o.keep_trace = 0;
         o.trace_path = path;
         o.profile = 1;
-        dp_run_t *run = dp_run_create_ex(&cfg, DP_COND_ADAPTIVE, (unsigned)(1 + r), &o, err, sizeof err);
+        dp_run_t *run = dp_run_create_ex(&cfg, DP_COND_ADAPTIVE, (unsigned)(1 + r), &o, &err);
         if (!run) {
-            fprintf(stderr, "bench_experiment: %s\n", err);
+            fprintf(stderr, "bench_experiment: %s\n", err.message);
             return 1;
         }
         dp_run_execute(run, NULL, NULL);

@@ -9,6 +9,7 @@
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
 #include "dacpaint/config_map.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 
 int main(int argc, char **argv)

@@ -35,10 +35,10 @@ static double median(double *v, int n)
 /* One simulated run of the default experiment; its trace lives as long as the run. */
 static dp_run_t *simulate(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed)
 {
-    char err[256];
-    dp_run_t *run = dp_run_create(cfg, cond, seed, err, sizeof err);
+    dp_error_t err;
+    dp_run_t *run = dp_run_create(cfg, cond, seed, &err);
     if (!run) {
-        fprintf(stderr, "bench_render: %s\n", err);
+        fprintf(stderr, "bench_render: %s\n", err.message);
         exit(1);
     }
     dp_run_execute(run, NULL, NULL);

@@ -4,6 +4,7 @@
 
 #include <stdint.h>
 
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 
 /* Prints "<label> 0x<8 hex digits>\n". */

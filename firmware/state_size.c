@@ -1,6 +1,7 @@
 /* Sizes for the cross report, from each target's own compile: every array's size (nm -S) is the quantity named. */
 #include <stdint.h>
 
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 
 /* The controller's state for the default config: dp_ctrl_t, 50 bases of 20 B, rings of 15 x (1 + 4) B. */

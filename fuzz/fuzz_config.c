@@ -9,7 +9,7 @@
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 /* A harness finding: say what, then abort so that libFuzzer keeps the input as a crash. */
-static void fail(const char *what, const dp_config_error_t *err)
+static void fail(const char *what, const dp_error_t *err)
 {
     fprintf(stderr, "fuzz_config: %s", what);
     if (err)
@@ -25,7 +25,7 @@ static void fail(const char *what, const dp_config_error_t *err)
  * line has no line break libyaml adds one, so "end of input" may be the line after the last, column
  * 1. UTF-16 input (a BOM) is only bounded by its size.
  */
-static void check_error(const dp_config_error_t *err, const uint8_t *data, size_t size, const char *name)
+static void check_error(const dp_error_t *err, const uint8_t *data, size_t size, const char *name)
 {
     size_t len = strnlen(err->message, sizeof err->message);
     if (len == 0 || len == sizeof err->message)
@@ -69,7 +69,7 @@ static void round_trip(const dp_config_t *cfg)
 
     dp_config_t back;
     dp_config_default(&back);
-    dp_config_error_t err;
+    dp_error_t err;
     if (dp_config_load_string(&back, text, len, "written", &err) != 0) {
         fprintf(stderr, "---- written text ----\n%.*s----\n", (int)len, text);
         fail("the written config does not load back", &err);
@@ -106,7 +106,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     dp_config_t cfg;
     dp_config_default(&cfg);
     dp_config_t before = cfg;
-    dp_config_error_t err;
+    dp_error_t err;
     memset(&err, 0x5a, sizeof err); /* the loader must fill every part it reports */
     if (dp_config_load_string(&cfg, (const char *)data, size, name, &err) != 0) {
         check_error(&err, data, size, name);
@@ -114,7 +114,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             fail("a rejected load changed the caller's config", &err);
         return 0;
     }
-    dp_config_error_t err2;
+    dp_error_t err2;
     if (dp_config_check(&cfg, &err2) != 0)
         fail("a config that loaded fails dp_config_check", &err2);
     round_trip(&cfg);

@@ -14,7 +14,6 @@
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerInitialize(int *argc, char ***argv);
 
-#define ERR_CAP 160 /* bytes, as cereb_replay's message buffer */
 
 static void fail(const char *what, const char *line, size_t len)
 {
@@ -51,12 +50,12 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     return 0;
 }
 
-static void check_rejection(const char *err, const char *line, size_t len)
+static void check_rejection(const dp_error_t *err, const char *line, size_t len)
 {
-    size_t n = strnlen(err, ERR_CAP);
-    if (n == 0 || n == ERR_CAP)
+    size_t n = strnlen(err->message, sizeof err->message);
+    if (n == 0 || n == sizeof err->message)
         fail("rejected without a message (or an unterminated one)", line, len);
-    if (strchr(err, '\n'))
+    if (strchr(err->message, '\n'))
         fail("the message spans more than one line", line, len);
 }
 
@@ -101,16 +100,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         size_t end = nl ? (size_t)(nl - text) : size;
         const char *line = text + start;
         size_t len = end - start;
-        char err[ERR_CAP];
-        memset(err, 'X', sizeof err);
+        dp_error_t err;
+        memset(&err, 'X', sizeof err);
         if (first) {
-            if (dp_replay_check_header(line, len, err, sizeof err) != 0)
-                check_rejection(err, line, len);
+            if (dp_replay_check_header(line, len, &err) != 0)
+                check_rejection(&err, line, len);
             first = 0;
         } else {
             dp_replay_row_t row;
-            if (dp_replay_parse_row(line, len, &row, err, sizeof err) != 0)
-                check_rejection(err, line, len);
+            if (dp_replay_parse_row(line, len, &row, &err) != 0)
+                check_rejection(&err, line, len);
             else
                 step_all(&row, line, len);
         }

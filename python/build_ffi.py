@@ -30,17 +30,17 @@ typedef enum {
 #define PYDP_ERR_LEN ...
 
 typedef struct { long iterations; unsigned long seed; int render_size[2]; ...; } dp_config_t;
-typedef struct { char file[256]; unsigned long line; unsigned long column; char message[256]; } dp_config_error_t;
+typedef struct { char file[256]; unsigned long line; unsigned long column; char message[256]; } dp_error_t;
 void dp_config_default(dp_config_t *cfg);
-int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_config_error_t *err);
-int dp_config_load_file(dp_config_t *cfg, const char *path, dp_config_error_t *err);
-int dp_config_check(const dp_config_t *cfg, dp_config_error_t *err);
+int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_error_t *err);
+int dp_config_load_file(dp_config_t *cfg, const char *path, dp_error_t *err);
+int dp_config_check(const dp_config_t *cfg, dp_error_t *err);
 typedef struct {
     const char *key; const char *value; size_t len; unsigned long line, column; unsigned long key_line, key_column;
 } dp_config_override_t;
 int dp_config_override(dp_config_t *cfg, const dp_config_override_t *ov, size_t n, const char *file,
-                       dp_config_error_t *err);
-int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len);
+                       dp_error_t *err);
+int dp_run_check(const dp_config_t *cfg, dp_error_t *err);
 
 typedef struct { uint8_t n_replicas; uint16_t delay; ...; } dp_cereb_config_t;
 typedef struct { uint32_t w_sat; uint32_t cr_low; uint32_t cr_high; uint32_t us_clamp; } dp_cereb_stats_t;
@@ -82,7 +82,8 @@ dp_status_t pydp_cereb_init(pydp_cereb_t *p, const dp_config_t *cfg, char *err, 
 void pydp_cereb_replay(pydp_cereb_t *p, const uint8_t *cs, const double *us, size_t n, double *cr, double *e);
 void pydp_cs_pack(const uint8_t *rows, size_t n, uint8_t *masks);
 size_t pydp_weights(const dp_cereb_t *c, double *w, size_t cap);
-const char *pydp_status_text(dp_status_t st);
+const char *dp_status_message(dp_status_t st);
+int dp_error_format(const dp_error_t *err, char *buf, size_t len);
 
 typedef struct { dp_ctrl_t ctrl; ...; } pydp_ctrl_t;
 int pydp_ctrl_init(pydp_ctrl_t *p, const dp_config_t *cfg, uint32_t seed, int adaptive, char *err, size_t err_len);

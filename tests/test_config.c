@@ -58,7 +58,7 @@ static bool cfg_same(const dp_config_t *a, const dp_config_t *b)
         CU_ASSERT(same_);                                                                                              \
     } while (0)
 
-static int load_text(dp_config_t *cfg, const char *yaml, dp_config_error_t *err)
+static int load_text(dp_config_t *cfg, const char *yaml, dp_error_t *err)
 {
     return dp_config_load_string(cfg, yaml, strlen(yaml), "t.yaml", err);
 }
@@ -68,7 +68,7 @@ static dp_config_t load_ok_at(const char *yaml, int line)
 {
     dp_config_t cfg;
     dp_config_default(&cfg);
-    dp_config_error_t err;
+    dp_error_t err;
     int rc = load_text(&cfg, yaml, &err);
     if (rc != 0)
         fprintf(stderr, "\n  line %d: unexpected error %s:%lu:%lu: %s\n", line, err.file, err.line, err.column,
@@ -86,7 +86,7 @@ static void expect_error_at(const char *yaml, unsigned long line, unsigned long 
     dp_config_t cfg, before;
     dp_config_default(&cfg);
     before = cfg;
-    dp_config_error_t err;
+    dp_error_t err;
     int rc = load_text(&cfg, yaml, &err);
     bool ok = rc == -1 && err.line == line && err.column == column && strstr(err.message, fragment) != NULL &&
               strcmp(err.file, "t.yaml") == 0;
@@ -118,7 +118,7 @@ static void assert_round_trip_at(const dp_config_t *cfg, int line)
     char *text = write_text(cfg, &n);
     dp_config_t back;
     dp_config_default(&back);
-    dp_config_error_t err;
+    dp_error_t err;
     int rc = dp_config_load_string(&back, text, n, "written.yaml", &err);
     if (rc != 0)
         fprintf(stderr, "\n  line %d: written config does not load: %lu:%lu: %s\n%s", line, err.line, err.column,
@@ -183,7 +183,7 @@ static void test_defaults(void)
     CU_ASSERT(c.masses[0] == 1.10 && c.masses[1] == 0.90 && c.masses[2] == 0.29);
     CU_ASSERT(c.physics_rate == 500.0 && c.kp == 20.0 && c.position_noise == 0.0005);
     CU_ASSERT(c.render_size[0] == 1200 && c.render_size[1] == 600);
-    dp_config_error_t err;
+    dp_error_t err;
     CU_ASSERT_EQUAL(dp_config_check(&c, &err), 0);
     /* The same bytes every time, whatever was in the struct before. */
     dp_config_t d;
@@ -240,7 +240,7 @@ static void test_default_yaml(void)
     dp_config_t def, c;
     dp_config_default(&def);
     dp_config_default(&c);
-    dp_config_error_t err;
+    dp_error_t err;
     int rc = dp_config_load_file(&c, "configs/default.yaml", &err);
     if (rc)
         fprintf(stderr, "\n  %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
@@ -257,7 +257,7 @@ static dp_config_t load_file_ok(const char *path)
 {
     dp_config_t c;
     dp_config_default(&c);
-    dp_config_error_t err;
+    dp_error_t err;
     int rc = dp_config_load_file(&c, path, &err);
     if (rc)
         fprintf(stderr, "\n  %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
@@ -390,7 +390,7 @@ static void test_round_trip(void)
     c.switch_home[1] = 0.001;
     c.render_size[0] = 4096;
     c.render_size[1] = 64;
-    dp_config_error_t err;
+    dp_error_t err;
     int rc = dp_config_check(&c, &err);
     if (rc)
         fprintf(stderr, "\n  C config: %s\n", err.message);
@@ -502,7 +502,7 @@ static void test_empty_document(void)
     }
     dp_config_t c;
     dp_config_default(&c);
-    dp_config_error_t err;
+    dp_error_t err;
     CU_ASSERT_EQUAL(dp_config_load_string(&c, NULL, 0, "null.yaml", &err), 0);
     ASSERT_CFG_SAME(&c, &def);
     /* An empty file on disk too. */
@@ -749,7 +749,7 @@ static void test_cross_field_no_location(void)
 static void test_check_in_c(void)
 {
     dp_config_t c;
-    dp_config_error_t err;
+    dp_error_t err;
     /* Configs built in C: the same checks, no file or line to point at. */
     dp_config_default(&c);
     c.has_switch = true;
@@ -804,7 +804,7 @@ static void test_files(void)
     dp_config_t c, def;
     dp_config_default(&c);
     dp_config_default(&def);
-    dp_config_error_t err;
+    dp_error_t err;
     CU_ASSERT_EQUAL(dp_config_load_file(&c, "tests/data/config/does_not_exist.yaml", &err), -1);
     CU_ASSERT_STRING_EQUAL(err.file, "tests/data/config/does_not_exist.yaml");
     CU_ASSERT_EQUAL(err.line, 0);
@@ -884,7 +884,7 @@ static void test_locale(void)
     CU_ASSERT_PTR_NULL(strstr(text, "0,025"));
     free(text);
     ASSERT_ROUND_TRIP(&c);
-    dp_config_error_t err;
+    dp_error_t err;
     c.eta = 0.75;
     CU_ASSERT_EQUAL(dp_config_check(&c, &err), -1);
     CU_ASSERT_PTR_NOT_NULL(strstr(err.message, "0.75 is out of range [0, 0.5]"));
@@ -926,7 +926,7 @@ static void test_teacher_model_keys(void)
     EXPECT_ERROR("teacher:\n  comply_speed: 11\n", 2, 17, "teacher.comply_speed: 11 is out of range [0, 10]");
     EXPECT_ERROR("teacher:\n  model: person\n  model: step\n", 3, 3, "model");
 
-    dp_config_error_t err;
+    dp_error_t err;
     dp_config_default(&c);
     c.teacher_model = (dp_config_teacher_model_t)5;
     CU_ASSERT_EQUAL(dp_config_check(&c, &err), -1);
@@ -951,7 +951,7 @@ static void test_robustness(void)
     /* Text with a NUL inside is not cut short silently. */
     dp_config_t c;
     dp_config_default(&c);
-    dp_config_error_t err;
+    dp_error_t err;
     const char nul[] = "experiment: {runs: 2}\n\0runs: 3\n";
     CU_ASSERT_EQUAL(dp_config_load_string(&c, nul, sizeof nul - 1, "nul.yaml", &err), -1);
     CU_ASSERT(err.line == 2 && err.column == 1);

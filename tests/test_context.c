@@ -463,13 +463,13 @@ static thirds_t run_set(const dp_config_t *base, int with_layer)
 {
     dp_config_t cfg = *base;
     cfg.context_enabled = with_layer != 0;
-    char err[256];
-    CU_ASSERT_FATAL(dp_config_check(&cfg, &(dp_config_error_t){0}) == 0);
+    dp_error_t err;
+    CU_ASSERT_FATAL(dp_config_check(&cfg, &(dp_error_t){0}) == 0);
     dp_trace_t *t = calloc((size_t)cfg.runs, sizeof *t);
     CU_ASSERT_FATAL(t != NULL);
     thirds_t r = {{0, 0, 0}, 0, 0};
     for (long i = 0; i < cfg.runs; ++i) {
-        dp_run_t *run = dp_run_create(&cfg, DP_COND_ADAPTIVE, (uint32_t)(cfg.seed + (unsigned long)i), err, sizeof err);
+        dp_run_t *run = dp_run_create(&cfg, DP_COND_ADAPTIVE, (uint32_t)(cfg.seed + (unsigned long)i), &err);
         CU_ASSERT_FATAL(run != NULL);
         dp_run_execute(run, NULL, NULL);
         const dp_trace_t *rt = dp_run_trace(run);
@@ -562,8 +562,8 @@ static void test_run_state(void)
     cfg.context_absence_after = 2.0;
     dp_config_t plain = cfg;
     plain.context_enabled = false;
-    char err[256];
-    dp_run_t *r = dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, err, sizeof err);
+    dp_error_t err;
+    dp_run_t *r = dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, &err);
     CU_ASSERT_FATAL(r != NULL);
     dp_run_execute(r, NULL, NULL);
     CU_ASSERT(dp_run_ctrl(r)->context != NULL);
@@ -578,8 +578,8 @@ static void test_run_state(void)
     CU_ASSERT_EQUAL(n, 16u + nc + dp_context_save_size(dp_run_ctrl(r)->context));
     CU_ASSERT(memcmp(buf + 16, cb, nc) == 0);
 
-    dp_run_t *with = dp_run_create(&cfg, DP_COND_ADAPTIVE, 2, err, sizeof err);
-    dp_run_t *without = dp_run_create(&plain, DP_COND_ADAPTIVE, 2, err, sizeof err);
+    dp_run_t *with = dp_run_create(&cfg, DP_COND_ADAPTIVE, 2, &err);
+    dp_run_t *without = dp_run_create(&plain, DP_COND_ADAPTIVE, 2, &err);
     CU_ASSERT_FATAL(with && without);
     CU_ASSERT_EQUAL(dp_run_ctrl(without)->context, NULL);
     CU_ASSERT_EQUAL(dp_run_load_state(without, buf, n), DP_E_MISMATCH);
@@ -612,7 +612,7 @@ static void test_config(void)
     dp_config_default(&cfg);
     CU_ASSERT_EQUAL(cfg.context_enabled, false);
     CU_ASSERT_DOUBLE_EQUAL(cfg.context_absence_after, 30.0, 0.0);
-    dp_config_error_t err;
+    dp_error_t err;
     const char *good = "context:\n  enabled: true\n  absence_after: 7.5\n";
     CU_ASSERT_EQUAL_FATAL(dp_config_load_string(&cfg, good, strlen(good), "good.yaml", &err), 0);
     CU_ASSERT_EQUAL(cfg.context_enabled, true);

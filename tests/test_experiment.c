@@ -142,8 +142,8 @@ static void test_metrics_coverage(void)
 
 static int run_to_csv(const dp_config_t *cfg, dp_condition_t c, uint32_t seed, const char *path, dp_trace_t *copy)
 {
-    char err[256];
-    dp_run_t *r = dp_run_create(cfg, c, seed, err, sizeof err);
+    dp_error_t err;
+    dp_run_t *r = dp_run_create(cfg, c, seed, &err);
     if (!r)
         return -1;
     dp_run_execute(r, NULL, NULL);
@@ -212,8 +212,8 @@ static void test_adaptive_learns(void)
     long ant = 0;
     for (int c = 0; c < 2; ++c)
         for (uint32_t s = 1; s <= 3; ++s) {
-            char err[256];
-            dp_run_t *r = dp_run_create(&cfg, (dp_condition_t)c, s, err, sizeof err);
+            dp_error_t err;
+            dp_run_t *r = dp_run_create(&cfg, (dp_condition_t)c, s, &err);
             CU_ASSERT_FATAL(r != NULL);
             dp_run_execute(r, NULL, NULL);
             dp_metrics_t m;
@@ -234,16 +234,16 @@ static void test_bad_configs(void)
 {
     dp_config_t cfg;
     dp_config_default(&cfg);
-    char err[256] = "";
-    CU_ASSERT_EQUAL(dp_run_check(&cfg, err, sizeof err), 0);
+    dp_error_t err = {{0}, 0, 0, {0}};
+    CU_ASSERT_EQUAL(dp_run_check(&cfg, &err), 0);
     cfg.ws_origin[0] = 0.40; /* beyond the arm's reach */
-    CU_ASSERT_EQUAL(dp_run_check(&cfg, err, sizeof err), -1);
-    CU_ASSERT(strstr(err, "reachable") != NULL);
+    CU_ASSERT_EQUAL(dp_run_check(&cfg, &err), -1);
+    CU_ASSERT(strstr(err.message, "reachable") != NULL);
     dp_config_default(&cfg);
     cfg.tau_rise[0] = 1e-6;
-    CU_ASSERT_PTR_NULL(dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, err, sizeof err));
-    CU_ASSERT(strstr(err, "tau") != NULL);
-    CU_ASSERT_EQUAL(dp_run_check(&cfg, err, sizeof err), -1);
+    CU_ASSERT_PTR_NULL(dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, &err));
+    CU_ASSERT(strstr(err.message, "tau") != NULL);
+    CU_ASSERT_EQUAL(dp_run_check(&cfg, &err), -1);
 }
 
 /* ---- paint_sim, as a user runs it ---- */
@@ -389,8 +389,8 @@ static void test_paint_sim_pictures(void)
     }
     snprintf(path, sizeof path, "%s/trace_adaptive_0.csv", dir);
     dp_trace_t t = {0};
-    char err[128];
-    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&t, path, err, sizeof err), 0);
+    dp_error_t err;
+    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&t, path, &err), 0);
     CU_ASSERT_EQUAL(t.n, 3000u);
     dp_trace_free(&t);
     snprintf(cmd, sizeof cmd, "%s/render_trace --out %s/again %s/trace_reactive_0.csv %s/trace_adaptive_0.csv",
@@ -426,15 +426,16 @@ static void test_streamed_run_equals_kept(void)
         }
         char dir[400];
         dp_test_tmpsub(dir, sizeof dir, "stream");
-        char streamed[600], whole[600], err[256];
+        char streamed[600], whole[600];
+        dp_error_t err;
         snprintf(streamed, sizeof streamed, "%s/streamed.csv", dir);
         snprintf(whole, sizeof whole, "%s/whole.csv", dir);
         dp_run_opts_t o;
         dp_run_opts_default(&o);
         o.keep_trace = 0;
         o.trace_path = streamed;
-        dp_run_t *a = dp_run_create_ex(&cfg, DP_COND_ADAPTIVE, 11, &o, err, sizeof err);
-        dp_run_t *b = dp_run_create(&cfg, DP_COND_ADAPTIVE, 11, err, sizeof err);
+        dp_run_t *a = dp_run_create_ex(&cfg, DP_COND_ADAPTIVE, 11, &o, &err);
+        dp_run_t *b = dp_run_create(&cfg, DP_COND_ADAPTIVE, 11, &err);
         CU_ASSERT_FATAL(a != NULL && b != NULL);
         dp_metrics_t ma, mb, mc;
         CU_ASSERT_EQUAL(dp_run_metrics(a, &ma), -1); /* not over yet */
@@ -463,7 +464,7 @@ static void test_streamed_run_equals_kept(void)
         char cut[600];
         snprintf(cut, sizeof cut, "%s/cut.csv", dir);
         o.trace_path = cut;
-        a = dp_run_create_ex(&cfg, DP_COND_REACTIVE, 3, &o, err, sizeof err);
+        a = dp_run_create_ex(&cfg, DP_COND_REACTIVE, 3, &o, &err);
         CU_ASSERT_FATAL(a != NULL);
         for (int k = 0; k < 50; ++k)
             dp_run_step(a);

@@ -19,6 +19,7 @@
 #include "dacpaint/config.h"
 #include "dacpaint/config_map.h"
 #include "dacpaint/num.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/replay.h"
 #include "support/cu_run.h"
@@ -467,7 +468,7 @@ static void test_soak(void)
         dp_config_t cfg;
         dp_config_default(&cfg);
         soak_cases[i].tweak(&cfg);
-        dp_config_error_t err;
+        dp_error_t err;
         if (dp_config_check(&cfg, &err) != 0)
             printf("\n    %s: config check: %s", soak_cases[i].name, err.message);
         CU_ASSERT_EQUAL(dp_config_check(&cfg, &err), 0);
@@ -610,7 +611,7 @@ static void test_boundary_not_finite(void)
                 const char *why_c = NULL, *why_r = NULL;
                 dp_status_t sc = dp_config_map_cereb(&cfg, &cc, &why_c);
                 dp_status_t sr = dp_config_map_reactive(&cfg, 1, &rc, &why_r);
-                dp_config_error_t err;
+                dp_error_t err;
                 int chk = dp_config_check(&cfg, &err);
                 int ok = 1;
                 if (used && (fd->use & U_CEREB)) {
@@ -711,6 +712,11 @@ static int is_config_error(const run_t *r, const char *prog, const char *file, u
         return 0;
     const char *p = r->err + n;
     char *end;
+    if (*p == ' ' && p[1] != '\n') { /* "PROG: FILE: message": no position, said by the form, never a fake 0:0 */
+        *line = *column = 0;
+        *message = p + 1;
+        return 1;
+    }
     if (*p < '0' || *p > '9')
         return 0;
     *line = strtoul(p, &end, 10);
@@ -772,7 +778,7 @@ static void test_paint_sim_bad_options(void)
     printf("\n    %zu bad command lines, %d not refused with exit 2 and one line", sizeof bad / sizeof bad[0], failures);
     CU_ASSERT_EQUAL(failures, 0);
 
-    /* A file that is valid alone but not with an option: FILE:0:0 names the file, and exit 2. */
+    /* A file that is valid alone but not with an option: "FILE: message" names the file (no position), exit 2. */
     run_t r;
     snprintf(args, sizeof args, "--no-render --quiet --out %s --config configs/switch.yaml --iterations 100", out);
     run_prog("paint_sim", args, NULL, NULL, &r);
@@ -864,7 +870,7 @@ static void test_programs_bad_configs(void)
         snprintf(path, sizeof path, "%.40s/%.127s", dir, names[i]);
         dp_config_t cfg;
         dp_config_default(&cfg);
-        dp_config_error_t err;
+        dp_error_t err;
         int lib_rc = dp_config_load_file(&cfg, path, &err);
         run_t r;
         if (lib_rc == 0) {
@@ -937,12 +943,18 @@ static void test_replay_bad_rows(void)
                 bad_line = ln;
                 snprintf(why, sizeof why, "line too long");
             } else if (ln == 1) {
-                if (dp_replay_check_header(text + start, end - start, why, sizeof why) != 0)
+                dp_error_t e;
+                if (dp_replay_check_header(text + start, end - start, &e) != 0) {
                     bad_line = 1;
+                    snprintf(why, sizeof why, "%.150s", e.message);
+                }
             } else {
                 dp_replay_row_t row;
-                if (dp_replay_parse_row(text + start, end - start, &row, why, sizeof why) != 0)
+                dp_error_t e;
+                if (dp_replay_parse_row(text + start, end - start, &row, &e) != 0) {
                     bad_line = ln;
+                    snprintf(why, sizeof why, "%.150s", e.message);
+                }
                 else
                     ++rows;
             }

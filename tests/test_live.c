@@ -77,11 +77,11 @@ static int start(fixture_t *f, long n, double speed, double grace)
     d.speed = speed;
     d.grace = grace;
     d.flush_wait = 0.5;
-    char err[256];
-    f->run = dp_run_create(&f->cfg, DP_COND_ADAPTIVE, 1, err, sizeof err);
-    f->live = f->run ? dp_live_create(&d, &f->cfg, DP_COND_ADAPTIVE, err, sizeof err) : NULL;
+    dp_error_t err;
+    f->run = dp_run_create(&f->cfg, DP_COND_ADAPTIVE, 1, &err);
+    f->live = f->run ? dp_live_create(&d, &f->cfg, DP_COND_ADAPTIVE, &err) : NULL;
     if (!f->live) {
-        fprintf(stderr, "test_live: %s\n", err);
+        fprintf(stderr, "test_live: %s\n", err.message);
         dp_run_destroy(f->run);
         return -1;
     }

@@ -8,6 +8,7 @@
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
 #include "dacpaint/config_map.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 #include "support/cu_run.h"
 

@@ -14,11 +14,11 @@
 #include "support/run_cmd.h"
 #include "support/tmpdir.h"
 
-static int parse(const char *line, dp_replay_row_t *r, char *err)
+static int parse(const char *line, dp_replay_row_t *r, dp_error_t *err)
 {
     dp_num_locale_t g;
     CU_ASSERT_FATAL(dp_num_locale_enter(&g) == 0);
-    int rc = dp_replay_parse_row(line, strlen(line), r, err, 160);
+    int rc = dp_replay_parse_row(line, strlen(line), r, err);
     dp_num_locale_leave(&g);
     return rc;
 }
@@ -26,16 +26,16 @@ static int parse(const char *line, dp_replay_row_t *r, char *err)
 static void test_parser(void)
 {
     dp_replay_row_t r;
-    char err[160];
-    CU_ASSERT_EQUAL(dp_replay_check_header(DP_REPLAY_HEADER, strlen(DP_REPLAY_HEADER), err, sizeof err), 0);
-    CU_ASSERT_EQUAL(dp_replay_check_header("k,cs0,cs1,cs2,cs3,cs4,us\r", 25, err, sizeof err), 0);
-    CU_ASSERT_EQUAL(dp_replay_check_header("k,cs0,cs1,cs2,cs3,us", 20, err, sizeof err), -1);
-    CU_ASSERT_EQUAL(parse("12,1,0,1,0,1,0.25", &r, err), 0);
+    dp_error_t err;
+    CU_ASSERT_EQUAL(dp_replay_check_header(DP_REPLAY_HEADER, strlen(DP_REPLAY_HEADER), &err), 0);
+    CU_ASSERT_EQUAL(dp_replay_check_header("k,cs0,cs1,cs2,cs3,cs4,us\r", 25, &err), 0);
+    CU_ASSERT_EQUAL(dp_replay_check_header("k,cs0,cs1,cs2,cs3,us", 20, &err), -1);
+    CU_ASSERT_EQUAL(parse("12,1,0,1,0,1,0.25", &r, &err), 0);
     CU_ASSERT_EQUAL(r.k, 12);
     CU_ASSERT_EQUAL(r.cs, 0x15);
     CU_ASSERT_DOUBLE_EQUAL(r.us, 0.25, 0.0);
-    CU_ASSERT_EQUAL(parse("-3,0,0,0,0,0,1\r", &r, err), 0);
-    CU_ASSERT_EQUAL(parse("0,0,0,0,0,0,1e-3", &r, err), 0);
+    CU_ASSERT_EQUAL(parse("-3,0,0,0,0,0,1\r", &r, &err), 0);
+    CU_ASSERT_EQUAL(parse("0,0,0,0,0,0,1e-3", &r, &err), 0);
     CU_ASSERT_DOUBLE_EQUAL(r.us, 0.001, 0.0);
     const char *bad[][2] = {
         {"", "empty"},
@@ -55,12 +55,12 @@ static void test_parser(void)
         {"1,0,0,0,0,0,", "field 7"},
     };
     for (unsigned i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
-        CU_ASSERT_EQUAL(parse(bad[i][0], &r, err), -1);
-        CU_ASSERT_PTR_NOT_NULL(strstr(err, bad[i][1]));
+        CU_ASSERT_EQUAL(parse(bad[i][0], &r, &err), -1);
+        CU_ASSERT_PTR_NOT_NULL(strstr(err.message, bad[i][1]));
     }
     /* A comma as decimal point in the program's locale changes nothing. */
     if (setlocale(LC_NUMERIC, "de_DE.UTF-8") || setlocale(LC_NUMERIC, "fr_FR.UTF-8")) {
-        CU_ASSERT_EQUAL(parse("1,0,0,0,0,0,0.5", &r, err), 0);
+        CU_ASSERT_EQUAL(parse("1,0,0,0,0,0,0.5", &r, &err), 0);
         CU_ASSERT_DOUBLE_EQUAL(r.us, 0.5, 0.0);
         setlocale(LC_NUMERIC, "C");
     }
@@ -124,7 +124,7 @@ static void test_against_reference(void)
         fclose(f);
         dp_config_t cfg;
         dp_config_default(&cfg);
-        dp_config_error_t err;
+        dp_error_t err;
         CU_ASSERT_FATAL(dp_config_load_file(&cfg, yaml, &err) == 0);
         const long n = 100000;
         write_stream(in, &cfg, n, 17u + c);

@@ -923,7 +923,7 @@ static void test_arm_physics_steps_rule(void)
         dp_arm2d_status_t as = dp_config_map_arm2d(&cfg, &def);
         CU_ASSERT_EQUAL(as, cases[i].steps ? DP_ARM2D_OK : DP_ARM2D_ERR_SUBSTEPS);
         CU_ASSERT_EQUAL(def.substeps, cases[i].steps);
-        dp_config_error_t err;
+        dp_error_t err;
         int rc = dp_config_check(&cfg, &err);
         if (cases[i].rate <= 20000.0) {
             CU_ASSERT_EQUAL(rc, cases[i].steps ? 0 : -1);

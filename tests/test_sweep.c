@@ -46,7 +46,7 @@ static void assert_cfg_equal_yaml(const dp_config_t *c, const char *yaml, int li
 {
     dp_config_t want;
     dp_config_default(&want);
-    dp_config_error_t err;
+    dp_error_t err;
     int rc = dp_config_load_string(&want, yaml, strlen(yaml), "want", &err);
     if (rc)
         fprintf(stderr, "\n  line %d: %s:%lu:%lu: %s\n", line, err.file, err.line, err.column, err.message);
@@ -62,7 +62,7 @@ static void assert_cfg_equal_yaml(const dp_config_t *c, const char *yaml, int li
 /* ---- dp_config_override ---- */
 
 static int override1(dp_config_t *c, const char *key, const char *value, unsigned long line, unsigned long col,
-                     dp_config_error_t *err)
+                     dp_error_t *err)
 {
     dp_config_override_t o = {key, value, strlen(value), line, col, line ? line - 1 : 0, 3};
     return dp_config_override(c, &o, 1, "spec.yaml", err);
@@ -71,7 +71,7 @@ static int override1(dp_config_t *c, const char *key, const char *value, unsigne
 static void test_override_values(void)
 {
     dp_config_t c;
-    dp_config_error_t err;
+    dp_error_t err;
     dp_config_default(&c);
     CU_ASSERT_EQUAL(override1(&c, "cerebellum.k_noi", "0.5", 0, 0, &err), 0);
     CU_ASSERT_EQUAL(override1(&c, "teacher.delay_on", "[0.2, 0.05]", 0, 0, &err), 0);
@@ -124,7 +124,7 @@ static void test_override_errors(void)
         dp_config_t c, before;
         dp_config_default(&c);
         before = c;
-        dp_config_error_t err;
+        dp_error_t err;
         int rc = override1(&c, t->key, t->value, t->line, t->col, &err);
         CU_ASSERT_EQUAL(rc, -1);
         if (rc != -1)
@@ -140,7 +140,7 @@ static void test_override_errors(void)
 
 /* ---- the spec ---- */
 
-static dp_sweep_t *load_spec(const char *name, const char *text, dp_config_error_t *err)
+static dp_sweep_t *load_spec(const char *name, const char *text, dp_error_t *err)
 {
     char path[512];
     snprintf(path, sizeof path, "%s/%s", tmp, name);
@@ -150,7 +150,7 @@ static dp_sweep_t *load_spec(const char *name, const char *text, dp_config_error
 
 static void test_spec_grid(void)
 {
-    dp_config_error_t err;
+    dp_error_t err;
     dp_sweep_t *s = load_spec("grid.yaml",
                               "# a grid\n"
                               "set:\n"
@@ -230,7 +230,7 @@ static void test_spec_errors(void)
         {"axes:\n  cerebellum.k_noi: *x\n", 2, 21, "aliases"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        dp_config_error_t err;
+        dp_error_t err;
         dp_sweep_t *s = load_spec("bad.yaml", cases[i].text, &err);
         CU_ASSERT_PTR_NULL(s);
         if (s) {
@@ -274,7 +274,7 @@ static void test_run_equals_paint_sim(void)
     char paint_sim[512], out[512], path[600], cmd[2048], why[1024];
     snprintf(paint_sim, sizeof paint_sim, "%s/paint_sim", dp_test_bin());
     snprintf(out, sizeof out, "%s/run", tmp);
-    dp_config_error_t err;
+    dp_error_t err;
     dp_sweep_t *s = load_spec("run.yaml",
                               "set:\n  experiment: {iterations: 150, runs: 2, seed: 7}\n"
                               "axes:\n  cerebellum.k_noi: [0.0, 0.9]\n  cerebellum.eta: [0.002, 0.01]\n",
@@ -382,7 +382,7 @@ static void test_stop(void)
     char paint_sim[512], out[512], why[1024];
     snprintf(paint_sim, sizeof paint_sim, "%s/paint_sim", dp_test_bin());
     snprintf(out, sizeof out, "%s/stop", tmp);
-    dp_config_error_t err;
+    dp_error_t err;
     dp_sweep_t *s = load_spec("stop.yaml",
                               "set: {experiment: {iterations: 100, runs: 1}}\n"
                               "axes: {cerebellum.k_noi: [0.1, 0.2, 0.3]}\n",
@@ -411,7 +411,7 @@ static void test_plan_files(void)
     char paint_sim[512], out[512], path[700], why[1024];
     snprintf(paint_sim, sizeof paint_sim, "%s/paint_sim", dp_test_bin());
     snprintf(out, sizeof out, "%s/plan", tmp);
-    dp_config_error_t err;
+    dp_error_t err;
     dp_sweep_t *s = load_spec("plan.yaml", "axes:\n  cerebellum.k_noi: [0.1, 0.2, 0.3, 0.4, 0.5]\n", &err);
     CU_ASSERT_PTR_NOT_NULL_FATAL(s);
     dp_sweep_plan_t plan = {paint_sim, 2};

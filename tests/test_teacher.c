@@ -237,7 +237,7 @@ static void test_paper_config(void)
 {
     dp_config_t cfg;
     dp_config_default(&cfg);
-    dp_config_error_t err;
+    dp_error_t err;
     CU_ASSERT_EQUAL_FATAL(dp_config_load_file(&cfg, "configs/paper.yaml", &err), 0);
     CU_ASSERT_EQUAL_FATAL(dp_config_check(&cfg, &err), 0);
     dp_teacher_params_t p;

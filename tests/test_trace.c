@@ -111,10 +111,11 @@ static void test_round_trip(void)
         random_row(&r, k);
         dp_trace_push(&t, &r);
     }
-    char path[512], err[256];
+    char path[512];
+    dp_error_t err;
     path_in_tmp(path, sizeof path, "round.csv");
     CU_ASSERT_EQUAL_FATAL(dp_trace_write_csv(&t, path), 0);
-    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&back, path, err, sizeof err), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&back, path, &err), 0);
     CU_ASSERT_EQUAL_FATAL(back.n, N);
     size_t bad = 0;
     for (size_t i = 0; i < N; ++i)
@@ -195,10 +196,11 @@ static void test_short_numbers(void)
 static void test_empty_trace(void)
 {
     dp_trace_t t = {0}, back = {0};
-    char path[512], err[256];
+    char path[512];
+    dp_error_t err;
     path_in_tmp(path, sizeof path, "empty.csv");
     CU_ASSERT_EQUAL_FATAL(dp_trace_write_csv(&t, path), 0);
-    CU_ASSERT_EQUAL(dp_trace_read_csv(&back, path, err, sizeof err), 0);
+    CU_ASSERT_EQUAL(dp_trace_read_csv(&back, path, &err), 0);
     CU_ASSERT_EQUAL(back.n, 0);
     dp_trace_free(&back);
     remove(path);
@@ -243,21 +245,27 @@ static void test_write_refuses(void)
 /* A file that is the header then `body`: reading fails with exactly `want`. */
 static void expect_error(const char *body, const char *want)
 {
-    char path[512], err[256] = "";
+    char path[512];
+    dp_error_t err;
     path_in_tmp(path, sizeof path, "bad.csv");
     char text[4096];
     snprintf(text, sizeof text, "%s", body);
     write_text(path, text);
     dp_trace_t t = {0};
-    int rc = dp_trace_read_csv(&t, path, err, sizeof err);
+    int rc = dp_trace_read_csv(&t, path, &err);
     CU_ASSERT_EQUAL(rc, -1);
     CU_ASSERT_PTR_NULL(t.rows);
     CU_ASSERT_EQUAL(t.n, 0);
-    if (strcmp(err, want) != 0) {
-        printf("\n  got  '%s'\n  want '%s'\n", err, want);
+    /* the error names the file; without it, its form is "line N: what is wrong" */
+    CU_ASSERT_STRING_EQUAL(err.file, path);
+    err.file[0] = '\0';
+    char got[600];
+    dp_error_format(&err, got, sizeof got);
+    if (strcmp(got, want) != 0) {
+        printf("\n  got  '%s'\n  want '%s'\n", got, want);
         CU_FAIL("error message");
     }
-    CU_ASSERT_PTR_NULL(strchr(err, '\n'));
+    CU_ASSERT_PTR_NULL(strchr(got, '\n'));
     remove(path);
 }
 
@@ -303,20 +311,23 @@ static void test_bad_rows(void)
     expect_error(HEADER "\n" GOOD0 GOOD1 "2,0,0,0,1,1,1,0,0,0,0,0,0,explore,none,0,0,0,0,0,0,7\n",
                  "line 4: 22 fields, expected 21");
 
-    char err[256];
+    dp_error_t err;
     dp_trace_t t = {0};
-    CU_ASSERT_EQUAL(dp_trace_read_csv(&t, "/nonexistent-dir/trace.csv", err, sizeof err), -1);
-    CU_ASSERT_PTR_NOT_NULL(strstr(err, "No such file"));
+    CU_ASSERT_EQUAL(dp_trace_read_csv(&t, "/nonexistent-dir/trace.csv", &err), -1);
+    CU_ASSERT_PTR_NOT_NULL(strstr(err.message, "No such file"));
+    CU_ASSERT_STRING_EQUAL(err.file, "/nonexistent-dir/trace.csv");
+    CU_ASSERT_EQUAL(err.line, 0);
 }
 
 static void test_last_line_without_newline(void)
 {
-    char path[512], err[256];
+    char path[512];
+    dp_error_t err;
     path_in_tmp(path, sizeof path, "nonl.csv");
     write_text(path,
                HEADER "\n" GOOD0 "1,0.01,-0.02,0.003,0,1,1,0,0,0,0.9,0.25,1,home,anticipation,0.5,0.03,0.1,0.5,-0.2,1");
     dp_trace_t t = {0};
-    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&t, path, err, sizeof err), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&t, path, &err), 0);
     CU_ASSERT_EQUAL_FATAL(t.n, 2);
     CU_ASSERT_EQUAL(t.rows[1].mode, DP_MODE_HOME_ANTICIP);
     CU_ASSERT_EQUAL(t.rows[1].shape_index, 1);

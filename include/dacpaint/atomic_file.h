@@ -4,6 +4,10 @@
 
 #include <stdio.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /*
  * What a name given as an output refers to decides how it is written:
  * - "-": standard output, written directly (where a program documents that it accepts "-");
@@ -44,5 +48,9 @@ void dp_atomic_abort(dp_atomic_file_t *a);
  * dir cannot be read.
  */
 int dp_atomic_remove_stale(const char *dir);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -8,6 +8,10 @@
 #include "dacpaint/fixed.h"
 #include "dacpaint/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Capacities: the limits a config is checked against; buffers are the caller's (see dp_cereb_mem_t). */
 #define DP_CEREB_N_CS 5                                            /* CS thresholds */
 #define DP_CEREB_MAX_REPLICAS 32                                   /* n, replicas per CS */
@@ -131,5 +135,9 @@ size_t dp_cereb_save_size(const dp_cereb_t *c);
 size_t dp_cereb_save(const dp_cereb_t *c, uint8_t *buf, size_t cap);
 /* Loads into a cerebellum initialised with the same config; on error c is unchanged. */
 dp_status_t dp_cereb_load(dp_cereb_t *c, const uint8_t *buf, size_t len);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,10 @@
 
 #include "dacpaint/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /*
  * Scalar conversions, rounding to nearest; DP_E_NOTFINITE for NaN or
  * infinity, DP_E_RANGE when the value does not fit the format.
@@ -36,5 +40,9 @@ static inline double dp_q24_to_double(int32_t v)
 
 /* D = round(delta / period). */
 long dp_coeffs_delay_iterations(double delta, double period);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

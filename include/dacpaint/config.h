@@ -6,7 +6,12 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "dacpaint/error.h"
 #include "dacpaint/shape.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* Capacities of the host config (the core has its own, in cereb.h). */
 #define DP_CONFIG_MAX_REPLICAS 32 /* equals DP_CEREB_MAX_REPLICAS */
@@ -85,14 +90,6 @@ typedef struct {
     int render_size[2]; /* px; default [1200, 600]; each 64..4096 */
 } dp_config_t;
 
-/* Error from loading or checking a config: where and what. line and column are 1-based, 0 when unknown. */
-typedef struct {
-    char file[256];
-    unsigned long line;
-    unsigned long column;
-    char message[256];
-} dp_config_error_t;
-
 /* The built-in default (the same values as configs/default.yaml). */
 void dp_config_default(dp_config_t *cfg);
 
@@ -100,11 +97,11 @@ void dp_config_default(dp_config_t *cfg);
  * Loads YAML text on top of the values already in *cfg (start from dp_config_default).
  * name is used in error messages. Returns 0, or -1 with *err filled.
  */
-int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_config_error_t *err);
-int dp_config_load_file(dp_config_t *cfg, const char *path, dp_config_error_t *err);
+int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_error_t *err);
+int dp_config_load_file(dp_config_t *cfg, const char *path, dp_error_t *err);
 
 /* Cross-field checks (switch_at <= iterations, home inside the area, ...). Returns 0 or -1 with *err. */
-int dp_config_check(const dp_config_t *cfg, dp_config_error_t *err);
+int dp_config_check(const dp_config_t *cfg, dp_error_t *err);
 
 /*
  * One override: a value for a dotted key, as YAML text, and where that text came from. Any key of the
@@ -126,9 +123,13 @@ typedef struct {
  * with the line and column in it. Returns 0, or -1 with *err filled and *cfg unchanged.
  */
 int dp_config_override(dp_config_t *cfg, const dp_config_override_t *ov, size_t n, const char *file,
-                       dp_config_error_t *err);
+                       dp_error_t *err);
 
 /* Writes the effective configuration as YAML that dp_config_load_* reads back to the same values. */
 int dp_config_write(const dp_config_t *cfg, FILE *f);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

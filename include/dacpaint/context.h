@@ -8,6 +8,10 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /*
  * What it does, in one paragraph (docs/model.md, "Contextual layer", gives the reasons):
  * - consolidation: while the teacher teaches, the weights rise in each
@@ -129,5 +133,9 @@ size_t dp_context_bundle_save(const dp_cereb_t *c, const dp_context_t *x, uint8_
 dp_status_t dp_context_bundle_split(const uint8_t *buf, size_t len, dp_context_bundle_t *parts);
 /* Both images checked before either is taken: on error c and x are unchanged. */
 dp_status_t dp_context_bundle_load(dp_cereb_t *c, dp_context_t *x, const uint8_t *buf, size_t len);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

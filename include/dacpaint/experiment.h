@@ -6,6 +6,8 @@
 #include <stdint.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/error.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/status.h"
@@ -71,13 +73,12 @@ typedef struct dp_run dp_run_t;
 /*
  * Configuration-time check of what a run needs beyond dp_config_check: the working area reachable
  * by the arm with a DP_KIN_AREA_MARGIN margin (a sampled check, about 35 ms), and everything
- * dp_run_create checks. 0, or -1 with a one-line reason in err. Call it once per config.
+ * dp_run_create checks. 0, or -1 with a one-line reason in err (no position: dp_error_t's message only). Call it once per config.
  */
-int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len);
+int dp_run_check(const dp_config_t *cfg, dp_error_t *err);
 
 /*
- * What a run does with its rows. dp_run_create keeps the whole trace in memory (dp_run_trace), as
- * before; a long run can instead stream it to a CSV file and keep nothing, its memory then flat in
+ * What a run does with its rows. dp_run_create keeps the whole trace in memory (dp_run_trace); a long run can instead stream it to a CSV file and keep nothing, its memory then flat in
  * its length. Metrics are computed on the fly in every case (dp_run_metrics).
  */
 typedef struct {
@@ -99,16 +100,16 @@ typedef enum {
 } dp_run_part_t;
 
 /*
- * NULL with a one-line reason in err when the config cannot run (bad shape, home unreachable,
+ * NULL with a one-line reason in err (no position: dp_error_t's message only) when the config cannot run (bad shape, home unreachable,
  * controller config refused, ...). It does not repeat dp_run_check's area check: an area that is
  * not reachable everywhere is still safe (the IK reaches the nearest point), only inexact.
  * dp_run_create is dp_run_create_ex with dp_run_opts_default. With a trace_path the file's
  * temporary is opened here (a failure is reported like the others); destroying the run before
  * dp_run_finish removes it.
  */
-dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, char *err, size_t err_len);
+dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, dp_error_t *err);
 dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, const dp_run_opts_t *opts,
-                           char *err, size_t err_len);
+                           dp_error_t *err);
 void dp_run_destroy(dp_run_t *r);
 
 /* One iteration in the order of model.md §2.5; records its row. Returns 0, or 1 when the run is over. */
@@ -147,9 +148,9 @@ dp_status_t dp_run_load_cereb(dp_run_t *r, const uint8_t *buf, size_t len);
 /*
  * The comparison fig_context draws: n adaptive runs of cfg without the contextual layer, with the seeds paint_sim
  * gives its runs (seed + i), into out[0..n) (free each with dp_trace_free, also after a failure). 0, or -1 with
- * a one-line reason in err.
+ * a one-line reason in err (no position: dp_error_t's message only).
  */
-int dp_run_without_context(const dp_config_t *cfg, dp_trace_t *out, size_t n, char *err, size_t err_len);
+int dp_run_without_context(const dp_config_t *cfg, dp_trace_t *out, size_t n, dp_error_t *err);
 
 /*
  * The run's whole learned state: the cerebellum's image alone without the contextual layer, a "DPRS"

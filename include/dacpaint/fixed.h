@@ -4,6 +4,10 @@
 
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /*
  * Formats (see docs/fixed-point.md):
  *   _q30  int32_t, value = raw / 2^30, range [-2, 2), LSB 9.3e-10. Signals: p, u, CR, US, e, h.
@@ -169,5 +173,9 @@ static inline int32_t dp_mul_q30_sat(int32_t a, int32_t b, uint32_t *sat)
     }
     return dp_clamp_s32(dp_asr_round_s64(p, 30), INT32_MIN, INT32_MAX, sat);
 }
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -44,8 +44,7 @@ typedef struct dp_live dp_live_t;
  * Blocks SIGINT and SIGTERM in the calling thread (and so in the server's threads): dp_live_execute
  * waits for them; dp_live_destroy restores the mask. NULL with a one-line reason in err.
  */
-dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_condition_t cond, char *err,
-                          size_t err_len);
+dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_condition_t cond, dp_error_t *err);
 
 /* The port actually listened on (the free one chosen when 0 was asked). */
 unsigned dp_live_port(const dp_live_t *l);

@@ -4,6 +4,10 @@
 
 #include <stddef.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     DP_NUM_OK = 0,
     DP_NUM_SYNTAX = 1,      /* not a decimal number */
@@ -39,5 +43,9 @@ typedef struct {
 } dp_num_locale_t;
 int dp_num_locale_enter(dp_num_locale_t *g); /* 0, or -1 when the locale cannot be made */
 void dp_num_locale_leave(dp_num_locale_t *g);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

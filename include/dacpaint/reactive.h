@@ -1,45 +1,16 @@
-/* The reactive layer (model.md §2.4) and the controller that joins it to the cerebellum, in fixed point. */
+/* The reactive layer (model.md §2.4) in fixed point: h = US + CR against epsilon, go_home or explore. */
 #ifndef DACPAINT_REACTIVE_H
 #define DACPAINT_REACTIVE_H
 
 #include <stdint.h>
 
-#include "dacpaint/cereb.h"
-#include "dacpaint/context.h"
+#include "dacpaint/core_math.h"
 #include "dacpaint/fixed.h"
 #include "dacpaint/status.h"
 
-/* ---- The core's random numbers and the little maths the reactive layer needs ---- */
-
-/* xoshiro128**: 32-bit operations only, period 2^128 - 1; seeded from 32 bits through splitmix32. */
-typedef struct {
-    uint32_t s[4];
-} dp_crng_t;
-
-void dp_crng_seed(dp_crng_t *r, uint32_t seed);
-uint32_t dp_crng_next(dp_crng_t *r);
-
-/*
- * sin and cos of a turn fraction: angle = raw / 2^32 turns (so a uniform
- * 32-bit draw is a uniform angle in [0, 2π)). Result Q30. A degree-9
- * polynomial over the quarter wave: |error| <= 2e-8 (measured bound in
- * docs/fixed-point.md). Exact at multiples of π/2.
- */
-int32_t dp_sin_q30(uint32_t angle);
-int32_t dp_cos_q30(uint32_t angle);
-
-/*
- * A standard normal deviate N(0, 1) in Q24, by Box-Muller from two 32-bit
- * draws: sqrt(-2 ln u1) cos(2π u2), u1 = (r1 + 1) / 2^32 in (0, 1]. ln by a
- * degree-9 polynomial on [1, 2), the square root exactly (integer). |z| <= 6.67 (the tail beyond has probability
- * 3e-11).
- */
-int32_t dp_normal_q24(dp_crng_t *r);
-
-/* floor(sqrt(x)) for a 64-bit x, by the bitwise method (no division). */
-uint32_t dp_isqrt_u64(uint64_t x);
-
-/* ---- The reactive layer ---- */
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 typedef enum { DP_RX_IDLE = 0, DP_RX_EXPLORE = 1, DP_RX_HOME = 2 } dp_rx_mode_t;
 typedef enum { DP_RX_CAUSE_NONE = 0, DP_RX_CAUSE_GRASP = 1, DP_RX_CAUSE_ANTICIP = 2 } dp_rx_cause_t;
@@ -96,36 +67,8 @@ dp_status_t dp_reactive_set_home(dp_reactive_t *r, const int32_t home_q24[2]);
  */
 void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30, dp_reactive_out_t *out);
 
-/* ---- The controller: one iteration of cerebellum + reactive layer, for the firmware and the simulation ---- */
-
-typedef struct {
-    dp_cereb_t cereb;
-    dp_reactive_t reactive;
-    /* The layers' outputs of the last step: kept here rather than on the stack of dp_ctrl_step. */
-    dp_cereb_out_t cereb_out;
-    dp_reactive_out_t reactive_out;
-    uint8_t adaptive; /* 1: the cerebellum runs; 0: the reactive condition, CR = 0 */
-    /* The contextual layer, optional and the caller's: NULL (dp_ctrl_init's) is the controller without it. */
-    dp_context_t *context;
-} dp_ctrl_t;
-
-typedef struct {
-    int32_t x_q24[2]; /* measured pen position, workspace coordinates */
-    int32_t d_q24;    /* measured distance to the shape boundary */
-    int32_t us_q30;   /* the teacher's grasp, [0, 1] */
-} dp_ctrl_in_t;
-
-typedef struct {
-    int32_t target_q24[2];
-    int32_t h_q30, cr_q30, e_q30;
-    uint8_t cs;         /* bit i = cs_i */
-    uint8_t new_target; /* 0, 1 (a new movement) or 2 (the go_home re-issued), as in dp_reactive_out_t */
-    uint8_t mode;       /* dp_rx_mode_t */
-    uint8_t cause;      /* dp_rx_cause_t */
-} dp_ctrl_out_t;
-
-dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem, const dp_reactive_config_t *rc,
-                         int adaptive);
-void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out);
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -2,6 +2,10 @@
 #ifndef DACPAINT_STATUS_H
 #define DACPAINT_STATUS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     DP_OK = 0,
     DP_E_RANGE = 1,    /* a parameter is outside its documented range */
@@ -11,5 +15,9 @@ typedef enum {
     DP_E_MISMATCH = 5, /* a saved state belongs to another configuration */
     DP_E_NOTFINITE = 6 /* NaN or infinity given where a number is needed */
 } dp_status_t;
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -23,7 +23,7 @@ extern "C" {
 typedef struct dp_sweep dp_sweep_t;
 
 /* NULL with *err (FILE:LINE:COLUMN and a message naming the point and key where one is at fault). */
-dp_sweep_t *dp_sweep_load(const char *spec_path, dp_config_error_t *err);
+dp_sweep_t *dp_sweep_load(const char *spec_path, dp_error_t *err);
 void dp_sweep_free(dp_sweep_t *s);
 
 size_t dp_sweep_n_points(const dp_sweep_t *s);

@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "dacpaint/atomic_file.h"
+#include "dacpaint/error.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -84,11 +85,11 @@ void dp_trace_writer_abort(dp_trace_writer_t *w);
 
 /*
  * Reads a CSV written by dp_trace_write_csv into an empty (zeroed) trace.
- * Returns 0, or -1 with a one-line message "line N: what is wrong" in err
- * (the trace is then left empty). Strict: the exact header, 21 fields, plain
+ * Returns 0, or -1 with err naming the file, the line (0 when the file could not
+ * be read) and what is wrong (the trace is then left empty). Strict: the exact header, 21 fields, plain
  * decimals (no spaces, nan, inf or hex), \n line ends, ranges as the writer's.
  */
-int dp_trace_read_csv(dp_trace_t *t, const char *path, char *err, size_t err_len);
+int dp_trace_read_csv(dp_trace_t *t, const char *path, dp_error_t *err);
 
 #ifdef __cplusplus
 }

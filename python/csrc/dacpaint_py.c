@@ -8,28 +8,8 @@
 
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config_map.h"
+#include "dacpaint/error.h"
 #include "dacpaint/render.h"
-
-const char *pydp_status_text(dp_status_t st)
-{
-    switch (st) {
-    case DP_OK:
-        return "ok";
-    case DP_E_RANGE:
-        return "a parameter is outside its range";
-    case DP_E_CAPACITY:
-        return "larger than the compile-time capacity";
-    case DP_E_FORMAT:
-        return "not in the expected format";
-    case DP_E_VERSION:
-        return "a version this build does not read";
-    case DP_E_MISMATCH:
-        return "made with another configuration";
-    case DP_E_NOTFINITE:
-        return "not a finite number";
-    }
-    return "unknown status";
-}
 
 dp_status_t pydp_cereb_init(pydp_cereb_t *p, const dp_config_t *cfg, char *err, size_t err_len)
 {
@@ -37,12 +17,12 @@ dp_status_t pydp_cereb_init(pydp_cereb_t *p, const dp_config_t *cfg, char *err, 
     const char *why = NULL;
     dp_status_t st = dp_config_map_cereb(cfg, &cc, &why);
     if (st != DP_OK) {
-        snprintf(err, err_len, "%s", why ? why : pydp_status_text(st));
+        snprintf(err, err_len, "%s", why ? why : dp_status_message(st));
         return st;
     }
     st = dp_cereb_init(&p->c, &cc, dp_cereb_storage_mem(&p->mem));
     if (st != DP_OK)
-        snprintf(err, err_len, "the cerebellum refused the config: %s", pydp_status_text(st));
+        snprintf(err, err_len, "the cerebellum refused the config: %s", dp_status_message(st));
     return st;
 }
 
@@ -90,7 +70,7 @@ int pydp_ctrl_init(pydp_ctrl_t *p, const dp_config_t *cfg, uint32_t seed, int ad
     }
     dp_status_t st = dp_ctrl_init(&p->ctrl, &cc, dp_cereb_storage_mem(&p->mem), &rc, adaptive);
     if (st != DP_OK) {
-        snprintf(err, err_len, "controller config refused by the core: %s", pydp_status_text(st));
+        snprintf(err, err_len, "controller config refused by the core: %s", dp_status_message(st));
         return -1;
     }
     return 0;
@@ -148,13 +128,16 @@ int pydp_run(const dp_config_t *cfg, int adaptive, uint32_t seed, const uint8_t 
              pydp_run_result_t *res, char *err, size_t err_len)
 {
     memset(res, 0, sizeof *res);
-    dp_run_t *r = dp_run_create(cfg, adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, seed, err, err_len);
-    if (!r)
+    dp_error_t e;
+    dp_run_t *r = dp_run_create(cfg, adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, seed, &e);
+    if (!r) {
+        snprintf(err, err_len, "%s", e.message);
         return -1;
+    }
     if (state) {
         dp_status_t st = dp_run_load_cereb(r, state, state_len);
         if (st != DP_OK) {
-            snprintf(err, err_len, "not a saved cerebellum for this config: %s", pydp_status_text(st));
+            snprintf(err, err_len, "not a saved cerebellum for this config: %s", dp_status_message(st));
             dp_run_destroy(r);
             return -1;
         }

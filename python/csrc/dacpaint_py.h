@@ -9,6 +9,7 @@
 #include "dacpaint/config.h"
 #include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/trace.h"
@@ -33,8 +34,6 @@ void pydp_cereb_replay(pydp_cereb_t *p, const uint8_t *cs, const double *us, siz
 void pydp_cs_pack(const uint8_t *rows, size_t n, uint8_t *masks);
 /* A cerebellum's weights as doubles, basis i*n + j (CS i, replica j); returns the count (5 n), writes at most cap. */
 size_t pydp_weights(const dp_cereb_t *c, double *w, size_t cap);
-/* A one-line English text for a status; never NULL. */
-const char *pydp_status_text(dp_status_t st);
 
 /* The whole core for another simulator: cerebellum, reactive layer, and the config's shape for d. */
 typedef struct {

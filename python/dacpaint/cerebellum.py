@@ -178,7 +178,7 @@ class Cerebellum:
         b = _check.data("data", data)
         st = lib.dp_cereb_load(c._c, ffi.from_buffer("uint8_t[]", b), len(b))
         if st != lib.DP_OK:
-            raise ValueError("not a saved cerebellum for this config: %s" % ffi.string(lib.pydp_status_text(st)).decode())
+            raise ValueError("not a saved cerebellum for this config: %s" % ffi.string(lib.dp_status_message(st)).decode())
         return c
 
     def __repr__(self):

@@ -17,9 +17,11 @@ DEFAULT_SOURCE = "(built-in default)"
 class ConfigError(ValueError):
     """A configuration the loader or a check refused.
 
-    ``str(e)`` is the programs' one line ``FILE:LINE:COLUMN: message``; ``file``, ``line`` and
-    ``column`` (1-based, 0 when unknown) say where. For a bad override, ``file`` is
-    ``override KEY`` (the dotted key given) and line and column are 0.
+    ``str(e)`` is the programs' one line, in the form of the library's ``dp_error_format``:
+    ``FILE:LINE:COLUMN: message`` where the place is known, ``FILE: message`` where it is not
+    (never a made-up ``:0:0``); ``file``, ``line`` and ``column`` (1-based, 0 when unknown) say
+    where. For a bad override, ``file`` is ``override KEY`` (the dotted key given) and line and
+    column are 0.
     """
 
     def __init__(self, file, line, column, message):
@@ -30,7 +32,16 @@ class ConfigError(ValueError):
         self.message = message
 
     def __str__(self):
-        return "%s:%d:%d: %s" % (self.file, self.line, self.column, self.message)
+        # The forms of dp_error_format (src/util/error.c), so Python and the programs print alike.
+        if self.file and self.line and self.column:
+            return "%s:%d:%d: %s" % (self.file, self.line, self.column, self.message)
+        if self.file and self.line:
+            return "%s:%d: %s" % (self.file, self.line, self.message)
+        if self.file:
+            return "%s: %s" % (self.file, self.message)
+        if self.line:
+            return "line %d: %s" % (self.line, self.message)
+        return self.message
 
 
 def _error_from_c(err, file=None):
@@ -123,7 +134,7 @@ def load_config(path, overrides=None):
     p = _check.path("path", path)
     c = ffi.new("dp_config_t *")
     lib.dp_config_default(c)
-    err = ffi.new("dp_config_error_t *")
+    err = ffi.new("dp_error_t *")
     if lib.dp_config_load_file(c, p, err) != 0:
         raise _error_from_c(err)
     source = p.decode("utf-8", "replace")
@@ -200,7 +211,7 @@ def _apply_overrides(c, overrides, source):
         ov[i].key, ov[i].value, ov[i].len = kc, vc, len(text)
         ov[i].line = ov[i].key_line = i + 1
         ov[i].column = ov[i].key_column = 1
-    err = ffi.new("dp_config_error_t *")
+    err = ffi.new("dp_error_t *")
     if lib.dp_config_override(c, ov, len(keys), b"overrides", err) != 0:
         line = int(err.line)
         msg = ffi.string(err.message).decode("utf-8", "replace")

@@ -38,7 +38,7 @@ class Controller:
             st = lib.pydp_ctrl_load(self._p, ffi.from_buffer("uint8_t[]", b), len(b))
             if st != lib.DP_OK:
                 raise ValueError("state: not a saved cerebellum for this config: %s"
-                                 % ffi.string(lib.pydp_status_text(st)).decode())
+                                 % ffi.string(lib.dp_status_message(st)).decode())
         self._xy = ffi.new("double[2]")
         self._out = ffi.new("dp_ctrl_out_t *")
         self._k = 0

@@ -129,14 +129,15 @@ def run(config, condition="adaptive", seed=1, iterations=None, state=None):
     if iterations is not None:
         c.iterations = _check.integer("iterations", iterations, 1, MAX_ITERATIONS)
     c.seed = seed
-    err = ffi.new("dp_config_error_t *")
+    err = ffi.new("dp_error_t *")
     if lib.dp_config_check(c, err) != 0:
         raise ConfigError(cfg.source, 0, 0, "%s (with run()'s arguments)" % ffi.string(err.message).decode())
     buf = _err_buf()
     if not cfg._run_checked:
         # The area's reachability depends on the config alone: checked once per Config, as paint_sim does per run.
-        if lib.dp_run_check(c, buf, len(buf)) != 0:
-            raise ConfigError(cfg.source, 0, 0, _text(buf))
+        e = ffi.new("dp_error_t *")
+        if lib.dp_run_check(c, e) != 0:
+            raise ConfigError(cfg.source, 0, 0, ffi.string(e.message).decode("utf-8", "replace"))
         cfg._run_checked = True
     st = ffi.NULL
     n_state = 0

@@ -250,7 +250,7 @@ static void escape_controls(char *s, size_t cap)
 
 int dp_cfg_fail(dp_cfg_errctx_t *e, dp_cfg_mark_t where, const char *fmt, ...)
 {
-    dp_config_error_t *err = e->err;
+    dp_error_t *err = e->err;
     snprintf(err->file, sizeof err->file, "%s", e->file ? e->file : "");
     escape_controls(err->file, sizeof err->file);
     err->line = where.line;
@@ -522,9 +522,9 @@ int dp_cfg_check(const dp_config_t *cfg, const dp_cfg_marks_t *marks, dp_cfg_err
     return 0;
 }
 
-int dp_config_check(const dp_config_t *cfg, dp_config_error_t *err)
+int dp_config_check(const dp_config_t *cfg, dp_error_t *err)
 {
-    dp_config_error_t scratch;
+    dp_error_t scratch;
     if (!err)
         err = &scratch;
     memset(err, 0, sizeof *err);

@@ -742,9 +742,9 @@ static int read_stream(loader_t *L)
     return 0;
 }
 
-int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_config_error_t *err)
+int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_error_t *err)
 {
-    dp_config_error_t scratch;
+    dp_error_t scratch;
     if (!err)
         err = &scratch;
     memset(err, 0, sizeof *err);
@@ -806,9 +806,9 @@ int dp_cfg_load_events(dp_config_t *cfg, dp_cfg_marks_t *marks, const yaml_event
     return rc;
 }
 
-int dp_config_load_file(dp_config_t *cfg, const char *path, dp_config_error_t *err)
+int dp_config_load_file(dp_config_t *cfg, const char *path, dp_error_t *err)
 {
-    dp_config_error_t scratch;
+    dp_error_t scratch;
     if (!err)
         err = &scratch;
     memset(err, 0, sizeof *err);

@@ -235,9 +235,9 @@ static int apply_one(dp_config_t *cfg, dp_cfg_marks_t *all, const dp_config_over
 }
 
 int dp_config_override(dp_config_t *cfg, const dp_config_override_t *ov, size_t n, const char *file,
-                       dp_config_error_t *err)
+                       dp_error_t *err)
 {
-    dp_config_error_t scratch;
+    dp_error_t scratch;
     if (!err)
         err = &scratch;
     memset(err, 0, sizeof *err);

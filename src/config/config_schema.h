@@ -136,7 +136,7 @@ typedef struct {
 /* Where errors go: the file name to report and the caller's error record (never NULL). */
 typedef struct {
     const char *file;
-    dp_config_error_t *err;
+    dp_error_t *err;
 } dp_cfg_errctx_t;
 
 /* Fills the error at `where` (printf-style message) and returns -1. */

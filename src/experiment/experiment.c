@@ -47,10 +47,9 @@ const char *dp_condition_name(dp_condition_t c)
     return c == DP_COND_ADAPTIVE ? "adaptive" : "reactive";
 }
 
-static dp_run_t *fail(dp_run_t *r, char *err, size_t n, const char *what)
+static dp_run_t *fail(dp_run_t *r, dp_error_t *err, const char *what)
 {
-    if (err && n)
-        snprintf(err, n, "%s", what);
+    dp_error_set(err, "%s", what);
     dp_run_destroy(r);
     return NULL;
 }
@@ -75,19 +74,19 @@ static void stamp(dp_run_t *r, int part)
     r->profile_t = now;
 }
 
-dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, char *err, size_t err_len)
+dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, dp_error_t *err)
 {
     dp_run_opts_t o;
     dp_run_opts_default(&o);
-    return dp_run_create_ex(cfg, cond, seed, &o, err, err_len);
+    return dp_run_create_ex(cfg, cond, seed, &o, err);
 }
 
 dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, const dp_run_opts_t *opts,
-                           char *err, size_t err_len)
+                           dp_error_t *err)
 {
     dp_run_t *r = calloc(1, sizeof *r);
     if (!r)
-        return fail(NULL, err, err_len, "out of memory");
+        return fail(NULL, err, "out of memory");
     r->cfg = *cfg;
     r->opts = *opts;
     r->cond = cond;
@@ -95,11 +94,11 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     dp_shape_status_t ss = dp_shape_init(&r->shape[0], &cfg->shape);
     if (ss != DP_SHAPE_OK) {
         snprintf(why, sizeof why, "shape: %s", dp_shape_status_message(ss));
-        return fail(r, err, err_len, why);
+        return fail(r, err, why);
     }
     if (cfg->has_switch && (ss = dp_shape_init(&r->shape[1], &cfg->switch_shape)) != DP_SHAPE_OK) {
         snprintf(why, sizeof why, "experiment.switch.shape: %s", dp_shape_status_message(ss));
-        return fail(r, err, err_len, why);
+        return fail(r, err, why);
     }
 
     /* The core: cerebellum and reactive layer through the one host boundary. */
@@ -107,21 +106,21 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     dp_reactive_config_t rc;
     const char *reason = NULL;
     if (dp_config_map_cereb(cfg, &cc, &reason) != DP_OK || dp_config_map_reactive(cfg, seed, &rc, &reason) != DP_OK)
-        return fail(r, err, err_len, reason ? reason : "controller config refused");
+        return fail(r, err, reason ? reason : "controller config refused");
     const double *h2 = cfg->has_switch_home ? cfg->switch_home : cfg->home;
     if (dp_q24_from_double(h2[0], &r->switch_home_q24[0]) != DP_OK ||
         dp_q24_from_double(h2[1], &r->switch_home_q24[1]) != DP_OK)
-        return fail(r, err, err_len, "experiment.switch.home: not a position");
+        return fail(r, err, "experiment.switch.home: not a position");
     for (int a = 0; a < 2; ++a)
         if (r->switch_home_q24[a] < rc.area_min_q24[a] || r->switch_home_q24[a] > rc.area_max_q24[a])
-            return fail(r, err, err_len, "experiment.switch.home: outside the working area");
+            return fail(r, err, "experiment.switch.home: outside the working area");
     if (dp_ctrl_init(&r->ctrl, &cc, dp_cereb_storage_mem(&r->cereb_mem), &rc, cond == DP_COND_ADAPTIVE) != DP_OK)
-        return fail(r, err, err_len, "controller config refused by the core");
+        return fail(r, err, "controller config refused by the core");
     if (cfg->context_enabled && cond == DP_COND_ADAPTIVE) {
         dp_context_config_t xc;
         if (dp_config_map_context(cfg, &xc, &reason) != DP_OK ||
             dp_context_init(&r->context, &xc, dp_context_storage_mem(&r->context_mem), &r->ctrl.cereb) != DP_OK)
-            return fail(r, err, err_len, reason ? reason : "context: config refused by the core");
+            return fail(r, err, reason ? reason : "context: config refused by the core");
         r->ctrl.context = &r->context;
     }
 
@@ -131,17 +130,17 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     dp_teacher_params_t tp;
     dp_config_map_teacher(cfg, &tp);
     if (dp_teacher_init(&r->teacher, &tp, &r->teacher_rng) != DP_OK)
-        return fail(r, err, err_len, "teacher: parameters out of range");
+        return fail(r, err, "teacher: parameters out of range");
 
     /* The arm: kinematics, a reachable area, the pen at home to start. */
     if (dp_config_map_kin(cfg, &r->kin) != DP_OK)
-        return fail(r, err, err_len, "arm.links: out of range");
+        return fail(r, err, "arm.links: out of range");
     double home_sh[2], q0[3];
     dp_kin_ws_to_shoulder(cfg->ws_origin, cfg->home, home_sh);
     if (dp_kin_ik(&r->kin, home_sh, 0.0, q0) != DP_KIN_OK)
-        return fail(r, err, err_len, "workspace.home: not reachable");
+        return fail(r, err, "workspace.home: not reachable");
     if (dp_mjc_init(&r->mjc, &r->kin, cfg->ws_origin, cfg->ws_size, cfg->move_time, q0) != DP_OK)
-        return fail(r, err, err_len, "reactive.move_time or workspace: refused by the Cartesian controller");
+        return fail(r, err, "reactive.move_time or workspace: refused by the Cartesian controller");
     dp_mjc_set_smooth(&r->mjc, cfg->smooth_retarget);
     dp_arm2d_def_t def;
     dp_arm2d_status_t as = dp_config_map_arm2d(cfg, &def);
@@ -152,39 +151,35 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
         as = dp_arm2d_def_check(&def);
     if (as != DP_ARM2D_OK) {
         snprintf(why, sizeof why, "arm: %s", dp_arm2d_status_message(as));
-        return fail(r, err, err_len, why);
+        return fail(r, err, why);
     }
     r->arm = dp_arm2d_create(&def);
     if (!r->arm)
-        return fail(r, err, err_len, "arm: Box2D world could not be created");
+        return fail(r, err, "arm: Box2D world could not be created");
     if (opts->keep_trace && dp_trace_init(&r->trace, (size_t)cfg->iterations) != 0)
-        return fail(r, err, err_len, "out of memory for the trace");
+        return fail(r, err, "out of memory for the trace");
     dp_metrics_def_t md;
     dp_config_map_metrics(cfg, &md);
     r->metrics = dp_metrics_acc_create(&md, cfg->iterations);
     if (!r->metrics)
-        return fail(r, err, err_len, "out of memory for the metrics");
+        return fail(r, err, "out of memory for the metrics");
     if (opts->trace_path && dp_trace_writer_open(&r->writer, opts->trace_path) != 0) {
         snprintf(why, sizeof why, "%.200s: %s", opts->trace_path, strerror(errno));
-        return fail(r, err, err_len, why);
+        return fail(r, err, why);
     }
     r->opts.trace_path = NULL; /* the caller's string is not kept: the writer knows its file */
     return r;
 }
 
-int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len)
+int dp_run_check(const dp_config_t *cfg, dp_error_t *err)
 {
     dp_kin_arm_t kin;
-    if (dp_config_map_kin(cfg, &kin) != DP_OK) {
-        snprintf(err, err_len, "arm.links: out of range");
-        return -1;
-    }
-    if (dp_kin_check_area(&kin, cfg->ws_origin, cfg->ws_size, DP_KIN_AREA_MARGIN) != DP_OK) {
-        snprintf(err, err_len, "workspace: the working area is not reachable by the arm with a %.0f mm margin",
-                 1e3 * DP_KIN_AREA_MARGIN);
-        return -1;
-    }
-    dp_run_t *r = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, err, err_len);
+    if (dp_config_map_kin(cfg, &kin) != DP_OK)
+        return dp_error_set(err, "arm.links: out of range");
+    if (dp_kin_check_area(&kin, cfg->ws_origin, cfg->ws_size, DP_KIN_AREA_MARGIN) != DP_OK)
+        return dp_error_set(err, "workspace: the working area is not reachable by the arm with a %.0f mm margin",
+                            1e3 * DP_KIN_AREA_MARGIN);
+    dp_run_t *r = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, err);
     if (!r)
         return -1;
     dp_run_destroy(r);
@@ -349,14 +344,14 @@ dp_status_t dp_run_load_cereb(dp_run_t *r, const uint8_t *buf, size_t len)
     return st;
 }
 
-int dp_run_without_context(const dp_config_t *cfg, dp_trace_t *out, size_t n, char *err, size_t err_len)
+int dp_run_without_context(const dp_config_t *cfg, dp_trace_t *out, size_t n, dp_error_t *err)
 {
     dp_config_t base = *cfg;
     base.context_enabled = false;
     for (size_t i = 0; i < n; ++i)
         out[i] = (dp_trace_t){0};
     for (size_t i = 0; i < n; ++i) {
-        dp_run_t *r = dp_run_create(&base, DP_COND_ADAPTIVE, (uint32_t)(cfg->seed + i), err, err_len);
+        dp_run_t *r = dp_run_create(&base, DP_COND_ADAPTIVE, (uint32_t)(cfg->seed + i), err);
         if (!r)
             return -1;
         dp_run_execute(r, NULL, NULL);

@@ -549,19 +549,18 @@ static int build_scene(dp_live_t *l)
 
 /* ---- life cycle --------------------------------------------------------------------------------------- */
 
-static dp_live_t *fail(dp_live_t *l, char *err, size_t err_len, const char *what)
+static dp_live_t *fail(dp_live_t *l, dp_error_t *err, const char *what)
 {
-    snprintf(err, err_len, "%s", what);
+    dp_error_set(err, "%s", what);
     dp_live_destroy(l);
     return NULL;
 }
 
-dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_condition_t cond, char *err,
-                          size_t err_len)
+dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_condition_t cond, dp_error_t *err)
 {
     dp_live_t *l = calloc(1, sizeof *l);
     if (!l) {
-        snprintf(err, err_len, "out of memory");
+        dp_error_set(err, "out of memory");
         return NULL;
     }
     l->def = *d;
@@ -576,9 +575,9 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
     sigaddset(&block, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &block, &l->old_mask);
     if (!(d->speed > 0.0) || d->speed > DP_LIVE_MAX_SPEED || !(d->grace >= 0.0) || !(d->flush_wait >= 0.0))
-        return fail(l, err, err_len, "live: speed, grace or flush_wait out of range");
+        return fail(l, err, "live: speed, grace or flush_wait out of range");
     if (!(l->rows = calloc((size_t)cfg->iterations, sizeof *l->rows)) || build_scene(l) != 0)
-        return fail(l, err, err_len, "out of memory");
+        return fail(l, err, "out of memory");
 
     struct sockaddr_storage ss;
     memset(&ss, 0, sizeof ss);
@@ -598,7 +597,7 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
         wildcard = IN6_IS_ADDR_UNSPECIFIED(&a6->sin6_addr);
         flags |= MHD_USE_IPv6;
     } else {
-        return fail(l, err, err_len, "--bind: not a numeric IPv4 or IPv6 address");
+        return fail(l, err, "--bind: not a numeric IPv4 or IPv6 address");
     }
     l->mhd = MHD_start_daemon(flags, (uint16_t)d->port, NULL, NULL, on_request, l, MHD_OPTION_SOCK_ADDR,
                               (struct sockaddr *)&ss, MHD_OPTION_CONNECTION_LIMIT, (unsigned)DP_LIVE_MAX_CONNECTIONS,
@@ -610,7 +609,7 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
         char why[160];
         snprintf(why, sizeof why, "cannot listen on %s port %u (in use, or not an address of this machine)", d->bind,
                  d->port);
-        return fail(l, err, err_len, why);
+        return fail(l, err, why);
     }
     const union MHD_DaemonInfo *info = MHD_get_daemon_info(l->mhd, MHD_DAEMON_INFO_BIND_PORT);
     l->port = info ? info->port : d->port;

@@ -1,5 +1,6 @@
 /* The core's generator, sin/cos, square root and normal deviates: integers only, const coefficients, no state. */
-#include "dacpaint/reactive.h"
+#include "dacpaint/core_math.h"
+#include "dacpaint/fixed.h"
 
 #include "dacpaint/assert.h"
 

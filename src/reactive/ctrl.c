@@ -1,5 +1,5 @@
 /* The controller: one iteration of cerebellum and reactive layer, the same call on a board and in the simulation. */
-#include "dacpaint/reactive.h"
+#include "dacpaint/ctrl.h"
 
 #include <string.h>
 

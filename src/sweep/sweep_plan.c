@@ -96,7 +96,7 @@ static int write_point_config(const dp_sweep_t *s, size_t p, const char *dir, ch
     if (stat(path, &st) == 0) {
         dp_config_t have;
         dp_config_default(&have);
-        dp_config_error_t e;
+        dp_error_t e;
         size_t have_len = 0;
         char *have_text = dp_config_load_file(&have, path, &e) == 0 ? config_text(&have, &have_len) : NULL;
         if (!have_text || have_len != want_len || memcmp(have_text, want, want_len) != 0)

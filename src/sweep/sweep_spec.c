@@ -25,14 +25,14 @@ typedef struct {
     size_t n_lines;
     yaml_event_t *ev;
     size_t n;
-    dp_config_error_t *err;
+    dp_error_t *err;
 } spec_t;
 
 static int fail(spec_t *S, unsigned long line, unsigned long column, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 static int fail(spec_t *S, unsigned long line, unsigned long column, const char *fmt, ...)
 {
-    dp_config_error_t *err = S->err;
+    dp_error_t *err = S->err;
     snprintf(err->file, sizeof err->file, "%s", S->file);
     err->line = line;
     err->column = line ? column : 0;
@@ -356,7 +356,7 @@ static void describe_point(const dp_sweep_t *sw, size_t p, char *buf, size_t cap
 }
 
 /* Every point's merged config: base, then set, then the point's value of each axis in order. */
-static int merge_points(dp_sweep_t *sw, dp_config_error_t *err)
+static int merge_points(dp_sweep_t *sw, dp_error_t *err)
 {
     size_t n = 1;
     for (size_t a = 0; a < sw->n_axes; a++) {
@@ -397,7 +397,8 @@ static int merge_points(dp_sweep_t *sw, dp_config_error_t *err)
             break;
         }
         /* What a run needs beyond the config's own checks (a reachable area, ...): before any run. */
-        if (dp_run_check(&sw->points[p], msg, sizeof msg) != 0) {
+        if (dp_run_check(&sw->points[p], err) != 0) {
+            snprintf(msg, sizeof msg, "%s", err->message);
             snprintf(err->file, sizeof err->file, "%.255s", sw->spec);
             const dp_sweep_value_t *v = sw->n_axes ? &sw->axes[0].v[dp_sweep_point_value(sw, p, 0)] : NULL;
             err->line = v ? v->ov.line : 0;
@@ -410,7 +411,7 @@ static int merge_points(dp_sweep_t *sw, dp_config_error_t *err)
     return rc;
 }
 
-static int read_whole_file(const char *path, char **text, size_t *len, dp_config_error_t *err)
+static int read_whole_file(const char *path, char **text, size_t *len, dp_error_t *err)
 {
     *text = dp_file_read_all(path, MAX_SPEC_BYTES, len);
     if (*text)
@@ -422,9 +423,9 @@ static int read_whole_file(const char *path, char **text, size_t *len, dp_config
     return -1;
 }
 
-dp_sweep_t *dp_sweep_load(const char *spec_path, dp_config_error_t *err)
+dp_sweep_t *dp_sweep_load(const char *spec_path, dp_error_t *err)
 {
-    dp_config_error_t scratch;
+    dp_error_t scratch;
     if (!err)
         err = &scratch;
     memset(err, 0, sizeof *err);

@@ -280,23 +280,21 @@ int dp_trace_write_csv(const dp_trace_t *t, const char *path)
 /* ---- reader ---- */
 
 typedef struct {
-    char *err;
-    size_t err_len;
+    dp_error_t *err;
+    const char *path;
     unsigned long line;
 } reader_t;
 
+/* The file, the line being read (0 before the first) and what is wrong with it. */
 static int fail(reader_t *rd, const char *fmt, ...)
 {
-    if (rd->err && rd->err_len > 0) {
-        char msg[256];
+    if (rd->err) {
+        char msg[sizeof rd->err->message];
         va_list ap;
         va_start(ap, fmt);
         vsnprintf(msg, sizeof msg, fmt, ap);
         va_end(ap);
-        if (rd->line > 0)
-            snprintf(rd->err, rd->err_len, "line %lu: %s", rd->line, msg);
-        else
-            snprintf(rd->err, rd->err_len, "%s", msg);
+        dp_error_set_at(rd->err, rd->path, rd->line, 0, "%s", msg);
     }
     return -1;
 }
@@ -493,17 +491,17 @@ static int read_rows(reader_t *rd, dp_trace_t *t, char *text, size_t len)
     return 0;
 }
 
-int dp_trace_read_csv(dp_trace_t *t, const char *path, char *err, size_t err_len)
+int dp_trace_read_csv(dp_trace_t *t, const char *path, dp_error_t *err)
 {
-    reader_t rd = {err, err_len, 0};
-    if (err && err_len > 0)
-        err[0] = '\0';
+    reader_t rd = {err, path, 0};
+    if (err)
+        memset(err, 0, sizeof *err);
     t->rows = NULL;
     t->n = t->cap = 0;
     size_t len = 0;
     char *text = dp_file_read_all(path, DP_TRACE_MAX_CSV_BYTES, &len);
     if (!text)
-        return fail(&rd, "%s: %s", path, strerror(errno));
+        return fail(&rd, "%s", strerror(errno));
     c_locale_scope_t loc;
     if (c_locale_enter(&loc) != 0) {
         free(text);

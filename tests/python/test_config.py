@@ -111,7 +111,7 @@ def test_override_errors(over, key, words):
         dacpaint.default_config(over)
     e = ei.value
     assert e.file == "override " + key and (e.line, e.column) == (0, 0)
-    assert words in e.message and str(e) == "override %s:0:0: %s" % (key, e.message)
+    assert words in e.message and str(e) == "override %s: %s" % (key, e.message)
 
 
 @pytest.mark.parametrize("over", [{"cerebellum..k_noi": 1}, {"cerebellum.k-noi": 1}, {"": 1}, {"a\0b": 1},

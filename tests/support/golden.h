@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "dacpaint/cereb.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/status.h"
 

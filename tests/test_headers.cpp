@@ -1,0 +1,144 @@
+// Every public header from C++: each is included here (mk/headers.mk also compiles each alone as C99 and C++),
+// and one function of each is called, so a header without its extern "C" guard fails to link.
+#include <CUnit/CUnit.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "dacpaint/assert.h"
+#include "dacpaint/atomic_file.h"
+#include "dacpaint/cereb.h"
+#include "dacpaint/coeffs.h"
+#include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
+#include "dacpaint/context.h"
+#include "dacpaint/core_math.h"
+#include "dacpaint/ctrl.h"
+#include "dacpaint/error.h"
+#include "dacpaint/experiment.h"
+#include "dacpaint/file_read.h"
+#include "dacpaint/fixed.h"
+#include "dacpaint/icub_kin.h"
+#include "dacpaint/live.h"
+#include "dacpaint/num.h"
+#include "dacpaint/reactable.h"
+#include "dacpaint/reactive.h"
+#include "dacpaint/render.h"
+#include "dacpaint/replay.h"
+#include "dacpaint/rng.h"
+#include "dacpaint/shape.h"
+#include "dacpaint/sim2d.h"
+#include "dacpaint/status.h"
+#include "dacpaint/sweep.h"
+#include "dacpaint/teacher.h"
+#include "dacpaint/trace.h"
+#include "support/cu_run.h"
+
+// The config and its map to every def: config.h, config_map.h, coeffs.h, cereb.h, reactive.h, context.h,
+// sim2d.h, icub_kin.h, teacher.h, render.h, experiment.h (metrics) and ctrl.h, called from C++.
+static void test_config_and_defs(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_error_t err;
+    CU_ASSERT_EQUAL(dp_config_check(&cfg, &err), 0);
+    dp_cereb_config_t cc;
+    dp_reactive_config_t rc;
+    dp_context_config_t xc;
+    CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &cc, nullptr), DP_OK);
+    CU_ASSERT_EQUAL(dp_config_map_reactive(&cfg, 1, &rc, nullptr), DP_OK);
+    CU_ASSERT_EQUAL(dp_config_map_context(&cfg, &xc, nullptr), DP_OK);
+    dp_arm2d_def_t arm;
+    CU_ASSERT_EQUAL(dp_config_map_arm2d(&cfg, &arm), DP_ARM2D_OK);
+    CU_ASSERT_EQUAL(arm.substeps, dp_arm2d_substeps(cfg.physics_rate, cfg.period));
+    dp_kin_arm_t kin;
+    CU_ASSERT_EQUAL(dp_config_map_kin(&cfg, &kin), DP_OK);
+    dp_teacher_params_t tp;
+    dp_config_map_teacher(&cfg, &tp);
+    CU_ASSERT_DOUBLE_EQUAL(tp.period, cfg.period, 0.0);
+    dp_render_scene_t scene;
+    dp_config_map_scene(&cfg, &scene);
+    CU_ASSERT_EQUAL(scene.n_shapes, 1u);
+    dp_metrics_def_t md;
+    dp_config_map_metrics(&cfg, &md);
+    CU_ASSERT_EQUAL(md.n_shapes, 1u);
+    int32_t q30 = 0;
+    CU_ASSERT_EQUAL(dp_q30_from_double(0.5, &q30), DP_OK);
+    CU_ASSERT_EQUAL(q30, DP_Q30_ONE / 2);
+    static dp_cereb_storage_t mem;
+    static dp_ctrl_t ctrl;
+    CU_ASSERT_EQUAL(dp_ctrl_init(&ctrl, &cc, dp_cereb_storage_mem(&mem), &rc, 1), DP_OK);
+    CU_ASSERT(dp_cereb_save_size(&ctrl.cereb) > 0u);
+}
+
+// The modules below the experiment, each through its own def: shape.h, reactable.h, rng.h, core_math.h.
+static void test_modules(void)
+{
+    dp_shape_def_t def;
+    std::memset(&def, 0, sizeof def);
+    def.type = DP_SHAPE_CIRCLE;
+    def.size = 0.1;
+    dp_shape_t s;
+    CU_ASSERT_EQUAL(dp_shape_init(&s, &def), DP_SHAPE_OK);
+    CU_ASSERT_STRING_EQUAL(dp_shape_type_name(def.type), "circle");
+    dp_rng_t rng;
+    dp_rng_seed(&rng, 1, 0);
+    const double at[2] = {0.0, 0.0};
+    dp_reactable_reading_t rd;
+    dp_reactable_read(&s, at, 0.0, &rng, &rd);
+    CU_ASSERT(rd.inside);
+    dp_crng_t cr;
+    dp_crng_seed(&cr, 1);
+    CU_ASSERT_EQUAL(dp_isqrt_u64(81u), 9u);
+    CU_ASSERT_EQUAL(dp_sin_q30(0), 0);
+}
+
+// The host helpers: error.h, num.h, replay.h, trace.h, file_read.h, atomic_file.h, sweep.h, live.h, render.h.
+static void test_host_helpers(void)
+{
+    dp_error_t e;
+    dp_error_set_at(&e, "f.yaml", 3, 4, "bad %s", "value");
+    char line[600];
+    dp_error_format(&e, line, sizeof line);
+    CU_ASSERT_STRING_EQUAL(line, "f.yaml:3:4: bad value");
+    dp_error_set(&e, "plain");
+    dp_error_format(&e, line, sizeof line);
+    CU_ASSERT_STRING_EQUAL(line, "plain");
+    CU_ASSERT_STRING_EQUAL(dp_status_message(DP_E_RANGE), "a parameter is outside its range");
+    long long v = 0;
+    CU_ASSERT_EQUAL(dp_num_parse_integer("42", 2, &v), DP_NUM_OK);
+    CU_ASSERT_EQUAL(v, 42);
+    dp_replay_row_t row;
+    dp_num_locale_t g;
+    CU_ASSERT_FATAL(dp_num_locale_enter(&g) == 0);
+    CU_ASSERT_EQUAL(dp_replay_parse_row("1,0,0,0,0,1,0.5", 15, &row, &e), 0);
+    dp_num_locale_leave(&g);
+    CU_ASSERT_EQUAL(row.cs, 16u);
+    dp_trace_t t;
+    std::memset(&t, 0, sizeof t);
+    CU_ASSERT_EQUAL(dp_trace_read_csv(&t, "/nonexistent-dir/x.csv", &e), -1);
+    size_t len = 0;
+    CU_ASSERT_PTR_NULL(dp_file_read_all("/nonexistent-dir/x", 16, &len));
+    dp_atomic_file_t a;
+    CU_ASSERT_EQUAL(dp_atomic_open(&a, "/nonexistent-dir/x"), -1);
+    CU_ASSERT_PTR_NULL(dp_sweep_load("/nonexistent-dir/x.yaml", &e));
+    dp_live_def_t ld;
+    dp_live_def_default(&ld);
+    CU_ASSERT(ld.speed > 0.0);
+    dp_render_painting_opts_t po;
+    dp_render_painting_opts_default(&po);
+    CU_ASSERT_EQUAL(po.shape_index, -1);
+    CU_ASSERT_STRING_EQUAL(dp_condition_name(DP_COND_ADAPTIVE), "adaptive");
+}
+
+int main(void)
+{
+    if (CU_initialize_registry() != CUE_SUCCESS)
+        return 1;
+    CU_pSuite s = CU_add_suite("headers", nullptr, nullptr);
+    CU_add_test(s, "C++: config and the map to every def", test_config_and_defs);
+    CU_add_test(s, "C++: modules below the experiment", test_modules);
+    CU_add_test(s, "C++: host helpers", test_host_helpers);
+    return dp_cu_run();
+}
