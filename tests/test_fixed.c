@@ -139,23 +139,13 @@ static void test_dsp_products(void)
 static void test_saturating(void)
 {
     uint32_t sat = 0;
-    CU_ASSERT_EQUAL(dp_add_sat_s32(INT32_MAX, 1, &sat), INT32_MAX);
-    CU_ASSERT_EQUAL(dp_add_sat_s32(INT32_MIN, -1, &sat), INT32_MIN);
-    CU_ASSERT_EQUAL(dp_add_sat_s32(INT32_MAX, INT32_MIN, &sat), -1);
-    CU_ASSERT_EQUAL(dp_add_sat_s32(INT32_MAX - 1, 1, &sat), INT32_MAX);
-    CU_ASSERT_EQUAL(sat, 2u);
     CU_ASSERT_EQUAL(dp_clamp_s32(5, -3, 3, &sat), 3);
     CU_ASSERT_EQUAL(dp_clamp_s32(-5, -3, 3, &sat), -3);
     CU_ASSERT_EQUAL(dp_clamp_s32(3, -3, 3, &sat), 3);
-    CU_ASSERT_EQUAL(sat, 4u);
-    sat = 0;
-    CU_ASSERT_EQUAL(dp_mul_q30_sat(DP_Q30_ONE, DP_Q30_ONE, &sat), DP_Q30_ONE);
-    CU_ASSERT_EQUAL(dp_mul_q30_sat(-DP_Q30_ONE, DP_Q30_ONE / 2, &sat), -DP_Q30_ONE / 2);
-    CU_ASSERT_EQUAL(dp_mul_q30_sat(INT32_MIN, INT32_MIN, &sat), INT32_MAX); /* (-2)(-2) = 4: saturates */
-    CU_ASSERT_EQUAL(dp_mul_q30_sat(INT32_MIN, INT32_MAX, &sat), INT32_MIN);
-    CU_ASSERT_EQUAL(dp_mul_q30_sat(3, 1 << 29, &sat), 2);   /* 1.5 rounds half up */
-    CU_ASSERT_EQUAL(dp_mul_q30_sat(-3, 1 << 29, &sat), -1); /* -1.5 rounds half up */
     CU_ASSERT_EQUAL(sat, 2u);
+    CU_ASSERT_EQUAL(dp_clamp_s32((int64_t)INT32_MAX + 1, INT32_MIN, INT32_MAX, &sat), INT32_MAX);
+    CU_ASSERT_EQUAL(dp_clamp_s32((int64_t)INT32_MIN - 1, INT32_MIN, INT32_MAX, &sat), INT32_MIN);
+    CU_ASSERT_EQUAL(sat, 4u);
 }
 
 static void test_boundary(void)
@@ -193,7 +183,7 @@ int main(void)
     CU_pSuite s = CU_add_suite("fixed", NULL, NULL);
     CU_add_test(s, "floor and round-half-up shifts", test_floor_and_round);
     CU_add_test(s, "SMMUL and SMMULR products, both forms exact", test_dsp_products);
-    CU_add_test(s, "saturating add, clamp, Q30 multiply", test_saturating);
+    CU_add_test(s, "clamp: bounds and the saturation count", test_saturating);
     CU_add_test(s, "double-to-fixed boundary", test_boundary);
     return dp_cu_run();
 }

@@ -36,21 +36,6 @@ extern "C" {
 #define DP_Q28_ONE ((int32_t)1 << 28)
 #define DP_Q24_ONE ((int32_t)1 << 24)
 
-/* Saturating 32-bit add: a + b clamped to [INT32_MIN, INT32_MAX]; *sat is incremented on a clamp. */
-static inline int32_t dp_add_sat_s32(int32_t a, int32_t b, uint32_t *sat)
-{
-    int64_t s = (int64_t)a + (int64_t)b;
-    if (s > INT32_MAX) {
-        ++*sat;
-        return INT32_MAX;
-    }
-    if (s < INT32_MIN) {
-        ++*sat;
-        return INT32_MIN;
-    }
-    return (int32_t)s;
-}
-
 /* Clamp x to [lo, hi] (lo <= hi); *sat is incremented when x was outside. */
 static inline int32_t dp_clamp_s32(int64_t x, int32_t lo, int32_t hi, uint32_t *sat)
 {
@@ -91,7 +76,7 @@ static DP_ALWAYS_INLINE int64_t dp_asr_round_s64(int64_t x, unsigned s)
 
 /*
  * The products of the cerebellum's bases loop, named after the Cortex-M4/M7
- * DSP instruction each one is (src/cereb/arm/cereb_bases_dsp.c uses the
+ * DSP instruction each one is (src/cereb/armv7m/cereb_bases_dsp.c uses the
  * instruction, every other build this C, bit for bit the same):
  *
  *   dp_smmul_s32(a, b)  = floor(a b / 2^32)              (SMMUL, SMMLA: a filter stage)
@@ -158,20 +143,6 @@ static inline int32_t dp_smmul_s32(int32_t a, int32_t b)
 static inline int32_t dp_smmulr_s32(int32_t a, int32_t b)
 {
     return DP_MUL64_IS_CALL ? dp_smmulr_s32_split(a, b) : dp_smmulr_s32_wide(a, b);
-}
-
-/*
- * Saturating Q30 multiply: round_half_up(a * b / 2^30), clamped to int32.
- * Scaling: Q30 x Q30 -> Q60 in 64 bits (exact, |a b| <= 2^62) -> Q30.
- */
-static inline int32_t dp_mul_q30_sat(int32_t a, int32_t b, uint32_t *sat)
-{
-    int64_t p = (int64_t)a * (int64_t)b;
-    if (p >= ((int64_t)1 << 61) || p <= -((int64_t)1 << 61)) { /* |result| >= 2^31: saturates */
-        ++*sat;
-        return p > 0 ? INT32_MAX : INT32_MIN;
-    }
-    return dp_clamp_s32(dp_asr_round_s64(p, 30), INT32_MIN, INT32_MAX, sat);
 }
 
 #ifdef __cplusplus

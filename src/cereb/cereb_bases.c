@@ -1,4 +1,4 @@
-/* The cerebellum's bases loop in plain C: every target without a tuned variant (host, Cortex-M0+/M3, RV32). */
+/* The cerebellum's bases loop in plain C: every target without a tuned variant (host, Cortex-M3, RV32). */
 #include "cereb_bases.h"
 
 int64_t dp_cereb_bases_step(dp_cereb_t *c, unsigned cs, unsigned cs_delayed, int32_t g_q31)

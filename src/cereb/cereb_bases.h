@@ -60,8 +60,9 @@ static DP_INLINE int32_t dp_cereb_update(int32_t w, int32_t g_q31, int32_t pd_q2
  * The bases' loop: for every basis (CS i, replica j) the two stages on cs_i,
  * the two on the delayed cs_i, the CR term with w_k, and w_{k+1} with the
  * gain g_q31 (0: the weights stay). Returns Σ w q (Q44); clamps counted in
- * c->stats.w_sat. src/cereb/cereb_bases.c is the plain C; on Cortex-M4/M7,
- * src/cereb/arm/cereb_bases_dsp.c replaces it (bit for bit the same,
+ * c->stats.w_sat. src/cereb/cereb_bases.c is the plain C (host, Cortex-M3,
+ * RV32); on Cortex-M4/M7 src/cereb/armv7m/cereb_bases_dsp.c replaces it, on
+ * Cortex-M0/M0+ src/cereb/armv6m/cereb_bases_m0.c (each bit for bit the same,
  * tested under QEMU by firmware/tuned_main.c).
  */
 int64_t dp_cereb_bases_step(dp_cereb_t *c, unsigned cs, unsigned cs_delayed, int32_t g_q31);

@@ -6,7 +6,7 @@
  * here: GCC builds SMMLA and SMMULR from SMULL plus adds (ACLE has no intrinsic for the
  * most-significant-word multiplies), keeps the five state words in separate loads and
  * stores, and runs out of registers. One CS's replicas are therefore stepped by the
- * hand-scheduled sequence below: 24 instructions per basis, every register in use
+ * hand-scheduled sequence below: 23 instructions per basis, every register in use
  * (r0-r12, lr). Per line, the plain C it computes:
  *
  *   ldmia  s!, {u, p, ud, pd}        load the filter states
