@@ -1,4 +1,4 @@
-/* The controller that joins the layers: one iteration of cerebellum + reactive layer (+ the optional contextual layer). */
+/* The controller that joins the layers: one iteration of cerebellum + reactive layer (+ the optional context). */
 #ifndef DACPAINT_CTRL_H
 #define DACPAINT_CTRL_H
 

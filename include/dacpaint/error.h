@@ -1,4 +1,4 @@
-/* The host's two error conventions: the core's dp_status_t in words, and one error value {file, line, column, message}. */
+/* The host's error conventions: the core's dp_status_t in words, one error value {file, line, column, message}. */
 #ifndef DACPAINT_ERROR_H
 #define DACPAINT_ERROR_H
 
@@ -26,7 +26,7 @@ typedef struct {
     char message[256];
 } dp_error_t;
 
-/* Fills *err (when not NULL) with no position and a printf-formatted message; returns -1 for `return dp_error_set(...)`. */
+/* Fills *err (when not NULL): no position, a printf-formatted message. Returns -1, for `return dp_error_set(...)`. */
 int dp_error_set(dp_error_t *err, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))

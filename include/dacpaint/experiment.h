@@ -6,8 +6,8 @@
 #include <stdint.h>
 
 #include "dacpaint/config.h"
-#include "dacpaint/error.h"
 #include "dacpaint/ctrl.h"
+#include "dacpaint/error.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/status.h"
@@ -40,9 +40,9 @@ typedef struct {
 
 /* What the metrics need to know of a run (dp_config_map_metrics fills it from a config). */
 typedef struct {
-    double area_size[2];       /* m, depth and width of the working area */
-    size_t n_shapes;           /* 1, or 2 when the shape switches */
-    dp_shape_def_t shapes[2];  /* rows with shape_index i are judged against shapes[i] */
+    double area_size[2];      /* m, depth and width of the working area */
+    size_t n_shapes;          /* 1, or 2 when the shape switches */
+    dp_shape_def_t shapes[2]; /* rows with shape_index i are judged against shapes[i] */
 } dp_metrics_def_t;
 
 /*
@@ -73,13 +73,15 @@ typedef struct dp_run dp_run_t;
 /*
  * Configuration-time check of what a run needs beyond dp_config_check: the working area reachable
  * by the arm with a DP_KIN_AREA_MARGIN margin (a sampled check, about 35 ms), and everything
- * dp_run_create checks. 0, or -1 with a one-line reason in err (no position: dp_error_t's message only). Call it once per config.
+ * dp_run_create checks. 0, or -1 with a one-line reason in err (no position: dp_error_t's message only). Call it once
+ * per config.
  */
 int dp_run_check(const dp_config_t *cfg, dp_error_t *err);
 
 /*
- * What a run does with its rows. dp_run_create keeps the whole trace in memory (dp_run_trace); a long run can instead stream it to a CSV file and keep nothing, its memory then flat in
- * its length. Metrics are computed on the fly in every case (dp_run_metrics).
+ * What a run does with its rows. dp_run_create keeps the whole trace in memory (dp_run_trace); a long run can instead
+ * stream it to a CSV file and keep nothing, its memory then flat in its length. Metrics are computed on the fly in
+ * every case (dp_run_metrics).
  */
 typedef struct {
     int keep_trace;         /* 1: every row stays in memory for dp_run_trace (cfg->iterations rows); 0: none */
@@ -100,12 +102,11 @@ typedef enum {
 } dp_run_part_t;
 
 /*
- * NULL with a one-line reason in err (no position: dp_error_t's message only) when the config cannot run (bad shape, home unreachable,
- * controller config refused, ...). It does not repeat dp_run_check's area check: an area that is
- * not reachable everywhere is still safe (the IK reaches the nearest point), only inexact.
- * dp_run_create is dp_run_create_ex with dp_run_opts_default. With a trace_path the file's
- * temporary is opened here (a failure is reported like the others); destroying the run before
- * dp_run_finish removes it.
+ * NULL with a one-line reason in err (no position: dp_error_t's message only) when the config cannot run (bad shape,
+ * home unreachable, controller config refused, ...). It does not repeat dp_run_check's area check: an area that is not
+ * reachable everywhere is still safe (the IK reaches the nearest point), only inexact. dp_run_create is
+ * dp_run_create_ex with dp_run_opts_default. With a trace_path the file's temporary is opened here (a failure is
+ * reported like the others); destroying the run before dp_run_finish removes it.
  */
 dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, dp_error_t *err);
 dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, const dp_run_opts_t *opts,

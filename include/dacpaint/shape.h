@@ -45,12 +45,12 @@ typedef enum {
  */
 typedef struct {
     dp_shape_type_t type;
-    double center[2];                    /* m; square and circle; polygon: mean of the vertices */
-    double radius;                       /* m; circle only */
-    size_t n;                            /* boundary vertices: square 4, polygon n, circle 0 */
+    double center[2];                   /* m; square and circle; polygon: mean of the vertices */
+    double radius;                      /* m; circle only */
+    size_t n;                           /* boundary vertices: square 4, polygon n, circle 0 */
     double v[DP_SHAPE_MAX_VERTICES][2]; /* m; in the order given (either orientation) */
-    double area;                         /* m^2 */
-    double lo[2], hi[2];                 /* m; axis-aligned bounding box */
+    double area;                        /* m^2 */
+    double lo[2], hi[2];                /* m; axis-aligned bounding box */
 } dp_shape_t;
 
 /* Builds *s from a description; on a refusal *s is left zeroed with type as given. */
@@ -75,7 +75,8 @@ double dp_shape_distance(const dp_shape_t *s, const double p[2]);
  * Returns the number of spans m (at most DP_SHAPE_MAX_SPANS, enough for any valid shape).
  */
 #define DP_SHAPE_MAX_SPANS (DP_SHAPE_MAX_VERTICES / 2 + 1)
-size_t dp_shape_row_spans(const dp_shape_t *s, double y, double x0, double dx, long n, long spans[2 * DP_SHAPE_MAX_SPANS]);
+size_t dp_shape_row_spans(const dp_shape_t *s, double y, double x0, double dx, long n,
+                          long spans[2 * DP_SHAPE_MAX_SPANS]);
 double dp_shape_area(const dp_shape_t *s);                           /* m^2 */
 void dp_shape_bbox(const dp_shape_t *s, double lo[2], double hi[2]); /* m */
 

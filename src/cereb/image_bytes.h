@@ -1,4 +1,4 @@
-/* Private to the core: the little-endian byte helpers and the CRC-32 of its saved images (cereb_save.c, context_save.c). */
+/* Private to the core: little-endian byte helpers and CRC-32 of the saved images (cereb_save.c, context_save.c). */
 #ifndef DACPAINT_IMAGE_BYTES_H
 #define DACPAINT_IMAGE_BYTES_H
 

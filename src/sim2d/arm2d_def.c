@@ -1,4 +1,4 @@
-/* The arm's def (defaults, check, messages) and the physics-steps rule: plain C, so config code links them without Box2D. */
+/* The arm's def (defaults, check, messages) and the physics-steps rule: plain C, linked by the config without Box2D. */
 #include "dacpaint/sim2d.h"
 
 #include <math.h>
@@ -51,8 +51,7 @@ dp_arm2d_status_t dp_arm2d_def_check(const dp_arm2d_def_t *def)
 {
     DP_ASSERT(def != NULL);
     for (int i = 0; i < 3; i++) {
-        if (!isfinite(def->links[i]) || !(def->links[i] > 0.0) || !isfinite(def->masses[i]) ||
-            !(def->masses[i] > 0.0))
+        if (!isfinite(def->links[i]) || !(def->links[i] > 0.0) || !isfinite(def->masses[i]) || !(def->masses[i] > 0.0))
             return DP_ARM2D_ERR_GEOMETRY;
     }
     for (int i = 0; i < 3; i++) {
@@ -72,8 +71,8 @@ dp_arm2d_status_t dp_arm2d_def_check(const dp_arm2d_def_t *def)
     }
     if (def->substeps < 1 || def->substeps > DP_ARM2D_MAX_SUBSTEPS)
         return DP_ARM2D_ERR_SUBSTEPS;
-    if (!isfinite(def->period) || !(def->period > 0.0) || def->velocity_iterations < 1 || def->velocity_iterations > 100 || def->position_iterations < 0 ||
-        def->position_iterations > 100)
+    if (!isfinite(def->period) || !(def->period > 0.0) || def->velocity_iterations < 1 ||
+        def->velocity_iterations > 100 || def->position_iterations < 0 || def->position_iterations > 100)
         return DP_ARM2D_ERR_TIMING;
     return DP_ARM2D_OK;
 }
