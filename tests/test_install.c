@@ -153,7 +153,8 @@ static void write_program(const char *path, const char *code, const char *fn)
     CU_ASSERT_FATAL(f != NULL);
     fprintf(f, "/* An outside program built against an installed dacpaint. */\n"
                "#include <stdint.h>\n#include <stdio.h>\n\n"
-               "#include \"dacpaint/cereb.h\"\n#include \"dacpaint/coeffs.h\"\n#include \"dacpaint/config.h\"\n\n"
+               "#include \"dacpaint/cereb.h\"\n#include \"dacpaint/coeffs.h\"\n#include \"dacpaint/config.h\"\n"
+               "#include \"dacpaint/config_map.h\"\n\n"
                "%s\n\nint main(void)\n{\n    return %s(stdout);\n}\n",
                code, fn);
     fclose(f);
