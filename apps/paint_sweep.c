@@ -183,6 +183,16 @@ int main(int argc, char **argv)
         o.paint_sim = paint_sim;
     }
     dp_sweep_plan_t plan = {o.paint_sim, (size_t)o.chunk};
+    if (!o.quiet && !o.gather) {
+        static const char *const methods[] = {"grid", "Latin hypercube", "random", "Sobol"};
+        bool summary = dp_sweep_keep(s) == DP_SWEEP_KEEP_SUMMARY;
+        fprintf(stderr, PROG ": %zu points (%s); each keeps %s (%s)\n", dp_sweep_n_points(s),
+                methods[dp_sweep_method(s)], summary ? "its summary.csv only" : "its summary.csv and traces",
+                dp_sweep_keep_given(s) ? "keep: in the spec"
+                : summary            ? "the default for more than one point; keep: traces to keep them"
+                                     : "the default for one point; keep: summary to drop them");
+    }
+    bool plots = dp_sweep_method(s) == DP_SWEEP_GRID; /* a sample's points are scattered: sweep.csv only */
     if (o.plan) {
         rc = dp_sweep_plan(s, o.out, &plan, why, sizeof why);
         if (rc == 0 && !o.quiet)
@@ -200,10 +210,11 @@ int main(int argc, char **argv)
         }
         if (rc == 0)
             rc = dp_sweep_gather(s, o.out, why, sizeof why);
-        if (rc == 0)
+        if (rc == 0 && plots)
             rc = dp_sweep_plot(s, o.out, why, sizeof why);
         if (rc == 0 && !o.quiet)
-            fprintf(stderr, PROG ": %s/sweep.csv and %s/sweep_*.png\n", o.out, o.out);
+            fprintf(stderr, PROG ": %s/sweep.csv%s%s%s\n", o.out, plots ? " and " : "", plots ? o.out : "",
+                    plots ? "/sweep_*.png" : "");
     }
     if (rc != 0)
         fprintf(stderr, PROG ": %s\n", why);

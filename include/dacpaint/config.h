@@ -125,6 +125,17 @@ typedef struct {
 int dp_config_override(dp_config_t *cfg, const dp_config_override_t *ov, size_t n, const char *file,
                        dp_error_t *err);
 
+/* What a plain numeric key holds, for tools that generate values (paint_sweep's sampled ranges). */
+typedef enum { DP_CONFIG_NUM_INTEGER, DP_CONFIG_NUM_REAL, DP_CONFIG_NUM_BOOL } dp_config_num_kind_t;
+
+/*
+ * The kind and element count (1: a scalar) of the dotted key "section.name" when it is a plain number,
+ * list of numbers or boolean of the file; -1 for any other key (shapes, lists of names, tau_decay ...).
+ */
+int dp_config_numeric_key(const char *key, dp_config_num_kind_t *kind, size_t *count);
+/* Element index of that key in *cfg (a boolean as 0 or 1). 0, or -1 when not such a key or index. */
+int dp_config_number(const dp_config_t *cfg, const char *key, size_t index, double *value);
+
 /* Writes the effective configuration as YAML that dp_config_load_* reads back to the same values. */
 int dp_config_write(const dp_config_t *cfg, FILE *f);
 

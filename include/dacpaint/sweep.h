@@ -12,19 +12,31 @@
 extern "C" {
 #endif
 
-#define DP_SWEEP_MAX_AXES 8
+#define DP_SWEEP_MAX_AXES 16 /* grid axes, or sampled ranges */
+#define DP_SWEEP_MAX_RANGES DP_SWEEP_MAX_AXES
 #define DP_SWEEP_MAX_POINTS 100000
 
 /*
- * A loaded spec (docs/sweep.md): base config, `set` overrides and `axes`, every combination of the
- * axes' values a point, the first axis varying slowest. Every point's merged config has been
- * checked (dp_config_check and dp_run_check) when dp_sweep_load returns it.
+ * A loaded spec (docs/sweep.md): base config, `set` overrides and either `axes`, every combination of
+ * the axes' values a point, the first axis varying slowest, or `sample` over `ranges`, N drawn points.
+ * Every point's merged config has been checked (dp_config_check and dp_run_check) when dp_sweep_load
+ * returns it.
  */
 typedef struct dp_sweep dp_sweep_t;
 
 /* NULL with *err (FILE:LINE:COLUMN and a message naming the point and key where one is at fault). */
 dp_sweep_t *dp_sweep_load(const char *spec_path, dp_error_t *err);
 void dp_sweep_free(dp_sweep_t *s);
+
+/* How the points are made: a grid, or drawn by one of the samplers (docs/sweep.md, "Sampling"). */
+typedef enum { DP_SWEEP_GRID, DP_SWEEP_LHS, DP_SWEEP_RANDOM, DP_SWEEP_SOBOL } dp_sweep_method_t;
+dp_sweep_method_t dp_sweep_method(const dp_sweep_t *s);
+
+/* What a point keeps: its summary.csv only, or its traces as well (`keep:`; default: traces for one point). */
+typedef enum { DP_SWEEP_KEEP_SUMMARY, DP_SWEEP_KEEP_TRACES } dp_sweep_keep_t;
+dp_sweep_keep_t dp_sweep_keep(const dp_sweep_t *s);
+/* true when `keep:` was written in the spec, false when the default was taken. */
+bool dp_sweep_keep_given(const dp_sweep_t *s);
 
 size_t dp_sweep_n_points(const dp_sweep_t *s);
 size_t dp_sweep_n_axes(const dp_sweep_t *s);
@@ -34,7 +46,7 @@ size_t dp_sweep_axis_size(const dp_sweep_t *s, size_t axis);
 const char *dp_sweep_axis_label(const dp_sweep_t *s, size_t axis, size_t value);
 /* true with *x when every value of the axis is a number (the plots then use it as a numeric x axis). */
 bool dp_sweep_axis_number(const dp_sweep_t *s, size_t axis, size_t value, double *x);
-/* Which value of axis the point has. */
+/* Which value of axis the point has (a sampled sweep: the point itself, each point has its own values). */
 size_t dp_sweep_point_value(const dp_sweep_t *s, size_t point, size_t axis);
 const dp_config_t *dp_sweep_point_config(const dp_sweep_t *s, size_t point);
 

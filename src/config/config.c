@@ -357,6 +357,42 @@ static double field_value(const dp_config_t *cfg, const dp_cfg_field_t *f, size_
     }
 }
 
+static const dp_cfg_field_t *numeric_field(const char *key)
+{
+    for (size_t i = 0; i < dp_cfg_n_fields; i++) {
+        const dp_cfg_field_t *f = &dp_cfg_fields[i];
+        size_t ls = strlen(f->section);
+        if (f->name && strncmp(key, f->section, ls) == 0 && key[ls] == '.' && strcmp(key + ls + 1, f->name) == 0)
+            return f->kind == DP_CFG_LONG || f->kind == DP_CFG_ULONG || f->kind == DP_CFG_INT ||
+                           f->kind == DP_CFG_DOUBLE || f->kind == DP_CFG_BOOL
+                       ? f
+                       : NULL;
+    }
+    return NULL;
+}
+
+int dp_config_numeric_key(const char *key, dp_config_num_kind_t *kind, size_t *count)
+{
+    const dp_cfg_field_t *f = numeric_field(key);
+    if (!f)
+        return -1;
+    *kind = f->kind == DP_CFG_DOUBLE ? DP_CONFIG_NUM_REAL : f->kind == DP_CFG_BOOL ? DP_CONFIG_NUM_BOOL : DP_CONFIG_NUM_INTEGER;
+    *count = f->count;
+    return 0;
+}
+
+int dp_config_number(const dp_config_t *cfg, const char *key, size_t index, double *value)
+{
+    const dp_cfg_field_t *f = numeric_field(key);
+    if (!f || index >= f->count)
+        return -1;
+    if (f->kind == DP_CFG_BOOL)
+        *value = ((const bool *)(const void *)((const char *)cfg + f->offset))[index] ? 1.0 : 0.0;
+    else
+        *value = field_value(cfg, f, index);
+    return 0;
+}
+
 /* The shape stays inside the working area: every vertex, or the circle's bounding box. */
 static int shape_inside(const dp_shape_def_t *s, const double half[2], const char *path,
                         const dp_cfg_shape_marks_t *m, dp_cfg_mark_t fallback, dp_cfg_errctx_t *e)

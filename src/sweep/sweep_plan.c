@@ -133,7 +133,7 @@ static void put_quoted(FILE *f, const char *text)
 }
 
 /* The command of a point, as argv (the strings live in bufs: 3 x PATH_CAP + 16). */
-enum { ARGV_N = 10 };
+enum { ARGV_N = 12 };
 static void point_argv(const dp_sweep_t *s, const char *out_abs, const char *paint_sim, size_t p,
                        char bufs[2][PATH_CAP + 16], const char *argv[ARGV_N])
 {
@@ -151,6 +151,11 @@ static void point_argv(const dp_sweep_t *s, const char *out_abs, const char *pai
     argv[7] = "--jobs"; /* the sweep (or GNU parallel, or SLURM) spreads the points: one core each */
     argv[8] = "1";
     argv[9] = NULL;
+    if (s->keep == DP_SWEEP_KEEP_SUMMARY) { /* `keep: summary`: no trace_*.csv (docs/sweep.md) */
+        argv[9] = "--trace";
+        argv[10] = "none";
+        argv[11] = NULL;
+    }
 }
 
 static int write_jobs(const dp_sweep_t *s, const char *out_abs, const char *paint_sim, char *err, size_t err_len)
@@ -171,7 +176,7 @@ static int write_jobs(const dp_sweep_t *s, const char *out_abs, const char *pain
         fputs(" ||", a.f);
         for (int i = 0; argv[i]; i++) {
             fputc(' ', a.f);
-            if (argv[i][0] == '-' || strspn(argv[i], "0123456789") == strlen(argv[i])) /* options, counts */
+            if (argv[i][0] == '-' || strspn(argv[i], "0123456789abcdefghijklmnopqrstuvwxyz") == strlen(argv[i])) /* options, words, counts */
                 fputs(argv[i], a.f);
             else
                 put_quoted(a.f, argv[i]);

@@ -1,5 +1,6 @@
 /* The sweep spec: base, set and axes read with their places in the file; every point merged and checked. */
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -306,43 +307,231 @@ static int read_base(spec_t *S, size_t i, dp_sweep_t *sw)
     return 0;
 }
 
+/* A plain scalar at i read as a number; 0, or -1 after the error naming what. */
+static int number_at(spec_t *S, size_t i, const char *what, double *x)
+{
+    if (!is_scalar(S, i) || S->ev[i].data.scalar.style != YAML_PLAIN_SCALAR_STYLE ||
+        dp_num_parse_double(scalar(S, i), S->ev[i].data.scalar.length, x) != DP_NUM_OK)
+        return fail_at(S, i, "%s: expected a number", what);
+    return 0;
+}
+
+/* sample: {method: lhs|random|sobol, points: N, seed: S} */
+static int read_sample(spec_t *S, size_t i, dp_sweep_t *sw)
+{
+    static const char *const methods[] = {"lhs", "random", "sobol"};
+    static const dp_sweep_method_t method_of[] = {DP_SWEEP_LHS, DP_SWEEP_RANDOM, DP_SWEEP_SOBOL};
+    if (S->ev[i].type != YAML_MAPPING_START_EVENT)
+        return fail_at(S, i, "sample: expected a map {method: lhs|random|sobol, points: N, seed: S}");
+    sw->sample_seed = 1;
+    bool have_method = false;
+    size_t j0 = i + 1;
+    for (size_t j = j0; S->ev[j].type != YAML_MAPPING_END_EVENT; j = skip_node(S, j + 1)) {
+        if (entry_key(S, j0, j, "sample"))
+            return -1;
+        const char *k = scalar(S, j);
+        double x;
+        if (strcmp(k, "method") == 0) {
+            size_t m = 0;
+            while (m < 3 && !(is_scalar(S, j + 1) && strcmp(scalar(S, j + 1), methods[m]) == 0))
+                m++;
+            if (m == 3)
+                return fail_at(S, j + 1, "sample.method: expected lhs, random or sobol");
+            sw->method = method_of[m];
+            have_method = true;
+        } else if (strcmp(k, "points") == 0) {
+            if (number_at(S, j + 1, "sample.points", &x))
+                return -1;
+            if (x != floor(x) || x < 1 || x > DP_SWEEP_MAX_POINTS)
+                return fail_at(S, j + 1, "sample.points: expected a whole number in [1, %d]", DP_SWEEP_MAX_POINTS);
+            sw->n_sample = (size_t)x;
+        } else if (strcmp(k, "seed") == 0) {
+            if (number_at(S, j + 1, "sample.seed", &x))
+                return -1;
+            if (x != floor(x) || x < 0 || x > 4294967295.0)
+                return fail_at(S, j + 1, "sample.seed: expected a whole number in [0, 4294967295]");
+            sw->sample_seed = (uint32_t)x;
+        } else {
+            return fail_at(S, j, "sample: unknown key '%.60s' (method, points or seed)", k);
+        }
+    }
+    if (!have_method || sw->n_sample == 0)
+        return fail_at(S, i, "sample: needs method and points");
+    return 0;
+}
+
+/* ranges: {key: [lo, hi] | [lo, hi, log]}, key a plain numeric config key or one element of a list, key[i]. */
+static int read_ranges(spec_t *S, size_t i, dp_sweep_t *sw)
+{
+    if (S->ev[i].type != YAML_MAPPING_START_EVENT)
+        return fail_at(S, i, "ranges: expected a map of config keys to [lo, hi] or [lo, hi, log]");
+    size_t j0 = i + 1;
+    for (size_t j = j0; S->ev[j].type != YAML_MAPPING_END_EVENT; j = skip_node(S, j + 1)) {
+        if (entry_key(S, j0, j, "ranges"))
+            return -1;
+        if (sw->n_axes == DP_SWEEP_MAX_RANGES)
+            return fail_at(S, j, "ranges: more than %d keys", DP_SWEEP_MAX_RANGES);
+        dp_sweep_axis_t *ax = &sw->axes[sw->n_axes];
+        dp_sweep_range_t *rg = &sw->ranges[sw->n_axes];
+        const char *key = scalar(S, j);
+        snprintf(ax->key, sizeof ax->key, "%s", key);
+        ax->line = S->ev[j].start_mark.line + 1;
+        ax->column = S->ev[j].start_mark.column + 1;
+        const char *br = strchr(key, '[');
+        size_t flen = br ? (size_t)(br - key) : strlen(key);
+        snprintf(rg->field, sizeof rg->field, "%.*s", (int)flen, key);
+        rg->index = -1;
+        if (br) {
+            char *end;
+            long idx = strtol(br + 1, &end, 10);
+            if (end == br + 1 || idx < 0 || strcmp(end, "]") != 0)
+                return fail_at(S, j, "ranges: '%.60s': an element is written key[i], i = 0, 1, ...", key);
+            rg->index = idx;
+        }
+        if (dp_config_numeric_key(rg->field, &rg->kind, &rg->count) != 0)
+            return fail_at(S, j, "ranges: '%.60s' is not a numeric or boolean config key (see docs/config.md)",
+                           rg->field);
+        if (rg->count > 1 && rg->index < 0)
+            return fail_at(S, j, "ranges: '%.60s' is a list of %zu: name one element, %s[0] ... %s[%zu]", rg->field,
+                           rg->count, rg->field, rg->field, rg->count - 1);
+        if (rg->index >= 0 && (size_t)rg->index >= rg->count)
+            return fail_at(S, j, "ranges: '%.60s' has %zu element%s", rg->field, rg->count, rg->count > 1 ? "s" : "");
+        for (size_t k = 0; k < sw->n_axes; k++)
+            if (strcmp(sw->ranges[k].field, rg->field) == 0 && (sw->ranges[k].index == rg->index))
+                return fail_at(S, j, "ranges: '%.60s' is given twice", key);
+        size_t l = j + 1, n = 0;
+        if (S->ev[l].type == YAML_SEQUENCE_START_EVENT)
+            for (size_t m = l + 1; S->ev[m].type != YAML_SEQUENCE_END_EVENT; m = skip_node(S, m))
+                n++;
+        if (S->ev[l].type != YAML_SEQUENCE_START_EVENT || n < 2 || n > 3)
+            return fail_at(S, l, "ranges.%s: expected [lo, hi] or [lo, hi, log]", key);
+        char what[DP_SWEEP_KEY_LEN + 16];
+        snprintf(what, sizeof what, "ranges.%s", key);
+        if (number_at(S, l + 1, what, &rg->lo) || number_at(S, l + 2, what, &rg->hi))
+            return -1;
+        if (n == 3) {
+            if (!is_scalar(S, l + 3) || strcmp(scalar(S, l + 3), "log") != 0)
+                return fail_at(S, l + 3, "%s: the third item can only be log (log-uniform between lo and hi)", what);
+            rg->log = true;
+        }
+        if (!(rg->lo < rg->hi))
+            return fail_at(S, l + 1, "%s: lo must be below hi", what);
+        if (rg->log && !(rg->lo > 0))
+            return fail_at(S, l + 1, "%s: a log range needs lo > 0", what);
+        if (rg->kind == DP_CONFIG_NUM_BOOL && (rg->lo < 0 || rg->hi > 1))
+            return fail_at(S, l + 1, "%s: a boolean key ranges within [0, 1] (0: false, 1: true)", what);
+        if (rg->kind != DP_CONFIG_NUM_REAL && floor(rg->lo + 0.5) >= floor(rg->hi + 0.5) + 1)
+            return fail_at(S, l + 1, "%s: no whole number in the range", what);
+        ax->n = l; /* the event of the range's list (errors on a drawn value point there), until the draw */
+        sw->n_axes++;
+    }
+    if (sw->n_axes == 0)
+        return fail_at(S, i, "ranges: no key");
+    return 0;
+}
+
+/* The drawn points: one value per range and point, as the override text and sweep.csv's label. */
+static int draw_points(spec_t *S, dp_sweep_t *sw)
+{
+    size_t n = sw->n_sample, dims = sw->n_axes;
+    double *u = malloc(n * dims * sizeof *u);
+    if (!u || dp_sweep_unit_points(sw->method, n, dims, sw->sample_seed, u) != 0) {
+        free(u);
+        return fail(S, 0, 0, "out of memory");
+    }
+    int rc = 0;
+    for (size_t d = 0; d < dims && rc == 0; d++) {
+        dp_sweep_axis_t *ax = &sw->axes[d];
+        size_t l = ax->n;
+        ax->n = 0;
+        ax->v = calloc(n, sizeof *ax->v);
+        if (!ax->v) {
+            rc = fail(S, 0, 0, "out of memory");
+            break;
+        }
+        for (size_t p = 0; p < n; p++) {
+            char buf[DP_SWEEP_VALUE_CAP];
+            dp_sweep_range_value(&sw->ranges[d], u[p * dims + d], buf, sizeof buf);
+            dp_sweep_value_t *v = &ax->v[ax->n++];
+            v->label = strdup(buf);
+            if (!v->label) {
+                rc = fail(S, 0, 0, "out of memory");
+                break;
+            }
+            v->ov.key = sw->ranges[d].field;
+            v->ov.value = v->label;
+            v->ov.len = strlen(buf);
+            v->ov.line = S->ev[l].start_mark.line + 1;
+            v->ov.column = S->ev[l].start_mark.column + 1;
+            v->ov.key_line = ax->line;
+            v->ov.key_column = ax->column;
+            v->is_number = sw->ranges[d].kind != DP_CONFIG_NUM_BOOL;
+            v->number = v->is_number ? strtod(buf, NULL) : 0.0;
+        }
+    }
+    free(u);
+    return rc;
+}
+
+/* keep: summary | traces */
+static int read_keep(spec_t *S, size_t i, dp_sweep_t *sw)
+{
+    if (is_scalar(S, i) && strcmp(scalar(S, i), "summary") == 0)
+        sw->keep = DP_SWEEP_KEEP_SUMMARY;
+    else if (is_scalar(S, i) && strcmp(scalar(S, i), "traces") == 0)
+        sw->keep = DP_SWEEP_KEEP_TRACES;
+    else
+        return fail_at(S, i, "keep: expected summary or traces");
+    sw->keep_given = true;
+    return 0;
+}
+
 static int read_spec(spec_t *S, dp_sweep_t *sw)
 {
     /* stream start, document start, root */
     if (S->n < 3 || S->ev[1].type != YAML_DOCUMENT_START_EVENT)
         return fail(S, 1, 1, "the spec is empty (it needs at least axes:)");
     if (S->ev[2].type != YAML_MAPPING_START_EVENT)
-        return fail_at(S, 2, "the spec must be a map (base:, set:, axes:)");
-    size_t i = 3, base_at = 0;
-    unsigned long seen[3] = {0, 0, 0};
-    static const char *const names[3] = {"base", "set", "axes"};
+        return fail_at(S, 2, "the spec must be a map (base:, set:, axes: or sample: and ranges:, keep:)");
+    enum { K_BASE, K_SET, K_AXES, K_SAMPLE, K_RANGES, K_KEEP, K_N };
+    size_t i = 3, at[K_N] = {0};
+    unsigned long seen[K_N] = {0};
+    static const char *const names[K_N] = {"base", "set", "axes", "sample", "ranges", "keep"};
     while (S->ev[i].type != YAML_MAPPING_END_EVENT) {
         if (key_at(S, i, "the spec"))
             return -1;
         int k = 0;
-        while (k < 3 && strcmp(names[k], scalar(S, i)) != 0)
+        while (k < K_N && strcmp(names[k], scalar(S, i)) != 0)
             k++;
-        if (k == 3)
-            return fail_at(S, i, "unknown key '%.60s' (base, set or axes)", scalar(S, i));
+        if (k == K_N)
+            return fail_at(S, i, "unknown key '%.60s' (base, set, axes, sample, ranges or keep)", scalar(S, i));
         if (seen[k])
             return fail(S, S->ev[i].start_mark.line + 1, S->ev[i].start_mark.column + 1,
                         "duplicate key '%s' (first given at line %lu)", names[k], seen[k]);
         seen[k] = S->ev[i].start_mark.line + 1;
-        int rc = 0;
-        if (k == 0)
-            base_at = i + 1;
-        else if (k == 1)
-            rc = read_set(S, i + 1, sw);
-        else
-            rc = read_axes(S, i + 1, sw);
-        if (rc)
-            return -1;
+        at[k] = i;
         i = skip_node(S, i + 1);
     }
     if (S->ev[i + 2].type == YAML_DOCUMENT_START_EVENT)
         return fail_at(S, i + 2, "only one YAML document is allowed, a second one starts here");
+    if (seen[K_AXES] && (seen[K_SAMPLE] || seen[K_RANGES]))
+        return fail_at(S, at[seen[K_SAMPLE] ? K_SAMPLE : K_RANGES],
+                       "a spec is a grid (axes:) or a sample (sample: and ranges:), not both");
+    if (!seen[K_SAMPLE] != !seen[K_RANGES])
+        return fail_at(S, at[seen[K_SAMPLE] ? K_SAMPLE : K_RANGES], "sample: and ranges: go together");
     /* The base first, whatever the order of the keys: set and axes go on top of it. */
-    return base_at ? read_base(S, base_at, sw) : 0;
+    if (seen[K_BASE] && read_base(S, at[K_BASE] + 1, sw))
+        return -1;
+    if ((seen[K_SET] && read_set(S, at[K_SET] + 1, sw)) || (seen[K_AXES] && read_axes(S, at[K_AXES] + 1, sw)) ||
+        (seen[K_KEEP] && read_keep(S, at[K_KEEP] + 1, sw)))
+        return -1;
+    if (seen[K_SAMPLE]) {
+        sw->sample_line = S->ev[at[K_SAMPLE]].start_mark.line + 1;
+        sw->sample_column = S->ev[at[K_SAMPLE]].start_mark.column + 1;
+        if (read_sample(S, at[K_SAMPLE] + 1, sw) || read_ranges(S, at[K_RANGES] + 1, sw) || draw_points(S, sw))
+            return -1;
+    }
+    return 0;
 }
 
 static void describe_point(const dp_sweep_t *sw, size_t p, char *buf, size_t cap)
@@ -355,11 +544,60 @@ static void describe_point(const dp_sweep_t *sw, size_t p, char *buf, size_t cap
         snprintf(buf + len, cap - len, ")");
 }
 
-/* Every point's merged config: base, then set, then the point's value of each axis in order. */
+/* An element of a list key as the config file writes it. */
+static void element_text(const dp_sweep_range_t *rg, double x, char *buf, size_t cap)
+{
+    if (rg->kind == DP_CONFIG_NUM_BOOL)
+        snprintf(buf, cap, "%s", x != 0.0 ? "true" : "false");
+    else
+        snprintf(buf, cap, "%.17g", x);
+}
+
+/*
+ * A sampled point's overrides, one per config key its ranges touch, in the order of the ranges: a
+ * scalar key gets the drawn text; a list key gets the list after base and set with the drawn elements
+ * put in (after_set). text holds the lists (DP_SWEEP_MAX_RANGES rows of DP_SWEEP_LIST_CAP bytes).
+ */
+#define DP_SWEEP_LIST_CAP 1024
+static size_t sample_overrides(const dp_sweep_t *sw, size_t p, const dp_config_t *after_set, dp_config_override_t *ov,
+                               char (*text)[DP_SWEEP_LIST_CAP])
+{
+    size_t n = 0;
+    for (size_t d = 0; d < sw->n_axes; d++) {
+        const dp_sweep_range_t *rg = &sw->ranges[d];
+        bool earlier = false;
+        for (size_t e = 0; e < d; e++)
+            earlier = earlier || (rg->index >= 0 && strcmp(sw->ranges[e].field, rg->field) == 0);
+        if (earlier)
+            continue;
+        ov[n] = sw->axes[d].v[p].ov;
+        if (rg->index >= 0) {
+            size_t len = (size_t)snprintf(text[n], DP_SWEEP_LIST_CAP, "[");
+            for (size_t i = 0; i < rg->count; i++) {
+                char el[DP_SWEEP_VALUE_CAP];
+                double x = 0.0;
+                (void)dp_config_number(after_set, rg->field, i, &x);
+                element_text(rg, x, el, sizeof el);
+                const char *put = el;
+                for (size_t e = d; e < sw->n_axes; e++)
+                    if (sw->ranges[e].index == (long)i && strcmp(sw->ranges[e].field, rg->field) == 0)
+                        put = sw->axes[e].v[p].label;
+                len += (size_t)snprintf(text[n] + len, DP_SWEEP_LIST_CAP - len, "%s%s", i ? ", " : "", put);
+            }
+            snprintf(text[n] + len, DP_SWEEP_LIST_CAP - len, "]");
+            ov[n].value = text[n];
+            ov[n].len = strlen(text[n]);
+        }
+        n++;
+    }
+    return n;
+}
+
+/* Every point's merged config: base, then set, then the point's value of each axis (or range) in order. */
 static int merge_points(dp_sweep_t *sw, dp_error_t *err)
 {
     size_t n = 1;
-    for (size_t a = 0; a < sw->n_axes; a++) {
+    for (size_t a = 0; a < sw->n_axes && sw->method == DP_SWEEP_GRID; a++) {
         if (n > DP_SWEEP_MAX_POINTS / sw->axes[a].n) {
             snprintf(err->file, sizeof err->file, "%.255s", sw->spec);
             err->line = sw->axes[a].line;
@@ -369,28 +607,42 @@ static int merge_points(dp_sweep_t *sw, dp_error_t *err)
         }
         n *= sw->axes[a].n;
     }
+    if (sw->method != DP_SWEEP_GRID)
+        n = sw->n_sample;
     sw->n_points = n;
+    if (!sw->keep_given)
+        sw->keep = n > 1 ? DP_SWEEP_KEEP_SUMMARY : DP_SWEEP_KEEP_TRACES;
     sw->id_width = 4;
     for (size_t m = n - 1, d = 1; m >= 10; m /= 10)
         if (++d > (size_t)sw->id_width)
             sw->id_width = (int)d;
     sw->points = malloc(n * sizeof *sw->points);
     dp_config_override_t *ov = malloc((sw->n_set + sw->n_axes) * sizeof *ov + 1);
-    if (!sw->points || !ov) {
+    char(*text)[DP_SWEEP_LIST_CAP] = malloc(DP_SWEEP_MAX_RANGES * sizeof *text);
+    if (!sw->points || !ov || !text) {
         free(ov);
+        free(text);
         snprintf(err->message, sizeof err->message, "out of memory");
         return -1;
     }
     for (size_t i = 0; i < sw->n_set; i++)
         ov[i] = sw->set[i].ov;
+    /* The lists a range puts elements into keep their other elements from base and set (an error there shows at point 0). */
+    dp_config_t after_set = sw->base;
+    if (sw->method != DP_SWEEP_GRID && dp_config_override(&after_set, ov, sw->n_set, sw->spec, err) != 0)
+        after_set = sw->base;
     int rc = 0;
     for (size_t p = 0; p < n && rc == 0; p++) {
-        for (size_t a = 0; a < sw->n_axes; a++)
-            ov[sw->n_set + a] = sw->axes[a].v[dp_sweep_point_value(sw, p, a)].ov;
+        size_t n_ov = sw->n_axes;
+        if (sw->method == DP_SWEEP_GRID)
+            for (size_t a = 0; a < sw->n_axes; a++)
+                ov[sw->n_set + a] = sw->axes[a].v[dp_sweep_point_value(sw, p, a)].ov;
+        else
+            n_ov = sample_overrides(sw, p, &after_set, ov + sw->n_set, text);
         sw->points[p] = sw->base;
         char where[200], msg[256];
         describe_point(sw, p, where, sizeof where);
-        if (dp_config_override(&sw->points[p], ov, sw->n_set + sw->n_axes, sw->spec, err) != 0) {
+        if (dp_config_override(&sw->points[p], ov, sw->n_set + n_ov, sw->spec, err) != 0) {
             snprintf(msg, sizeof msg, "%s", err->message);
             snprintf(err->message, sizeof err->message, "%.120s: %.130s", where, msg);
             rc = -1;
@@ -408,6 +660,7 @@ static int merge_points(dp_sweep_t *sw, dp_error_t *err)
         }
     }
     free(ov);
+    free(text);
     return rc;
 }
 
@@ -458,6 +711,9 @@ dp_sweep_t *dp_sweep_load(const char *spec_path, dp_error_t *err)
             rc = read_events(&S);
             if (rc == 0)
                 rc = read_spec(&S, sw);
+            /* Inside the C locale: a sampled point's lists are written with '.' decimals. */
+            if (rc == 0)
+                rc = merge_points(sw, err);
             dp_num_locale_leave(&guard);
         }
     }
@@ -465,8 +721,6 @@ dp_sweep_t *dp_sweep_load(const char *spec_path, dp_error_t *err)
         yaml_event_delete(&S.ev[i]);
     free(S.ev);
     free(S.line_start);
-    if (rc == 0)
-        rc = merge_points(sw, err);
     if (rc != 0) {
         dp_sweep_free(sw);
         return NULL;
@@ -488,6 +742,21 @@ void dp_sweep_free(dp_sweep_t *sw)
     free(sw->points);
     free(sw->text);
     free(sw);
+}
+
+dp_sweep_method_t dp_sweep_method(const dp_sweep_t *s)
+{
+    return s->method;
+}
+
+dp_sweep_keep_t dp_sweep_keep(const dp_sweep_t *s)
+{
+    return s->keep;
+}
+
+bool dp_sweep_keep_given(const dp_sweep_t *s)
+{
+    return s->keep_given;
 }
 
 size_t dp_sweep_n_points(const dp_sweep_t *s)
@@ -527,6 +796,8 @@ bool dp_sweep_axis_number(const dp_sweep_t *s, size_t axis, size_t value, double
 
 size_t dp_sweep_point_value(const dp_sweep_t *s, size_t point, size_t axis)
 {
+    if (s->method != DP_SWEEP_GRID)
+        return point;
     /* Row-major: the last axis varies fastest. */
     size_t stride = 1;
     for (size_t a = s->n_axes; a-- > axis + 1;)
