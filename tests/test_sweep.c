@@ -7,6 +7,7 @@
 #include "support/tmpdir.h"
 
 #include <CUnit/CUnit.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -228,6 +229,21 @@ static void test_spec_errors(void)
         {"", 1, 1, "empty"},
         {"[1, 2]\n", 1, 1, "must be a map"},
         {"axes:\n  cerebellum.k_noi: *x\n", 2, 21, "aliases"},
+        {"keep: all\n", 1, 7, "keep: expected summary or traces"},
+        {"axes: {cerebellum.k_noi: [0.1]}\nsample: {method: lhs, points: 4}\nranges: {cerebellum.eta: [0, 1]}\n", 2, 1,
+         "a grid (axes:) or a sample"},
+        {"sample: {method: lhs, points: 4}\n", 1, 1, "sample: and ranges: go together"},
+        {"sample: {method: halton, points: 4}\nranges: {cerebellum.eta: [0, 0.1]}\n", 1, 18, "lhs, random or sobol"},
+        {"sample: {method: lhs, points: 2.5}\nranges: {cerebellum.eta: [0, 0.1]}\n", 1, 31, "whole number"},
+        {"sample: {method: lhs, points: 4}\nranges:\n  shape.size: [0.05, 0.1]\n", 3, 3, "not a numeric"},
+        {"sample: {method: lhs, points: 4}\nranges:\n  teacher.delay_on: [0.1, 0.5]\n", 3, 3, "name one element"},
+        {"sample: {method: lhs, points: 4}\nranges:\n  teacher.delay_on[2]: [0.1, 0.5]\n", 3, 3, "has 2 elements"},
+        {"sample: {method: lhs, points: 4}\nranges:\n  cerebellum.eta: [0, 0.1, log]\n", 3, 20, "log range needs lo > 0"},
+        {"sample: {method: lhs, points: 4}\nranges:\n  cerebellum.eta: [0.1, 0.01]\n", 3, 20, "lo must be below hi"},
+        {"sample: {method: lhs, points: 4}\nranges:\n  cerebellum.eta: [0.01, 0.1, lin]\n", 3, 31, "only be log"},
+        /* A drawn value out of the key's own range: the point, its drawn value, at the range. */
+        {"sample: {method: sobol, points: 4, seed: 3}\nranges:\n  cerebellum.k_noi: [1.0, 3.0]\n", 3, 21,
+         "cerebellum.k_noi="},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         dp_error_t err;
@@ -276,7 +292,7 @@ static void test_run_equals_paint_sim(void)
     snprintf(out, sizeof out, "%s/run", tmp);
     dp_error_t err;
     dp_sweep_t *s = load_spec("run.yaml",
-                              "set:\n  experiment: {iterations: 150, runs: 2, seed: 7}\n"
+                              "keep: traces\nset:\n  experiment: {iterations: 150, runs: 2, seed: 7}\n"
                               "axes:\n  cerebellum.k_noi: [0.0, 0.9]\n  cerebellum.eta: [0.002, 0.01]\n",
                               &err);
     CU_ASSERT_PTR_NOT_NULL_FATAL(s);
@@ -425,10 +441,13 @@ static void test_plan_files(void)
         n++;
         CU_ASSERT(strncmp(line, "test -f '/", 10) == 0);
         CU_ASSERT(strstr(line, "/paint_sim' --config '/") != NULL);
-        CU_ASSERT(strstr(line, " --no-render --quiet --jobs 1\n") != NULL);
+        /* More than one point: summaries only by default. */
+        CU_ASSERT(strstr(line, " --no-render --quiet --jobs 1 --trace none\n") != NULL);
     }
     fclose(f);
     CU_ASSERT_EQUAL(n, 5);
+    CU_ASSERT_EQUAL(dp_sweep_keep(s), DP_SWEEP_KEEP_SUMMARY);
+    CU_ASSERT(!dp_sweep_keep_given(s));
     snprintf(path, sizeof path, "%s/slurm.sh", out);
     f = fopen(path, "r");
     CU_ASSERT_PTR_NOT_NULL_FATAL(f);
@@ -448,6 +467,182 @@ static void test_plan_files(void)
     dp_sweep_free(s);
 }
 
+
+/* ---- sampling ---- */
+
+static double label_number(const dp_sweep_t *s, size_t axis, size_t point)
+{
+    return strtod(dp_sweep_axis_label(s, axis, dp_sweep_point_value(s, point, axis)), NULL);
+}
+
+/* Each of the n equal strata of [0, 1) holds exactly one of the n values t[p]. */
+static bool stratified(const double *t, size_t n)
+{
+    int hit[256] = {0};
+    for (size_t p = 0; p < n; p++) {
+        if (!(t[p] >= 0 && t[p] < 1))
+            return false;
+        hit[(size_t)(t[p] * (double)n)]++;
+    }
+    for (size_t k = 0; k < n; k++)
+        if (hit[k] != 1)
+            return false;
+    return true;
+}
+
+#define SAMPLE_SPEC(method, points, seed)                                                                              \
+    "set:\n  teacher.delay_on: [0.4, 0.07]\n"                                                                         \
+    "sample: {method: " method ", points: " points ", seed: " seed "}\n"                                              \
+    "ranges:\n"                                                                                                        \
+    "  cerebellum.k_noi: [0.1, 1.5]\n"                                                                                 \
+    "  cerebellum.eta: [0.0005, 0.05, log]\n"                                                                          \
+    "  cerebellum.replicas: [2, 9]\n"                                                                                  \
+    "  teacher.commit: [0, 1]\n"                                                                                       \
+    "  teacher.delay_on[0]: [0.1, 0.5]\n"
+
+static void test_sample_lhs(void)
+{
+    dp_error_t err;
+    dp_sweep_t *s = load_spec("lhs.yaml", SAMPLE_SPEC("lhs", "16", "11"), &err);
+    if (!s)
+        fprintf(stderr, "\n  %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(s);
+    CU_ASSERT_EQUAL(dp_sweep_method(s), DP_SWEEP_LHS);
+    CU_ASSERT_EQUAL_FATAL(dp_sweep_n_points(s), 16);
+    CU_ASSERT_EQUAL_FATAL(dp_sweep_n_axes(s), 5);
+    CU_ASSERT_STRING_EQUAL(dp_sweep_axis_key(s, 4), "teacher.delay_on[0]");
+    double lin[16], lg[16], dl[16];
+    int per_integer[10] = {0}, trues = 0;
+    for (size_t p = 0; p < 16; p++) {
+        const dp_config_t *c = dp_sweep_point_config(s, p);
+        double k = label_number(s, 0, p), eta = label_number(s, 1, p), r = label_number(s, 2, p);
+        /* The merged config holds the drawn values. */
+        CU_ASSERT_EQUAL(c->k_noi, k);
+        CU_ASSERT_EQUAL(c->eta, eta);
+        CU_ASSERT_EQUAL(c->replicas, (int)r);
+        CU_ASSERT_EQUAL(c->delay_on[0], label_number(s, 4, p));
+        CU_ASSERT_EQUAL(c->delay_on[1], 0.07); /* the element not sampled keeps set's value */
+        CU_ASSERT(k >= 0.1 && k <= 1.5 && eta >= 0.0005 && eta <= 0.05);
+        /* An integer key gets integers, each of 2..9 equally often (16 strata over 8 cells: twice). */
+        CU_ASSERT(r == (double)(int)r && r >= 2 && r <= 9);
+        if (r >= 2 && r <= 9)
+            per_integer[(int)r]++;
+        const char *b = dp_sweep_axis_label(s, 3, p);
+        CU_ASSERT(strcmp(b, "true") == 0 || strcmp(b, "false") == 0);
+        trues += strcmp(b, "true") == 0;
+        CU_ASSERT_EQUAL(c->teacher_commit, strcmp(b, "true") == 0);
+        /* Every dimension's marginal is stratified: linear in k_noi and delay_on[0], in log for eta. */
+        lin[p] = (k - 0.1) / 1.4;
+        lg[p] = log(eta / 0.0005) / log(100.0);
+        dl[p] = (label_number(s, 4, p) - 0.1) / 0.4;
+    }
+    CU_ASSERT(stratified(lin, 16));
+    CU_ASSERT(stratified(lg, 16));
+    CU_ASSERT(stratified(dl, 16));
+    for (int r = 2; r <= 9; r++)
+        CU_ASSERT_EQUAL(per_integer[r], 2);
+    CU_ASSERT_EQUAL(trues, 8);
+
+    /* Reproducible from the seed: the same labels again; another seed, other points. */
+    dp_sweep_t *again = load_spec("lhs.yaml", SAMPLE_SPEC("lhs", "16", "11"), &err);
+    dp_sweep_t *other = load_spec("lhs.yaml", SAMPLE_SPEC("lhs", "16", "12"), &err);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(again);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(other);
+    int same = 0, differ = 0;
+    for (size_t p = 0; p < 16; p++)
+        for (size_t a = 0; a < 5; a++) {
+            same += strcmp(dp_sweep_axis_label(s, a, p), dp_sweep_axis_label(again, a, p)) == 0;
+            differ += strcmp(dp_sweep_axis_label(s, a, p), dp_sweep_axis_label(other, a, p)) != 0;
+        }
+    CU_ASSERT_EQUAL(same, 80);
+    CU_ASSERT(differ > 40);
+    /* The values of seed 11 themselves (PCG32 and the transform are integer and IEEE arithmetic: any machine). */
+    CU_ASSERT_STRING_EQUAL(dp_sweep_axis_label(s, 0, 0), "0.52474");
+    CU_ASSERT_STRING_EQUAL(dp_sweep_axis_label(s, 1, 0), "0.00757702");
+    CU_ASSERT_STRING_EQUAL(dp_sweep_axis_label(s, 4, 15), "0.300276");
+    dp_sweep_free(again);
+    dp_sweep_free(other);
+    dp_sweep_free(s);
+}
+
+static void test_sample_sobol_random(void)
+{
+    dp_error_t err;
+    dp_sweep_t *s = load_spec("sobol.yaml", SAMPLE_SPEC("sobol", "32", "5"), &err);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(s);
+    CU_ASSERT_EQUAL(dp_sweep_method(s), DP_SWEEP_SOBOL);
+    /* Sobol: the first 2^k points fall one in each of 2^k equal intervals of every dimension. */
+    double lin[32], lg[32], dl[32];
+    for (size_t p = 0; p < 32; p++) {
+        lin[p] = (label_number(s, 0, p) - 0.1) / 1.4;
+        lg[p] = log(label_number(s, 1, p) / 0.0005) / log(100.0);
+        dl[p] = (label_number(s, 4, p) - 0.1) / 0.4;
+    }
+    CU_ASSERT(stratified(lin, 32) && stratified(lin, 16) && stratified(lin, 8));
+    CU_ASSERT(stratified(lg, 32) && stratified(lg, 4));
+    CU_ASSERT(stratified(dl, 32) && stratified(dl, 16));
+    /* The first two dimensions together are a (0, 5, 2)-net: every box 2^-a by 2^-(5-a) holds one point. */
+    for (int a = 0; a <= 5; a++) {
+        int box[32] = {0};
+        bool one_each = true;
+        for (size_t p = 0; p < 32; p++)
+            box[(int)(lin[p] * (1 << a)) * (1 << (5 - a)) + (int)(lg[p] * (1 << (5 - a)))]++;
+        for (int b = 0; b < 32; b++)
+            one_each = one_each && box[b] == 1;
+        CU_ASSERT(one_each);
+    }
+    dp_sweep_free(s);
+
+    s = load_spec("random.yaml", SAMPLE_SPEC("random", "200", "5"), &err);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(s);
+    CU_ASSERT_EQUAL(dp_sweep_method(s), DP_SWEEP_RANDOM);
+    int below_mid = 0, below_gmean = 0;
+    for (size_t p = 0; p < 200; p++) {
+        double k = label_number(s, 0, p), eta = label_number(s, 1, p);
+        CU_ASSERT(k >= 0.1 && k <= 1.5 && eta >= 0.0005 && eta <= 0.05);
+        below_mid += k < 0.8;
+        below_gmean += eta < 0.005; /* log-uniform: half below the geometric mean, 0.5 % below the arithmetic */
+    }
+    CU_ASSERT(below_mid > 70 && below_mid < 130);
+    CU_ASSERT(below_gmean > 70 && below_gmean < 130);
+    dp_sweep_free(s);
+}
+
+/* A sampled sweep runs and gathers as a grid does: sweep.csv has the drawn values; summaries only. */
+static void test_sample_run(void)
+{
+    char paint_sim[512], out[512], path[700], why[1024];
+    snprintf(paint_sim, sizeof paint_sim, "%s/paint_sim", dp_test_bin());
+    snprintf(out, sizeof out, "%s/sampled", tmp);
+    dp_error_t err;
+    dp_sweep_t *s = load_spec("sampled.yaml",
+                              "set: {experiment: {iterations: 60, runs: 1}}\n"
+                              "sample: {method: lhs, points: 3, seed: 2}\n"
+                              "ranges: {cerebellum.k_noi: [0.1, 1.0], cerebellum.replicas: [3, 8]}\n",
+                              &err);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(s);
+    dp_sweep_plan_t plan = {paint_sim, 0};
+    dp_sweep_run_t run = {2, NULL, NULL, NULL};
+    CU_ASSERT_EQUAL_FATAL(dp_sweep_run_local(s, out, &plan, &run, why, sizeof why), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_sweep_gather(s, out, why, sizeof why), 0);
+    dp_sweep_point_dir(s, out, 1, path, sizeof path);
+    strcat(path, "/trace_adaptive_0.csv");
+    CU_ASSERT(access(path, F_OK) != 0); /* keep: summary by default */
+    snprintf(path, sizeof path, "%s/sweep.csv", out);
+    FILE *f = fopen(path, "r");
+    CU_ASSERT_PTR_NOT_NULL_FATAL(f);
+    char line[1024], want[256];
+    CU_ASSERT_PTR_NOT_NULL(fgets(line, sizeof line, f));
+    CU_ASSERT(strncmp(line, "point,cerebellum.k_noi,cerebellum.replicas,condition,", 53) == 0);
+    int found = 0;
+    snprintf(want, sizeof want, "2,%s,%s,", dp_sweep_axis_label(s, 0, 2), dp_sweep_axis_label(s, 1, 2));
+    while (fgets(line, sizeof line, f))
+        found += strncmp(line, want, strlen(want)) == 0;
+    fclose(f);
+    CU_ASSERT_EQUAL(found, 2); /* two conditions, one run */
+    dp_sweep_free(s);
+}
+
 int main(void)
 {
     if (CU_initialize_registry() != CUE_SUCCESS)
@@ -461,5 +656,8 @@ int main(void)
     CU_add_test(s, "plan: jobs.txt, slurm.sh, the points' configs", test_plan_files);
     CU_add_test(s, "a point == paint_sim; rerun does no work; interrupted sweep finishes", test_run_equals_paint_sim);
     CU_add_test(s, "a stopped sweep ends its points and finishes on the next run", test_stop);
+    CU_add_test(s, "sample lhs: within ranges, stratified marginals, integers, log, reproducible", test_sample_lhs);
+    CU_add_test(s, "sample sobol and random: stratified, within ranges, log-uniform", test_sample_sobol_random);
+    CU_add_test(s, "a sampled sweep runs and gathers the drawn values", test_sample_run);
     return dp_cu_run();
 }
