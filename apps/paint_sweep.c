@@ -168,7 +168,8 @@ int main(int argc, char **argv)
     if (rc)
         return rc;
     dp_error_t err;
-    dp_sweep_t *s = dp_sweep_load(o.spec, &err);
+    /* A gather reads what the plan checked: the run checks (the reachable area, ~0.5 ms a point) are not redone. */
+    dp_sweep_t *s = dp_sweep_load_ex(o.spec, o.gather ? DP_SWEEP_LOAD_UNCHECKED : 0, &err);
     if (!s) {
         dp_error_print(stderr, PROG, &err);
         return 2;

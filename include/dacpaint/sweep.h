@@ -26,6 +26,12 @@ typedef struct dp_sweep dp_sweep_t;
 
 /* NULL with *err (FILE:LINE:COLUMN and a message naming the point and key where one is at fault). */
 dp_sweep_t *dp_sweep_load(const char *spec_path, dp_error_t *err);
+/*
+ * dp_sweep_load with flags. DP_SWEEP_LOAD_UNCHECKED: the points are merged and dp_config_check-ed but
+ * not dp_run_check-ed (what --gather of a planned sweep needs: its points were checked at plan time).
+ */
+#define DP_SWEEP_LOAD_UNCHECKED 1u
+dp_sweep_t *dp_sweep_load_ex(const char *spec_path, unsigned flags, dp_error_t *err);
 void dp_sweep_free(dp_sweep_t *s);
 
 /* How the points are made: a grid, or drawn by one of the samplers (docs/sweep.md, "Sampling"). */

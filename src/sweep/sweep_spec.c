@@ -7,6 +7,7 @@
 #include <string.h>
 #include <yaml.h>
 
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/file_read.h"
 #include "dacpaint/num.h"
@@ -593,9 +594,45 @@ static size_t sample_overrides(const dp_sweep_t *sw, size_t p, const dp_config_t
     return n;
 }
 
-/* Every point's merged config: base, then set, then the point's value of each axis (or range) in order. */
-static int merge_points(dp_sweep_t *sw, dp_error_t *err)
+/* The last arm and working area found reachable: most sweeps never change them, and their check is 96 % of a load. */
+typedef struct {
+    bool valid;
+    dp_kin_arm_t kin;
+    double origin[2], size[2];
+} area_memo_t;
+
+/* dp_run_check, without its area check when the arm and area are those already found reachable. */
+static int check_run(const dp_config_t *c, area_memo_t *memo, dp_error_t *err)
 {
+    dp_kin_arm_t kin;
+    memset(&kin, 0, sizeof kin);
+    bool mapped = dp_config_map_kin(c, &kin) == DP_OK;
+    if (mapped && memo->valid && memcmp(&kin, &memo->kin, sizeof kin) == 0 &&
+        memcmp(c->ws_origin, memo->origin, sizeof memo->origin) == 0 &&
+        memcmp(c->ws_size, memo->size, sizeof memo->size) == 0) {
+        dp_run_opts_t o;
+        dp_run_opts_default(&o);
+        o.keep_trace = 0;
+        dp_run_t *r = dp_run_create_ex(c, DP_COND_ADAPTIVE, (uint32_t)c->seed, &o, err);
+        dp_run_destroy(r);
+        return r ? 0 : -1;
+    }
+    if (dp_run_check(c, err) != 0)
+        return -1;
+    if (mapped) {
+        memo->valid = true;
+        memo->kin = kin;
+        memcpy(memo->origin, c->ws_origin, sizeof memo->origin);
+        memcpy(memo->size, c->ws_size, sizeof memo->size);
+    }
+    return 0;
+}
+
+/* Every point's merged config: base, then set, then the point's value of each axis (or range) in order. */
+static int merge_points(dp_sweep_t *sw, bool check, dp_error_t *err)
+{
+    area_memo_t memo;
+    memset(&memo, 0, sizeof memo);
     size_t n = 1;
     for (size_t a = 0; a < sw->n_axes && sw->method == DP_SWEEP_GRID; a++) {
         if (n > DP_SWEEP_MAX_POINTS / sw->axes[a].n) {
@@ -649,7 +686,7 @@ static int merge_points(dp_sweep_t *sw, dp_error_t *err)
             break;
         }
         /* What a run needs beyond the config's own checks (a reachable area, ...): before any run. */
-        if (dp_run_check(&sw->points[p], err) != 0) {
+        if (check && check_run(&sw->points[p], &memo, err) != 0) {
             snprintf(msg, sizeof msg, "%s", err->message);
             snprintf(err->file, sizeof err->file, "%.255s", sw->spec);
             const dp_sweep_value_t *v = sw->n_axes ? &sw->axes[0].v[dp_sweep_point_value(sw, p, 0)] : NULL;
@@ -677,6 +714,11 @@ static int read_whole_file(const char *path, char **text, size_t *len, dp_error_
 }
 
 dp_sweep_t *dp_sweep_load(const char *spec_path, dp_error_t *err)
+{
+    return dp_sweep_load_ex(spec_path, 0, err);
+}
+
+dp_sweep_t *dp_sweep_load_ex(const char *spec_path, unsigned flags, dp_error_t *err)
 {
     dp_error_t scratch;
     if (!err)
@@ -713,7 +755,7 @@ dp_sweep_t *dp_sweep_load(const char *spec_path, dp_error_t *err)
                 rc = read_spec(&S, sw);
             /* Inside the C locale: a sampled point's lists are written with '.' decimals. */
             if (rc == 0)
-                rc = merge_points(sw, err);
+                rc = merge_points(sw, !(flags & DP_SWEEP_LOAD_UNCHECKED), err);
             dp_num_locale_leave(&guard);
         }
     }
