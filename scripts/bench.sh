@@ -91,3 +91,9 @@ fi
 if [ -f build/cross/bench/manifest ]; then
   sh scripts/cross_bench.sh
 fi
+
+# ---- Sweeps that scale (issue #22.4; docs/sweep.md, "At scale") ----
+# A 10^5-point synthetic sweep folder gathered (time, peak memory), and a point's cost beyond its runs.
+if [ -x "$BUILD/bin/paint_sweep" ] && [ -x "$BUILD/bin/paint_sim" ]; then
+  sh scripts/sweep_scale.sh "$BUILD/bin"
+fi
