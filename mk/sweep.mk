@@ -5,3 +5,10 @@ test-sweep-engines: $(BUILD)/bin/paint_sweep $(BUILD)/bin/paint_sim
 .PHONY: test-sweep-engines
 
 test-all: test-sweep-engines
+
+# scripts/sweep_rank.py (ranking points by target statistics of the pooled widths): a few seconds.
+test-sweep-rank:
+	$(Q)/usr/bin/python3 tests/test_sweep_rank.py
+.PHONY: test-sweep-rank
+
+test-all: test-sweep-rank
