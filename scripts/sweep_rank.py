@@ -9,7 +9,8 @@ mean and standard deviation come exactly from each run's us_episodes, us_width_m
   COND.width_mean, COND.width_std, COND.width_cv  pooled widths (iterations), cv = std / mean
   COND.<column>                                  mean over runs of any numeric summary.csv column
   width_ratio      reactive.width_mean / adaptive.width_mean
-  feedback_ratio   adaptive.us_frac / reactive.us_frac (the share of iterations with feedback, Fig. 4)
+  feedback_ratio   adaptive.us_frac_last / reactive.us_frac_last (feedback in the runs' last third, Fig. 4)
+  first_anticipation  median over the adaptive runs of first_anticipation (none when a run has none)
 Distance: the sum over targets of ((stat - value) / scale)^2, scale defaulting to |value|; a point lacking
 a statistic (no episodes) is placed last. Writes CSV, best first: rank, point, the swept columns, distance,
 then every statistic named by a target.
@@ -54,8 +55,12 @@ def point_stats(by_cond):
             st.setdefault(cond + "." + col, sum(vals) / len(vals))
     rm, am = st.get("reactive.width_mean"), st.get("adaptive.width_mean")
     st["width_ratio"] = rm / am if rm and am else None
-    ru, au = st.get("reactive.us_frac"), st.get("adaptive.us_frac")
+    ru, au = st.get("reactive.us_frac_last"), st.get("adaptive.us_frac_last")
     st["feedback_ratio"] = au / ru if ru and au is not None else None
+    firsts = sorted(int(float(r["first_anticipation"])) for r in by_cond.get("adaptive", []))
+    ok = firsts and firsts[0] >= 0
+    st["first_anticipation"] = (firsts[len(firsts) // 2] if len(firsts) % 2 else
+                                (firsts[len(firsts) // 2 - 1] + firsts[len(firsts) // 2]) / 2) if ok else None
     return st
 
 

@@ -4,14 +4,14 @@ import csv, io, math, os, subprocess, sys, tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RANK = os.path.join(HERE, "..", "scripts", "sweep_rank.py")
-HEAD = "point,cerebellum.k_noi,condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac\n"
+HEAD = "point,cerebellum.k_noi,condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac_last,first_anticipation\n"
 
 
 def run_row(point, k, cond, run, widths, us_frac):
     n = len(widths)
     m = sum(widths) / n
     sd = math.sqrt(sum((w - m) ** 2 for w in widths) / (n - 1)) if n > 1 else 0.0
-    return "%d,%s,%s,%d,1,100,%d,%.6f,%.6f,%s\n" % (point, k, cond, run, n, m, sd, us_frac)
+    return "%d,%s,%s,%d,1,100,%d,%.6f,%.6f,%s,%d\n" % (point, k, cond, run, n, m, sd, us_frac, 100 + 10 * run)
 
 
 def main():
@@ -28,8 +28,9 @@ def main():
             # Point 1: reactive 40 everywhere, adaptive 14: the target itself.
             f.write(run_row(1, "0.9", "reactive", 0, [40, 40], 0.2))
             f.write(run_row(1, "0.9", "adaptive", 0, [14, 14], 0.05))
+            f.write(run_row(1, "0.9", "adaptive", 1, [14], 0.05))
         out = subprocess.run([sys.executable, RANK, path, "reactive.width_mean=40", "adaptive.width_mean=14",
-                              "reactive.width_std=0/1", "width_ratio=2.857", "feedback_ratio=0.25"],
+                              "reactive.width_std=0/1", "width_ratio=2.857", "feedback_ratio=0.25", "first_anticipation=105"],
                              check=True, capture_output=True, text=True).stdout
         rows = list(csv.DictReader(io.StringIO(out)))
 
@@ -46,6 +47,7 @@ def main():
         check("width_ratio 25/12", abs(float(p0["width_ratio"]) - 25 / 12) < 1e-4)
         check("feedback_ratio 0.1/0.2", abs(float(p0["feedback_ratio"]) - 0.5) < 1e-6)
         check("point 1 distance ~ 0", float(rows[0]["distance"]) < 1e-6)
+        check("first_anticipation: the adaptive runs' median (100, 110)", float(p0["first_anticipation"]) == 105)
         check("the swept column is kept", rows[0]["cerebellum.k_noi"] == "0.9")
     print("sweep_rank: %s" % ("FAILED" if fails else "ok"))
     return 1 if fails else 0
