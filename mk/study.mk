@@ -11,3 +11,11 @@ study-speed: $(BUILD)/bin/paint_sim
 	$(Q)mkdir -p $(BUILD)/study-speed docs/img
 	$(Q)nice -n 10 /usr/bin/python3 scripts/study_speed.py $(BUILD)/bin $(BUILD)/study-speed docs/comparison.md \
 	  docs/img/study_speed.svg
+
+# make study-fit: the teacher fitted to Figs. 3 and 4 by a Latin hypercube search (issue #26; configs/paper_fit.yaml,
+# docs/comparison.md's study-fit block). 96 points x 8 runs of 3000 iterations: about a minute of CPU.
+.PHONY: study-fit
+study-fit: $(BUILD)/bin/paint_sim $(BUILD)/bin/paint_sweep
+	$(Q)rm -rf $(BUILD)/study-fit && mkdir -p $(BUILD)/study-fit
+	$(Q)nice -n 10 /usr/bin/python3 scripts/study_fit.py $(BUILD)/bin $(BUILD)/study-fit docs/comparison.md \
+	  configs/paper_fit.yaml
