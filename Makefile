@@ -29,10 +29,13 @@ CXX := g++
 endif
 
 # Packages first: every goal but clean and format needs them, and the pkg-config flags below are read
-# when this file is parsed, so the check runs here (once; sub-makes inherit DP_DEPS_CHECKED).
+# when this file is parsed, so the check runs here (once; sub-makes inherit DP_DEPS_CHECKED). A run (make,
+# make all, make run, make results) needs only the run set; every other goal the test set too (scripts/deps.sh).
+DP_RUN_GOALS := all run results
 ifeq ($(filter-out clean format deps,$(MAKECMDGOALS))$(if $(MAKECMDGOALS),,all),)
 else ifndef DP_DEPS_CHECKED
-DP_DEPS_STATUS := $(shell sh scripts/deps.sh >&2; echo $$?)
+DP_DEPS_SET := $(if $(filter-out $(DP_RUN_GOALS),$(MAKECMDGOALS)),test,run)
+DP_DEPS_STATUS := $(shell sh scripts/deps.sh $(DP_DEPS_SET) >&2; echo $$?)
 ifneq ($(DP_DEPS_STATUS),0)
 $(error dacpaint: the packages above are missing)
 endif
@@ -59,6 +62,9 @@ obj = $(patsubst %,$(BUILD)/obj/%.o,$(basename $(1)))
 CORE_OBJS := $(call obj,$(CORE_SRCS))
 HOST_OBJS := $(call obj,$(HOST_SRCS))
 SUPP_OBJS := $(call obj,$(SUPP_SRCS))
+APP_OBJS  := $(call obj,$(APP_SRCS))
+TEST_OBJS := $(call obj,$(TEST_SRCS))
+BENCH_OBJS := $(call obj,$(BENCH_SRCS))
 APPS      := $(patsubst apps/%.c,$(BUILD)/bin/%,$(APP_SRCS))
 TESTS     := $(patsubst tests/%,$(BUILD)/tests/%,$(basename $(TEST_SRCS)))
 BENCHES   := $(patsubst bench/%,$(BUILD)/bench/%,$(basename $(BENCH_SRCS)))
@@ -76,8 +82,10 @@ SANFLAGS := $(if $(filter 1,$(SAN)),$(SANITIZE))
 # mk/python.mk); -fno-semantic-interposition keeps the code of -fPIE (same inlining, same instruction counts).
 PIC      := -fPIC -fno-semantic-interposition
 COMMON   := $(OPT) -g -ffp-contract=off $(PIC) -Iinclude -MMD -MP $(SANFLAGS)
-PKG_CFLAGS := $(shell pkg-config --cflags $(HOST_PKGS) $(TEST_PKGS) 2>/dev/null)
+PKG_CFLAGS := $(shell pkg-config --cflags $(HOST_PKGS) 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs $(LINK_PKGS) 2>/dev/null) -ldl -lpthread
+# The test set's packages (CUnit, Eigen) only for what tests/ and bench/ compile: a run builds without them.
+TEST_CFLAGS := $(shell pkg-config --cflags $(TEST_PKGS) 2>/dev/null)
 TEST_LIBS  := $(shell pkg-config --libs cunit 2>/dev/null)
 
 CORE_CFLAGS := $(COMMON) $(CORE_WARN) -ffreestanding
@@ -85,7 +93,8 @@ HOST_CFLAGS := $(COMMON) $(WARN) -std=c11 -Wmissing-prototypes -D_POSIX_C_SOURCE
 HOST_CXXFLAGS := $(COMMON) $(WARN) -std=c++17 $(PKG_CFLAGS)
 LDLIBS := $(PKG_LIBS) -lstdc++ -lm
 
-.PHONY: FORCE all deps run test test-all test-host test-san bench cross install uninstall clean format
+.PHONY: FORCE all deps run tests run-suites run-tests test test-all test-host test-san bench cross install uninstall \
+        clean format
 
 all: $(CORE_LIB) $(HOST_LIB) $(APPS)
 
@@ -93,15 +102,8 @@ all: $(CORE_LIB) $(HOST_LIB) $(APPS)
 deps:
 	$(Q)sh scripts/deps.sh
 
-$(BUILD)/obj/src/cereb/%.o: src/cereb/%.c
-	@mkdir -p $(@D)
-	@$(if $(Q),echo "  CC    $<")
-	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
-$(BUILD)/obj/src/reactive/%.o: src/reactive/%.c
-	@mkdir -p $(@D)
-	@$(if $(Q),echo "  CC    $<")
-	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
-$(BUILD)/obj/src/context/%.o: src/context/%.c
+# The core's strict flags for the three core folders (a static pattern rule: it wins over the host rules below).
+$(CORE_OBJS): $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC    $<")
 	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
@@ -116,11 +118,14 @@ $(BUILD)/obj/%.o: %.cpp
 
 # The objects depend on the flags they were built with, so that a change of flags (PIC, OPT) rebuilds them.
 FLAGS_STAMP := $(BUILD)/flags.stamp
-FLAGS_NOW := $(CORE_CFLAGS) | $(HOST_CFLAGS) | $(HOST_CXXFLAGS)
+FLAGS_NOW := $(CORE_CFLAGS) | $(HOST_CFLAGS) | $(HOST_CXXFLAGS) | $(TEST_CFLAGS)
 $(FLAGS_STAMP): FORCE
 	@mkdir -p $(@D)
 	$(Q)if [ "$$(cat $@ 2>/dev/null)" != '$(FLAGS_NOW)' ]; then printf '%s\n' '$(FLAGS_NOW)' > $@; fi
-$(CORE_OBJS) $(HOST_OBJS) $(SUPP_OBJS): $(FLAGS_STAMP)
+# Naming every object here also keeps make from deleting the programs' and suites' objects as intermediates.
+$(CORE_OBJS) $(HOST_OBJS) $(SUPP_OBJS) $(APP_OBJS) $(TEST_OBJS) $(BENCH_OBJS): $(FLAGS_STAMP)
+$(SUPP_OBJS) $(TEST_OBJS): HOST_CFLAGS += $(TEST_CFLAGS)
+$(SUPP_OBJS) $(TEST_OBJS): HOST_CXXFLAGS += $(TEST_CFLAGS)
 FORCE:
 
 $(CORE_LIB): $(CORE_OBJS)
@@ -158,23 +163,33 @@ bench: all $(BENCHES)
 export LSAN_OPTIONS := suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1
 export GALLIUM_DRIVER := llvmpipe
-# Each suite's CUnit summary row ("tests  total ran passed failed inactive") is kept for the total.
-run-tests: tests
-	$(Q)fail=0; mkdir -p $(BUILD)/test-logs; rm -f $(BUILD)/test-logs/*.log; for t in $(TESTS); do \
-	  echo "== $$t"; log=$(BUILD)/test-logs/$$(basename $$t).log; \
-	  DP_BIN=$(BUILD)/bin $$t > $$log 2>&1; rc=$$?; cat $$log; \
-	  if [ $$rc -ne 0 ]; then fail=1; echo "dacpaint: $$t exited $$rc"; fi; done; \
-	  if [ $$fail -ne 0 ]; then echo "dacpaint: some suites failed ($(BUILD))"; exit 1; fi
+# make test's record (docs/reliability.md, "Counting what ran"): each suite's log and result line go under one
+# folder of this build, whichever pass wrote them (host, SAN=1, mk/*.mk's checks): DIR/<pass>/<suite>.log and .res,
+# made by scripts/test_suite.sh and added up by scripts/test_report.sh. Sub-makes inherit the folder.
+export DP_TEST_LOGS ?= $(abspath $(BUILD))/test-logs
+DP_PASS := $(if $(filter 1,$(SAN)),san,host)
+# The suites that need more than the host's compilers (mk/cross.mk: firmware under QEMU) run from a target of
+# their own, which builds what they need; every other suite builds and runs with the host alone (run-suites).
+SUITES_ELSEWHERE ?=
+HOST_SUITES = $(filter-out $(SUITES_ELSEWHERE),$(TESTS))
+# Runs the suites $(1) one after the other, each to its end whatever the others did; fails if one failed.
+run_suites = fail=0; for t in $(1); do echo "== $$t"; \
+  DP_BIN=$(BUILD)/bin sh scripts/test_suite.sh run $(DP_TEST_LOGS)/$(DP_PASS) $$(basename $$t) $$t || fail=1; done; \
+  if [ $$fail -ne 0 ]; then echo "dacpaint: some suites failed ($(BUILD))"; exit 1; fi
+run-suites: tests
+	$(Q)$(call run_suites,$(HOST_SUITES))
+# One pass (host or SAN=1): the host suites and what mk/*.mk adds (run-tests: ...).
+run-tests: run-suites
 
 test-host:
-	$(Q)$(MAKE) --no-print-directory run-tests
+	$(Q)$(MAKE) --no-print-directory SAN=0 run-tests
 test-san:
 	$(Q)$(MAKE) --no-print-directory SAN=1 run-tests
 
-# After every pass (host, sanitizers, and what mk/*.mk adds to test-all): one closing line over all suites.
+# Every pass: host, sanitizers, and what mk/*.mk adds (test-all: ..., each adding its checks to SCRIPT_CHECKS).
 test-all: test-host test-san
-	@cat build/test-logs/*.log build/asan/test-logs/*.log build/python/test-logs/*.log 2>/dev/null | \
-	  awk '$$1 == "tests" && NF >= 6 { p += $$4; f += $$5 } END { printf "tests: %d passed, %d failed\n", p, f }'
+# What make test expects a result of: a suite with none (not built, stopped early) counts as failed.
+TEST_EXPECT = $(foreach p,host san,$(addprefix $(p)/,$(notdir $(TESTS)))) $(addprefix scripts/,$(SCRIPT_CHECKS))
 
 # The machine as the tests found it (docs/reliability.md, "Output files"): /dev/null is a character device and
 # no temporary (*.tmp.*) is in /dev, checked before anything of the suite starts and after all of it ended
@@ -182,10 +197,13 @@ test-all: test-host test-san
 dp_guard = [ -c /dev/null ] && [ -z "$$(find /dev -xdev -name '*.tmp.*' 2>/dev/null | head -1)" ] || \
   { echo "dacpaint: make test, $(1): /dev/null must stay a character device and no *.tmp.* may be in /dev" \
   "(tests write only under their own mkdtemp folder; devices are written through, never replaced)"; exit 1; }
+# Every suite runs to its end (-k), then one closing line counts what ran, from this run's results only.
 test:
 	$(Q)$(call dp_guard,before the suite)
-	$(Q)$(MAKE) --no-print-directory test-all || { $(call dp_guard,after the suite); exit 1; }
-	$(Q)$(call dp_guard,after the suite)
+	$(Q)rm -rf $(DP_TEST_LOGS)
+	$(Q)$(MAKE) --no-print-directory -k test-all; rc=$$?; \
+	  sh scripts/test_report.sh $(DP_TEST_LOGS) $(TEST_EXPECT) || rc=1; \
+	  $(call dp_guard,after the suite); exit $$rc
 
 run: all
 	$(Q)$(BUILD)/bin/paint_sim --out out

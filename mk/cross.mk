@@ -160,7 +160,7 @@ XC_CORE_ALL := $(foreach t,$(XC_TARGETS),$(foreach o,$(XC_OPTS),$(XC_CORE_OBJS_$
 XC_GOLDEN_ELFS := $(foreach d,$(XC_DIRS),$(XC)/$(d)/golden.elf)
 XC_LOAD_ELFS := $(foreach d,$(XC_DIRS),$(XC)/$(d)/load.elf)
 
-.PHONY: cross-firmware cross-bench
+.PHONY: cross-firmware cross-bench run-embedded
 # The table, per target and level: the core objects' .text (with the const tables) / .data / .bss, what a
 # linked image keeps of them (init, step and load: the deployment image), the default config's state, and one
 # dp_ctrl_step's worst stack from the static call graph. Fails on floating point, heap, stdio or division.
@@ -179,7 +179,12 @@ $(XC)/bench/manifest: mk/cross.mk
 	  echo "$(t) $(o) $(m) $(XC_BENCH_K_$(m))" >> $@.tmp;))) mv $@.tmp $@
 cross-bench: $(XC_BENCH_ELFS) $(XC)/bench/manifest $(XC)/m4-Os/core.list
 
-tests: cross-firmware
+# The embedded suite (tests/test_embedded.c) is a host program, built with the other suites (make tests needs no
+# cross compiler), that runs the firmware images under QEMU: it runs in each pass from here, after the images.
+SUITES_ELSEWHERE += $(BUILD)/tests/test_embedded
+run-embedded: cross-firmware $(BUILD)/tests/test_embedded
+	$(Q)$(call run_suites,$(BUILD)/tests/test_embedded)
+run-tests: run-embedded
 bench: cross-bench
 
 -include $(shell find $(XC) -name '*.d' 2>/dev/null)

@@ -54,20 +54,23 @@ $(FUZZ_DIR)/fuzz_%: $(FUZZ_DIR)/obj/fuzz/fuzz_%.o $(FUZZ_LIB_OBJS)
 
 fuzz-build: deps $(FUZZ_BINS)
 
-# One target: replay the seeds (each input once), then fuzz; the last stats line is the summary.
-# $(1): target, $(2): seconds.
+# One target: replay the seeds (each input once), then fuzz; the last stats line is the summary. Each of the two
+# is one check of make test's closing line (scripts/test_suite.sh check). $(1): target, $(2): seconds.
 define fuzz_run
 	@mkdir -p $(FUZZ_DIR)/corpus/$(1) $(FUZZ_DIR)/artifacts
 	$(Q)echo "== fuzz_$(1): seed corpus, $(words $(wildcard fuzz/corpus/$(1)/*)) inputs"; \
-	  $(FUZZ_DIR)/fuzz_$(1) $(call FUZZ_OPTS,$(1)) fuzz/corpus/$(1)/* > $(FUZZ_DIR)/$(1).replay.log 2>&1 \
-	  || { tail -n 40 $(FUZZ_DIR)/$(1).replay.log; echo "fuzz_$(1): a seed input fails"; exit 1; }
+	  $(FUZZ_DIR)/fuzz_$(1) $(call FUZZ_OPTS,$(1)) fuzz/corpus/$(1)/* > $(FUZZ_DIR)/$(1).replay.log 2>&1; rc=$$?; \
+	  [ $$rc -eq 0 ] || { tail -n 40 $(FUZZ_DIR)/$(1).replay.log; echo "fuzz_$(1): a seed input fails"; }; \
+	  sh scripts/test_suite.sh check $(DP_TEST_LOGS)/scripts fuzz_$(1)_seeds $$rc
 	$(Q)echo "== fuzz_$(1): $(2) s"; \
 	  $(FUZZ_DIR)/fuzz_$(1) $(call FUZZ_OPTS,$(1)) -max_total_time=$(2) \
-	    $(FUZZ_DIR)/corpus/$(1) fuzz/corpus/$(1) > $(FUZZ_DIR)/$(1).log 2>&1 \
-	  || { tail -n 60 $(FUZZ_DIR)/$(1).log; echo "fuzz_$(1): FAILED, the input is in $(FUZZ_DIR)/artifacts/"; exit 1; }; \
+	    $(FUZZ_DIR)/corpus/$(1) fuzz/corpus/$(1) > $(FUZZ_DIR)/$(1).log 2>&1; rc=$$?; \
+	  if [ $$rc -ne 0 ]; then tail -n 60 $(FUZZ_DIR)/$(1).log; \
+	    echo "fuzz_$(1): FAILED, the input is in $(FUZZ_DIR)/artifacts/"; else \
 	  echo "fuzz_$(1): $$(grep -E '^#[0-9]+[[:space:]]+DONE' $(FUZZ_DIR)/$(1).log | tail -n 1)"; \
 	  echo "fuzz_$(1): $$(grep -E '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' \
-	    $(FUZZ_DIR)/$(1).log | tr '\n' ' ')"
+	    $(FUZZ_DIR)/$(1).log | tr '\n' ' ')"; fi; \
+	  sh scripts/test_suite.sh check $(DP_TEST_LOGS)/scripts fuzz_$(1)_run $$rc
 endef
 
 # Not .PHONY: make searches no pattern rules for phony targets. No file of these names is ever made.
@@ -106,5 +109,6 @@ fuzz-cov: $(patsubst %,fuzz-cov-%,$(FUZZ_TARGETS))
 .PHONY: fuzz-cov
 
 test-all: fuzz-short
+SCRIPT_CHECKS += $(foreach t,$(FUZZ_TARGETS),fuzz_$(t)_seeds fuzz_$(t)_run)
 
 -include $(shell find $(FUZZ_DIR)/obj -name '*.d' 2>/dev/null)

@@ -17,9 +17,11 @@ $(HOST_LIB): $(LIVE_GEN_OBJ)
 
 .PHONY: test-live
 # The browser test writes under its own temporary folder and stops Chromium, chromedriver and paint_sim by pid.
+# Its log (DP_TEST_LOGS/scripts/live_browser.log) ends with a CUnit-style row over its checks.
 test-live: $(BUILD)/bin/paint_sim
 	$(Q)mkdir -p build/live
-	$(Q)/usr/bin/python3 tests/live/test_browser.py --bin $(BUILD)/bin/paint_sim --shot build/live/live.png \
-	  > build/live/test_browser.log 2>&1; rc=$$?; cat build/live/test_browser.log; exit $$rc
+	$(Q)sh scripts/test_suite.sh run $(DP_TEST_LOGS)/scripts live_browser \
+	  /usr/bin/python3 tests/live/test_browser.py --bin $(BUILD)/bin/paint_sim --shot build/live/live.png
 
 test-all: test-live
+SCRIPT_CHECKS += live_browser

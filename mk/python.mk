@@ -56,10 +56,8 @@ $(PY_PKG)/%.py: python/dacpaint/%.py
 
 # The suite's conftest.py closes with a CUnit-style summary row, so make test's closing line counts it.
 test-python: python $(APPS)
-	$(Q)mkdir -p $(PY_BUILD)/test-logs; log=$(PY_BUILD)/test-logs/pytest.log; \
-	  $(PY_ENV) DP_BIN=$(CURDIR)/build/bin DP_ROOT=$(CURDIR) $(PYTHON) -m pytest -q -p no:cacheprovider \
-	  tests/python > $$log 2>&1; rc=$$?; cat $$log; \
-	  if [ $$rc -ne 0 ]; then echo "dacpaint: the pytest suite failed ($$rc)"; exit 1; fi
+	$(Q)$(PY_ENV) DP_BIN=$(CURDIR)/build/bin DP_ROOT=$(CURDIR) sh scripts/test_suite.sh run $(DP_TEST_LOGS)/scripts \
+	  pytest $(PYTHON) -m pytest -q -rs -p no:cacheprovider tests/python
 
 python-bench: python build/bench/bench_cereb
 	$(Q)$(PY_ENV) $(PYTHON) tests/python/bench_replay.py build/bench/bench_cereb
@@ -85,4 +83,5 @@ python-uninstall:
 install: python-install
 uninstall: python-uninstall
 test-all: test-python
+SCRIPT_CHECKS += pytest
 bench: python-bench

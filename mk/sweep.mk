@@ -1,7 +1,9 @@
 # make test-sweep-engines: one small sweep on the local cores, under GNU parallel and through SLURM (a
 # one-node cluster started and stopped by scripts/local-slurm), compared byte for byte; part of `make test` (through test-all).
 test-sweep-engines: $(BUILD)/bin/paint_sweep $(BUILD)/bin/paint_sim
-	$(Q)GALLIUM_DRIVER=llvmpipe sh tests/test_sweep_engines.sh $(BUILD)/bin
+	$(Q)GALLIUM_DRIVER=llvmpipe sh scripts/test_suite.sh run $(DP_TEST_LOGS)/scripts sweep_engines \
+	  sh tests/test_sweep_engines.sh $(BUILD)/bin
 .PHONY: test-sweep-engines
 
 test-all: test-sweep-engines
+SCRIPT_CHECKS += sweep_engines

@@ -2,6 +2,7 @@
 #include "dacpaint/config.h"
 
 #include "support/cu_run.h"
+#include "support/skip.h"
 #include "support/tmpdir.h"
 
 #include <CUnit/CUnit.h>
@@ -846,7 +847,10 @@ static void test_number_syntax(void)
     EXPECT_ERROR("experiment: {runs: -9223372036854775809}\n", 1, 20, "is out of range");
 }
 
-/* A locale whose decimal point is a comma: the system's, or one built for the test with localedef. */
+/*
+ * A locale whose decimal point is a comma: the system's, or one built for the test with localedef into its own
+ * folder (LOCPATH) from the locale sources of Debian's `locales` package (scripts/deps.sh, the test set).
+ */
 static char locale_dir[256];
 static bool set_comma_locale(void)
 {
@@ -864,7 +868,7 @@ static bool set_comma_locale(void)
 static void test_locale(void)
 {
     if (!set_comma_locale()) {
-        fprintf(stderr, "\n  no de_DE locale and no localedef: locale test skipped\n");
+        dp_test_skip("no de_DE.UTF-8 locale and localedef could not build one (Debian: locales): locale case not run");
         return;
     }
     /* The locale is in force: the C library now reads a comma. */

@@ -7,6 +7,8 @@ bin=$(cd "${1:-build/bin}" && pwd)
 top=$(pwd)
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/dp_sweep_engines.XXXXXX") || exit 1
 fail=0
+n_checks=0
+n_failed=0
 # Whatever happens, the cluster stops and the folder goes.
 cleanup() {
     "$top/scripts/local-slurm" down "$tmp/slurm" >/dev/null 2>&1 || true
@@ -18,12 +20,14 @@ trap 'exit 130' INT TERM
 check() { # description, then the command
     what=$1
     shift
+    n_checks=$((n_checks + 1))
     if "$@" >"$tmp/last.log" 2>&1; then
         echo "  ok    $what"
     else
         echo "  FAIL  $what"
         sed 's/^/        /' "$tmp/last.log" | tail -n 20
         fail=1
+        n_failed=$((n_failed + 1))
     fi
 }
 
@@ -62,6 +66,8 @@ check "sweep.csv has 4 points x 2 conditions x 2 runs" sh -c "[ \$(wc -l < '$tmp
 for m in us_frac_last us_width_mean anticipations spill; do
     check "plot sweep_$m.png" test -s "$tmp/local/sweep_$m.png"
 done
+# A CUnit-style row (tests total ran passed failed inactive): make test's closing line counts the checks.
+printf '              tests  %6d %6d %6d %6d %6d\n' $n_checks $n_checks $((n_checks - n_failed)) $n_failed 0
 if [ $fail -ne 0 ]; then
     echo "sweep engines: FAILED"
     exit 1

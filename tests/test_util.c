@@ -2,7 +2,8 @@
  * CUnit suite of src/util: the one rule for output files (atomic_file.h) on every kind of name it can get
  * (new, regular, symlinks, FIFO, character device, "-", a process's open file, folders), the removal of
  * stale temporaries, and paint_sim --save-weights on the same kinds. Everything lives in the suite's own
- * temporary folder (support/tmpdir.h); no system path is ever named as an output.
+ * temporary folder (support/tmpdir.h); no system path is named as an output, but /dev/null when not root
+ * (a device of the test's own needs root; a non-root process cannot replace /dev/null: test_char_device).
  */
 #define _GNU_SOURCE /* makedev */
 #include "dacpaint/atomic_file.h"
@@ -10,12 +11,15 @@
 #include "dacpaint/file_read.h"
 #include "support/cu_run.h"
 #include "support/run_cmd.h"
+#include "support/skip.h"
 #include "support/tmpdir.h"
 
 #include <CUnit/CUnit.h>
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <grp.h>
+#include <pwd.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -249,10 +253,22 @@ static void test_fifo(void)
     CU_ASSERT_EQUAL(temporaries_in(dir, NULL), 0);
 }
 
+/* The machine's /dev/null, 1:3, written through as a process that may not write /dev (never root): still 1:3. */
+static void check_dev_null_written_through(void)
+{
+    CU_ASSERT_FATAL(geteuid() != 0); /* only where a wrong rename over the device would fail, not replace it */
+    CU_ASSERT_EQUAL(put("/dev/null", "into the null device\n"), 0);
+    struct stat st;
+    CU_ASSERT_EQUAL_FATAL(lstat("/dev/null", &st), 0);
+    CU_ASSERT(S_ISCHR(st.st_mode) && major(st.st_rdev) == 1u && minor(st.st_rdev) == 3u);
+}
+
 /*
  * A character device the test makes itself (a copy of /dev/null's numbers, 1:3, inside its folder), written
- * through: still a character device with the same numbers afterwards, no temporary beside it. Needs root
- * (CAP_MKNOD); elsewhere the test says it did not run.
+ * through: still a character device with the same numbers afterwards, no temporary beside it. Making one needs
+ * root (CAP_MKNOD). Not root, the case runs on /dev/null itself, which such a process cannot replace (it may
+ * not write /dev: a rename over it fails, so the write-through is still what is tested and the machine is
+ * safe); as root without CAP_MKNOD (a container) the case cannot run: a skip (support/skip.h).
  */
 static void test_char_device(void)
 {
@@ -260,8 +276,13 @@ static void test_char_device(void)
     fresh_dir(dir, "device");
     in_dir(dev, dir, "null_copy");
     if (mknod(dev, S_IFCHR | 0666, makedev(1, 3)) != 0) {
-        printf("\n    mknod 1:3 refused (%s, euid %d): character device case not run", strerror(errno), (int)geteuid());
-        CU_ASSERT(geteuid() != 0 || errno == EPERM); /* as root only a container's missing CAP_MKNOD excuses it */
+        int e = errno;
+        if (geteuid() != 0) {
+            check_dev_null_written_through();
+            return;
+        }
+        CU_ASSERT_EQUAL(e, EPERM); /* as root only a container's missing CAP_MKNOD excuses it */
+        dp_test_skip("mknod 1:3 refused as root (%s): character device case not run", strerror(e));
         return;
     }
     CU_ASSERT_EQUAL(put(dev, "into the null device\n"), 0);
@@ -337,9 +358,49 @@ static void test_stdout(void)
 }
 
 /*
+ * In dir, "read_only" (0555) refuses a new file with EACCES and "writable" (0777) takes one:
+ * the refusal comes from the folder's permission, not from the path. Permissions do not stop root, so as root the
+ * case runs in a child that dropped to the user "nobody" (65534 when there is none), with the suite's folders
+ * made traversable for the time of the case. 0 when it held, 1 when not, 2 when no user could be dropped to.
+ */
+static int read_only_case(const char *dir)
+{
+    char ro_x[PATHN], rw_x[PATHN];
+    in_dir(ro_x, dir, "read_only/x");
+    in_dir(rw_x, dir, "writable/x");
+    const int root = geteuid() == 0;
+    struct stat top, sub;
+    if (root && (stat(dp_test_tmpdir(), &top) != 0 || stat(dir, &sub) != 0 || chmod(dp_test_tmpdir(), 0711) != 0 ||
+                 chmod(dir, 0711) != 0))
+        return 1;
+    pid_t c = fork();
+    if (c == 0) {
+        if (root) {
+            const struct passwd *pw = getpwnam("nobody");
+            uid_t uid = pw ? pw->pw_uid : 65534;
+            gid_t gid = pw ? pw->pw_gid : 65534;
+            if (setgroups(0, NULL) != 0 || setgid(gid) != 0 || setuid(uid) != 0 || geteuid() == 0)
+                _exit(2);
+        }
+        errno = 0;
+        if (put(ro_x, "x") != -1 || errno != EACCES)
+            _exit(1);
+        _exit(put(rw_x, "x") == 0 && kind(rw_x) == S_IFREG ? 0 : 1);
+    }
+    int status = 0;
+    int waited = c > 0 && waitpid(c, &status, 0) == c;
+    if (root) {
+        chmod(dir, sub.st_mode & 07777);
+        chmod(dp_test_tmpdir(), top.st_mode & 07777);
+    }
+    remove(rw_x);
+    return waited && WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+/*
  * Names that cannot be written: a clear errno, nothing made. As root, permissions stop nothing, so the
  * cases are ones that fail for root too: a folder (EISDIR), a path under a regular file (ENOTDIR), a
- * missing folder (ENOENT), an empty name. A folder without write permission is tried when not root.
+ * missing folder (ENOENT), an empty name; and a folder without write permission, as another user when root.
  */
 static void test_unwritable(void)
 {
@@ -363,20 +424,21 @@ static void test_unwritable(void)
     errno = 0;
     CU_ASSERT_EQUAL(put("", "x"), -1);
     CU_ASSERT_EQUAL(errno, ENOENT);
-    if (geteuid() != 0) {
-        char ro[PATHN], inro[PATHN];
-        in_dir(ro, dir, "read_only");
-        CU_ASSERT_EQUAL_FATAL(mkdir(ro, 0500), 0);
-        errno = 0;
-        CU_ASSERT_EQUAL(put(in_dir(inro, ro, "x"), "x"), -1);
-        CU_ASSERT_EQUAL(errno, EACCES);
-        chmod(ro, 0700);
-    } else {
-        printf("\n    as root: the read-only-folder case is not run (root writes there anyway)");
-    }
+    char ro[PATHN], rw[PATHN];
+    in_dir(ro, dir, "read_only");
+    in_dir(rw, dir, "writable");
+    CU_ASSERT_EQUAL_FATAL(mkdir(ro, 0555), 0);
+    CU_ASSERT_EQUAL_FATAL(mkdir(rw, 0777), 0);
+    CU_ASSERT_EQUAL_FATAL(chmod(rw, 0777), 0); /* whatever the umask */
+    int st = read_only_case(dir);
+    chmod(ro, 0700);
+    if (st == 2)
+        dp_test_skip("as root, no user to drop to (setuid refused): the read-only-folder case not run");
+    else
+        CU_ASSERT_EQUAL(st, 0);
     int all = 0;
     CU_ASSERT_EQUAL(temporaries_in(dir, &all), 0);
-    CU_ASSERT_EQUAL(all, geteuid() != 0 ? 3 : 2);
+    CU_ASSERT_EQUAL(all, 4);
     CU_ASSERT_EQUAL(kind(sub), S_IFDIR);
 }
 
@@ -503,8 +565,11 @@ static void test_paint_sim_save_weights(void)
     if (mknod(dev, S_IFCHR | 0666, makedev(1, 3)) == 0) {
         CU_ASSERT_EQUAL(paint_sim(out, dev, "", line), 0);
         CU_ASSERT_EQUAL(kind(dev), S_IFCHR);
+    } else if (geteuid() != 0) { /* /dev/null itself, as in test_char_device: a non-root process cannot replace it */
+        CU_ASSERT_EQUAL(paint_sim(out, "/dev/null", "", line), 0);
+        CU_ASSERT_EQUAL(kind("/dev/null"), S_IFCHR);
     } else {
-        printf("\n    mknod refused (%s): the device case of paint_sim not run", strerror(errno));
+        dp_test_skip("mknod refused as root (%s): the device case of paint_sim not run", strerror(errno));
     }
 
     /* A name that cannot be written (under a regular file: fails for root too): exit 1, one line, nothing left. */

@@ -278,6 +278,8 @@ def main():
         print("took %.1f s" % (time.time() - t_start))
     failed = [n for n, ok in checks if not ok]
     print("test_live_browser: %d checks, %d failed" % (len(checks), len(failed)))
+    # A CUnit-style row (tests total ran passed failed inactive): make test's closing line counts the checks.
+    print("              tests  %6d %6d %6d %6d %6d" % (len(checks), len(checks), len(checks) - len(failed), len(failed), 0))
     return 1 if failed else 0
 
 
