@@ -23,9 +23,10 @@ shift
                       bad = bad "\n  " $1 ": " $5 " failed" (why != "" ? ";" why : "") }
     }
     END {
+        note = ""
+        if (skip > 0) note = allow == "1" ? " (allowed: DP_ALLOW_SKIP=1)" : " (each failed its test: DP_ALLOW_SKIP=1 allows)"
         printf "tests: host %d passed %d failed, san %d/%d, scripts %d/%d, skipped %d%s\n",
-               p["host"], f["host"], p["san"], f["san"], p["scripts"], f["scripts"], skip,
-               skip > 0 ? (allow == "1" ? " (allowed: DP_ALLOW_SKIP=1)" : " (each failed its test: DP_ALLOW_SKIP=1 allows)") : ""
+               p["host"], f["host"], p["san"], f["san"], p["scripts"], f["scripts"], skip, note
         if (bad != "") print "dacpaint: make test failed:" bad
         exit (f["host"] + f["san"] + f["scripts"] > 0) ? 1 : 0
     }'
