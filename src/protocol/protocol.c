@@ -1,0 +1,509 @@
+/* The protocol runner: the runs on a pool of threads, stopped by a signal, then the output folder (protocol.h). */
+#include "dacpaint/protocol.h"
+
+#include <errno.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "dacpaint/atomic_file.h"
+#include "dacpaint/render.h"
+
+#define MAX_JOBS 256
+#define MAX_KEPT_ROWS 33554432.0 /* 2^25 rows of 120 B: 3.75 GiB of kept traces */
+#define ERR_LEN 600
+
+/*
+ * Set by SIGINT/SIGTERM while a protocol with def.signals runs: a signal handler reaches nothing but a
+ * process-wide flag, so one such protocol runs at a time. Every job stops at its next check and removes its
+ * temporaries.
+ */
+static atomic_int protocol_signal;
+
+static void on_signal(int sig)
+{
+    atomic_store(&protocol_signal, sig);
+}
+
+void dp_protocol_def_default(dp_protocol_def_t *d)
+{
+    memset(d, 0, sizeof *d);
+    d->traces = 1;
+    d->render = 1;
+    d->signals = 1;
+}
+
+/* The one-line reason into err; -1, for `return fail(...)`. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int fail(char *err, size_t err_len, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, err_len, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+int dp_protocol_check(const dp_config_t *cfg, const dp_protocol_def_t *d, char *err, size_t err_len)
+{
+    if (d->state) {
+        char why[512];
+        dp_run_t *probe = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, why, sizeof why);
+        dp_status_t st = probe ? dp_run_load_state(probe, d->state, d->state_len) : DP_E_RANGE;
+        dp_run_destroy(probe);
+        const char *name = d->state_name ? d->state_name : "the saved state";
+        if (st == DP_E_VERSION) {
+            snprintf(err, err_len, "%s: saved-state version %u; this build reads version %u only (save it again)",
+                     name, dp_cereb_image_version(d->state, d->state_len), DP_CEREB_SAVE_VERSION);
+            return -1;
+        }
+        if (st != DP_OK)
+            return fail(err, err_len, "%s: not a saved cerebellum for this config (%s)", name,
+                        st == DP_E_MISMATCH ? "made with another cerebellum config" : "bad format or checksum");
+    }
+    /* With pictures every run's trace is kept for the figures (120 B a row): bounded, so that a large runs x
+     * iterations is refused here with a clear line instead of ending in the OOM killer midway
+     * (docs/reliability.md). Without pictures nothing is kept: traces are streamed to their files. */
+    const double kept_rows = (double)(cfg->run_reactive + cfg->run_adaptive) * (double)cfg->runs * (double)cfg->iterations;
+    if (d->out_dir && d->render && kept_rows > MAX_KEPT_ROWS) {
+        snprintf(err, err_len,
+                 "conditions x runs x iterations = %.0f trace rows to keep for the pictures (%.1f GiB), more than "
+                 "%.0f (%.1f GiB): fewer runs or iterations, or --no-render",
+                 kept_rows, kept_rows * (double)sizeof(dp_trace_row_t) / 1073741824.0, MAX_KEPT_ROWS,
+                 MAX_KEPT_ROWS * (double)sizeof(dp_trace_row_t) / 1073741824.0);
+        return -1;
+    }
+    return 0;
+}
+
+int dp_protocol_prepare_dir(const char *dir, char *err, size_t err_len)
+{
+    char path[4096];
+    size_t n = strlen(dir);
+    if (n == 0 || n >= sizeof path - 64)
+        return fail(err, err_len, "%s: output folder name is empty or too long", dir);
+    /* mkdir -p */
+    memcpy(path, dir, n + 1);
+    for (size_t i = 1; i <= n; ++i)
+        if (path[i] == '/' || path[i] == '\0') {
+            char c = path[i];
+            path[i] = '\0';
+            if (mkdir(path, 0777) != 0 && errno != EEXIST)
+                return fail(err, err_len, "%s: cannot create the output folder: %s", path, strerror(errno));
+            path[i] = c;
+        }
+    /* A killed run's temporaries go (only ours, of dead pids: atomic_file.h), so the folder holds whole results. */
+    dp_atomic_remove_stale(dir);
+    /* The probe is a new file of our own (mkstemp: O_EXCL, never through a link), removed only by us. */
+    snprintf(path, sizeof path, "%s/.paint_sim.probe.%ld.XXXXXX", dir, (long)getpid());
+    int fd = mkstemp(path);
+    if (fd < 0)
+        return fail(err, err_len, "%s: cannot write into the output folder: %s", dir, strerror(errno));
+    close(fd);
+    unlink(path);
+    return 0;
+}
+
+/*
+ * The protocol's runs, shared by the jobs: each job takes the next run not yet started, runs it with its own
+ * dp_run_t (nothing is shared between runs but the read-only config), and files its results under the run's
+ * index, so that every output is the same whatever the number of jobs and the order in which they finish.
+ */
+typedef struct protocol protocol_t;
+
+/* The thread that finishes one run (finish_one), started by the job that ran it. */
+typedef struct {
+    protocol_t *p;
+    long idx;
+    dp_run_t *run;
+    pthread_t tid;
+    int started; /* 1: tid is to be joined */
+} finisher_t;
+
+struct protocol {
+    const dp_config_t *cfg;
+    const dp_protocol_def_t *d;
+    dp_protocol_result_t *res;
+    long n_runs;           /* conditions x runs; run idx = ci * cfg->runs + run */
+    atomic_long next;      /* the next run to start */
+    atomic_long done_iter; /* iterations done over all runs, for the progress display */
+    atomic_int jobs_left;  /* jobs still running */
+    atomic_int failure;    /* a run failed: the others stop */
+    int keep_traces;       /* the pictures (or the caller) need every run's trace in memory */
+    char (*error)[ERR_LEN]; /* per run, written only by the job that ran it: "" or the run's one-line failure */
+    finisher_t *finishers;
+};
+
+static int should_stop(protocol_t *p)
+{
+    return atomic_load(&protocol_signal) != 0 || atomic_load(&p->failure) != 0;
+}
+
+/* One run's iterations; the run, or NULL with the reason in p->error[idx] (none after a stop). */
+static dp_run_t *run_one(protocol_t *p, long idx)
+{
+    const dp_config_t *cfg = p->cfg;
+    const long run = idx % cfg->runs;
+    const dp_condition_t c = p->res->conditions[idx / cfg->runs];
+    const uint32_t seed = (uint32_t)(cfg->seed + (unsigned long)run);
+    char *why = p->error[idx];
+    char path[4200];
+    dp_run_opts_t ro;
+    dp_run_opts_default(&ro);
+    ro.keep_trace = p->keep_traces;
+    if (p->d->out_dir && p->d->traces) {
+        snprintf(path, sizeof path, "%s/trace_%s_%ld.csv", p->d->out_dir, dp_condition_name(c), run);
+        ro.trace_path = path;
+    } else {
+        ro.trace_path = NULL;
+    }
+    dp_run_t *r = dp_run_create_ex(cfg, c, seed, &ro, why, ERR_LEN);
+    if (!r)
+        return NULL;
+    if (c == DP_COND_ADAPTIVE && p->d->state && dp_run_load_state(r, p->d->state, p->d->state_len) != DP_OK) {
+        snprintf(why, ERR_LEN, "%s: could not be loaded", p->d->state_name ? p->d->state_name : "the saved state");
+        dp_run_destroy(r);
+        return NULL;
+    }
+    if (p->d->live) {
+        if (dp_live_execute(p->d->live, r) != 0) { /* Ctrl-C or SIGTERM (taken by the live loop) */
+            atomic_store(&protocol_signal, SIGINT);
+            dp_run_destroy(r);
+            return NULL;
+        }
+        atomic_fetch_add(&p->done_iter, cfg->iterations);
+        return r;
+    }
+    long k = 0;
+    while (dp_run_step(r) == 0)
+        if (++k % 100 == 0) {
+            atomic_fetch_add(&p->done_iter, 100);
+            if (should_stop(p)) {
+                dp_run_destroy(r); /* removes the trace's temporary */
+                return NULL;
+            }
+        }
+    atomic_fetch_add(&p->done_iter, k % 100);
+    return r;
+}
+
+/* A finished run to results: metrics, its trace file committed, its trace and weights kept; then destroyed. */
+static int finish_one(protocol_t *p, long idx, dp_run_t *r)
+{
+    const dp_config_t *cfg = p->cfg;
+    dp_protocol_result_t *res = p->res;
+    const long run = idx % cfg->runs;
+    const dp_condition_t c = res->conditions[idx / cfg->runs];
+    char *why = p->error[idx];
+    int failed = 0;
+    if (dp_run_metrics(r, &res->metrics[idx]) != 0) {
+        snprintf(why, ERR_LEN, "metrics could not be computed");
+        failed = 1;
+    }
+    if (!failed && dp_run_finish(r) != 0) {
+        snprintf(why, ERR_LEN, "%.500s/trace_%s_%ld.csv: %s", p->d->out_dir, dp_condition_name(c), run,
+                 strerror(errno));
+        failed = 1;
+    }
+    if (!failed && p->keep_traces) {
+        const dp_trace_t *t = dp_run_trace(r);
+        if (dp_trace_init(&res->traces[idx], t->n) != 0) {
+            snprintf(why, ERR_LEN, "out of memory for the trace");
+            failed = 1;
+        } else {
+            memcpy(res->traces[idx].rows, t->rows, t->n * sizeof *t->rows);
+            res->traces[idx].n = t->n;
+        }
+    }
+    if (!failed && c == DP_COND_ADAPTIVE && run == cfg->runs - 1) {
+        res->n_weights = dp_run_weights(r, res->weights, DP_CEREB_MAX_BASES);
+        res->state_len = dp_run_save_state_size(r);
+        res->state = malloc(res->state_len);
+        if (!res->state || dp_run_save_state(r, res->state, res->state_len) != res->state_len) {
+            snprintf(why, ERR_LEN, "out of memory for the weights");
+            failed = 1;
+        }
+    }
+    if (!failed && p->d->finished)
+        p->d->finished(p->d->finished_ctx, idx, r);
+    dp_run_destroy(r);
+    if (failed)
+        atomic_store(&p->failure, 1);
+    return failed ? -1 : 0;
+}
+
+static void *finisher_main(void *arg)
+{
+    finisher_t *f = arg;
+    (void)finish_one(f->p, f->idx, f->run);
+    return NULL;
+}
+
+/*
+ * A job runs one run after another. Each finished run is handed to a thread of its own, which commits its trace
+ * (the fsync waits on the disk, often longer than the next run computes) while the job goes on to the next run.
+ */
+static void *job_main(void *arg)
+{
+    protocol_t *p = arg;
+    for (;;) {
+        long idx = atomic_fetch_add(&p->next, 1);
+        if (idx >= p->n_runs || should_stop(p))
+            break;
+        dp_run_t *r = run_one(p, idx);
+        if (!r) {
+            if (p->error[idx][0])
+                atomic_store(&p->failure, 1);
+            continue;
+        }
+        finisher_t *f = &p->finishers[idx];
+        f->p = p;
+        f->idx = idx;
+        f->run = r;
+        f->started = pthread_create(&f->tid, NULL, finisher_main, f) == 0;
+        if (!f->started)
+            (void)finish_one(p, idx, r);
+    }
+    atomic_fetch_sub(&p->jobs_left, 1);
+    return NULL;
+}
+
+static void show_progress(long now, long total, long jobs)
+{
+    int width = 30, fill = total > 0 ? (int)(width * now / total) : width;
+    fprintf(stderr, "\r%ld job%s [%.*s%*s] %3ld%%", jobs, jobs == 1 ? " " : "s", fill, "##############################",
+            width - fill, "", total > 0 ? 100 * now / total : 100);
+    fflush(stderr);
+}
+
+/* Runs the runs on n_jobs threads; the calling thread only shows the progress and takes the signals (the jobs
+ * block them). 0 when every run succeeded, else -1 with err (empty after a signal). */
+static int run_all(protocol_t *p, long n_jobs, char *err, size_t err_len)
+{
+    if (n_jobs > p->n_runs)
+        n_jobs = p->n_runs;
+    pthread_t tid[MAX_JOBS];
+    sigset_t block, old;
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &block, &old);
+    long started = 0;
+    atomic_store(&p->jobs_left, (int)n_jobs);
+    for (; started < n_jobs; ++started)
+        if (pthread_create(&tid[started], NULL, job_main, p) != 0)
+            break;
+    atomic_fetch_sub(&p->jobs_left, (int)(n_jobs - started));
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    /* Without a display, join at once: the signal handler runs in this thread while it waits. */
+    const int show = p->d->progress;
+    const long total = p->n_runs * p->cfg->iterations;
+    while (show && atomic_load(&p->jobs_left) > 0) {
+        show_progress(atomic_load(&p->done_iter), total, started);
+        nanosleep(&(struct timespec){0, 50 * 1000 * 1000}, NULL);
+    }
+    for (long j = 0; j < started; ++j)
+        pthread_join(tid[j], NULL);
+    for (long i = 0; i < p->n_runs; ++i) /* every job has ended: no finisher is started any more */
+        if (p->finishers[i].started)
+            pthread_join(p->finishers[i].tid, NULL);
+    if (show) {
+        show_progress(atomic_load(&p->done_iter), total, started);
+        fprintf(stderr, "\n");
+    }
+    if (started == 0)
+        return fail(err, err_len, "no job could be started");
+    if (atomic_load(&protocol_signal))
+        return -1;
+    for (long i = 0; i < p->n_runs; ++i)
+        if (p->error[i][0])
+            return fail(err, err_len, "%s", p->error[i]);
+    return atomic_load(&p->next) >= p->n_runs ? 0 : -1;
+}
+
+static int write_bytes_atomic(const char *path, const uint8_t *buf, size_t len)
+{
+    dp_atomic_file_t a;
+    if (dp_atomic_open(&a, path) != 0)
+        return -1;
+    if (fwrite(buf, 1, len, a.f) != len) {
+        dp_atomic_abort(&a);
+        return -1;
+    }
+    return dp_atomic_commit(&a);
+}
+
+/* Whether the next output may be written: nothing failed and no signal came (each file is whole or absent). */
+static int stopped(int failed)
+{
+    return failed || atomic_load(&protocol_signal) != 0;
+}
+
+/* summary.csv, config.yaml and the saved state, each whole; 0 or -1 with err. */
+static int write_results(const dp_config_t *cfg, const dp_protocol_def_t *d, const dp_protocol_result_t *res,
+                         char *err, size_t err_len)
+{
+    char path[4096];
+    dp_atomic_file_t a;
+    snprintf(path, sizeof path, "%s/summary.csv", d->out_dir);
+    if (dp_atomic_open(&a, path) != 0)
+        return fail(err, err_len, "%s: %s", path, strerror(errno));
+    (void)dp_summary_write(a.f, res);
+    if (dp_atomic_commit(&a) != 0)
+        return fail(err, err_len, "%s: %s", path, strerror(errno));
+    if (stopped(0))
+        return -1;
+    snprintf(path, sizeof path, "%s/config.yaml", d->out_dir);
+    if (dp_atomic_open(&a, path) != 0 || dp_config_write(cfg, a.f) != 0 || dp_atomic_commit(&a) != 0)
+        return fail(err, err_len, "%s: %s", path, strerror(errno));
+    if (stopped(0) || !d->save_state)
+        return stopped(0) ? -1 : 0;
+    if (!res->state)
+        return fail(err, err_len, "--save-weights: no adaptive run to save");
+    if (write_bytes_atomic(d->save_state, res->state, res->state_len) != 0)
+        return fail(err, err_len, "%s: %s", d->save_state, strerror(errno));
+    return 0;
+}
+
+/* fig_context.png: the adaptive runs (with the layer) against the same runs without it, run here. 0 or 1. */
+static int render_context(dp_render_t *rr, const dp_config_t *cfg, const dp_trace_t *with, const char *dir)
+{
+    char why[512], path[4096];
+    dp_trace_t *without = calloc((size_t)cfg->runs, sizeof *without);
+    int failed = !without || dp_run_without_context(cfg, without, (size_t)cfg->runs, why, sizeof why) != 0;
+    snprintf(path, sizeof path, "%s/fig_context.png", dir);
+    failed = failed || dp_render_set_size(rr, cfg->render_size[0], cfg->render_size[1]) != 0 ||
+             dp_render_fig_context(rr, with, (size_t)cfg->runs, without, (size_t)cfg->runs, DP_RENDER_FEEDBACK_WINDOW,
+                                   cfg->has_stop ? cfg->stop_at : -1, cfg->has_switch ? cfg->switch_at : -1, path) != 0;
+    for (long i = 0; without && i < cfg->runs; ++i)
+        dp_trace_free(&without[i]);
+    free(without);
+    return failed;
+}
+
+/* The paintings and the figures from the kept traces; 0 or -1 with err. */
+static int write_pictures(const dp_config_t *cfg, const dp_protocol_def_t *d, const dp_protocol_result_t *res,
+                          char *err, size_t err_len)
+{
+    dp_render_t *rr = dp_render_create(cfg->render_size[0], cfg->render_size[1]);
+    if (!rr)
+        return fail(err, err_len, "the off-screen renderer could not start (use --no-render)");
+    char path[4096];
+    int failed = 0;
+    const int n_cond = res->n_conditions;
+    const dp_trace_t *traces = res->traces;
+    dp_render_scene_t scene;
+    dp_render_scene_from_config(&scene, cfg);
+    const dp_trace_t *rx = cfg->run_reactive ? &traces[0] : NULL;
+    const dp_trace_t *ad = cfg->run_adaptive ? &traces[(size_t)(n_cond - 1) * (size_t)cfg->runs] : NULL;
+    for (int ci = 0; ci < n_cond && !stopped(failed); ++ci)
+        for (long run = 0; run < cfg->runs && !stopped(failed); ++run) {
+            snprintf(path, sizeof path, "%s/paint_%s_%ld.png", d->out_dir, dp_condition_name(res->conditions[ci]), run);
+            if (dp_render_painting(rr, &scene, &traces[(size_t)ci * (size_t)cfg->runs + (size_t)run], path) != 0)
+                failed = 1;
+        }
+    if (!stopped(failed) && dp_render_figures(rr, &scene, cfg->render_size[0], cfg->render_size[1], rx,
+                                              rx ? (size_t)cfg->runs : 0, ad, ad ? (size_t)cfg->runs : 0, d->out_dir) != 0) {
+        snprintf(path, sizeof path, "%s/fig_*.png", d->out_dir);
+        failed = 1;
+    }
+    if (!stopped(failed) && res->n_weights > 0) {
+        int fw, fh;
+        dp_render_picture_size(DP_RENDER_FIG_WEIGHTS, cfg->render_size[0], cfg->render_size[1], &fw, &fh);
+        snprintf(path, sizeof path, "%s/fig_weights.png", d->out_dir);
+        failed = dp_render_set_size(rr, fw, fh) != 0 ||
+                 dp_render_fig_weights(rr, res->weights, cfg->thresholds, DP_CONFIG_N_THRESHOLDS, cfg->tau_decay,
+                                       (size_t)cfg->replicas, cfg->weight_limit, path) != 0;
+    }
+    if (!failed && cfg->context_enabled && ad && (failed = render_context(rr, cfg, ad, d->out_dir)) != 0)
+        snprintf(path, sizeof path, "%s/fig_context.png", d->out_dir);
+    if (failed)
+        snprintf(err, err_len, "%s: %s", path, dp_render_error(rr));
+    dp_render_destroy(rr);
+    return failed || stopped(0) ? -1 : 0;
+}
+
+int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_protocol_result_t *res, char *err,
+                    size_t err_len)
+{
+    memset(res, 0, sizeof *res);
+    err[0] = '\0';
+    if (cfg->run_reactive)
+        res->conditions[res->n_conditions++] = DP_COND_REACTIVE;
+    if (cfg->run_adaptive)
+        res->conditions[res->n_conditions++] = DP_COND_ADAPTIVE;
+    res->runs = cfg->runs;
+    res->seed = cfg->seed;
+    res->iterations = cfg->iterations;
+
+    protocol_t p;
+    memset(&p, 0, sizeof p);
+    p.cfg = cfg;
+    p.d = d;
+    p.res = res;
+    p.n_runs = (long)res->n_conditions * cfg->runs;
+    p.keep_traces = d->keep_traces || (d->out_dir && d->render);
+    res->metrics = calloc((size_t)p.n_runs, sizeof *res->metrics);
+    res->traces = p.keep_traces ? calloc((size_t)p.n_runs, sizeof *res->traces) : NULL;
+    p.error = calloc((size_t)p.n_runs, sizeof *p.error);
+    p.finishers = calloc((size_t)p.n_runs, sizeof *p.finishers);
+    if (!res->metrics || (p.keep_traces && !res->traces) || !p.error || !p.finishers) {
+        free(p.error);
+        free(p.finishers);
+        return fail(err, err_len, "out of memory");
+    }
+
+    struct sigaction sa, old_int, old_term;
+    if (d->signals) {
+        atomic_store(&protocol_signal, 0);
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_signal;
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGINT, &sa, &old_int);
+        sigaction(SIGTERM, &sa, &old_term);
+    }
+    long n_jobs = d->live ? 1 : d->jobs;
+    if (n_jobs <= 0) {
+        long cores = sysconf(_SC_NPROCESSORS_ONLN);
+        n_jobs = cores < 1 ? 1 : (cores > MAX_JOBS ? MAX_JOBS : cores);
+    }
+    int rc = run_all(&p, n_jobs > MAX_JOBS ? MAX_JOBS : n_jobs, err, err_len);
+    free(p.error);
+    free(p.finishers);
+    if (rc == 0 && d->out_dir && !stopped(0))
+        rc = write_results(cfg, d, res, err, err_len);
+    if (rc == 0 && d->out_dir && d->render && !stopped(0))
+        rc = write_pictures(cfg, d, res, err, err_len);
+    res->signal = atomic_load(&protocol_signal);
+    if (d->signals) {
+        sigaction(SIGINT, &old_int, NULL);
+        sigaction(SIGTERM, &old_term, NULL);
+        atomic_store(&protocol_signal, 0);
+    }
+    if (res->signal) {
+        err[0] = '\0';
+        return -1;
+    }
+    return rc;
+}
+
+void dp_protocol_result_free(dp_protocol_result_t *res)
+{
+    if (!res)
+        return;
+    for (long i = 0; res->traces && i < (long)res->n_conditions * res->runs; ++i)
+        dp_trace_free(&res->traces[i]);
+    free(res->traces);
+    free(res->metrics);
+    free(res->state);
+    memset(res, 0, sizeof *res);
+}
