@@ -4,14 +4,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dacpaint/protocol.h"
+
 #define PROG "results_md"
 #define MAX_ROWS 20000 /* paint_sim's most: 2 conditions x 10^4 runs */
-#define N_COLS 15
-
-static const char *const columns[N_COLS] = {
-    "condition",     "run",          "seed",    "iterations",    "us_episodes",
-    "us_width_mean", "us_width_std", "us_frac", "us_frac_first", "us_frac_last",
-    "outside_frac",  "coverage",     "spill",   "anticipations", "first_anticipation"};
+#define N_COLS DP_SUMMARY_N_COLUMNS /* summary.csv's columns, header and names from the library's one writer */
 
 typedef struct {
     int adaptive;
@@ -53,13 +50,7 @@ static int load(const char *path, summary_t *s)
         ++ln;
         line[strcspn(line, "\r\n")] = '\0';
         if (ln == 1) {
-            char expect[512] = "";
-            for (int c = 0; c < N_COLS; ++c) {
-                strcat(expect, columns[c]);
-                if (c + 1 < N_COLS)
-                    strcat(expect, ",");
-            }
-            if (strcmp(line, expect) != 0) {
+            if (strcmp(line, dp_summary_header()) != 0) {
                 fprintf(stderr, PROG ": %s:1: not a paint_sim summary (header differs)\n", path);
                 fclose(f);
                 return -1;
@@ -81,7 +72,7 @@ static int load(const char *path, summary_t *s)
                 char *end;
                 r->v[c] = strtod(tok, &end);
                 if (*end) {
-                    fprintf(stderr, PROG ": %s:%d: column %s is not a number\n", path, ln, columns[c]);
+                    fprintf(stderr, PROG ": %s:%d: column %s is not a number\n", path, ln, dp_summary_column((size_t)c));
                     fclose(f);
                     return -1;
                 }
@@ -102,7 +93,7 @@ static int load(const char *path, summary_t *s)
 static int col(const char *name)
 {
     for (int c = 0; c < N_COLS; ++c)
-        if (!strcmp(columns[c], name))
+        if (!strcmp(dp_summary_column((size_t)c), name))
             return c;
     return -1;
 }

@@ -28,6 +28,8 @@ typedef enum {
 #define DP_CEREB_MAX_BASES ...
 #define DP_CEREB_SAVE_HEADER_BYTES ...
 #define PYDP_ERR_LEN ...
+#define DP_SUMMARY_N_COLUMNS ...
+const char *dp_summary_column(size_t i);
 
 typedef struct { long iterations; unsigned long seed; int render_size[2]; ...; } dp_config_t;
 typedef struct { char file[256]; unsigned long line; unsigned long column; char message[256]; } dp_config_error_t;
@@ -121,7 +123,7 @@ def make_builder():
     ffi.cdef(CDEF)
     ffi.set_source(
         "dacpaint._native",
-        '#include "dacpaint_py.h"\n#include "dacpaint/coeffs.h"\n',
+        '#include "dacpaint_py.h"\n#include "dacpaint/coeffs.h"\n#include "dacpaint/protocol.h"\n',
         include_dirs=[os.path.join(ROOT, "include"), os.path.join(ROOT, "python", "csrc")],
         extra_compile_args=["-O2", "-ffp-contract=off"],
         extra_objects=objects,

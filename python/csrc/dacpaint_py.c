@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "dacpaint/coeffs.h"
+#include "dacpaint/protocol.h"
 #include "dacpaint/render.h"
 
 const char *pydp_status_text(dp_status_t st)
@@ -143,43 +144,65 @@ void pydp_run_result_free(pydp_run_result_t *res)
     memset(res, 0, sizeof *res);
 }
 
+/* The run's cerebellum alone (what Run.state holds), taken before the protocol destroys the run. */
+typedef struct {
+    pydp_run_result_t *res;
+    int failed;
+} finished_ctx_t;
+
+static void on_finished(void *ctx, long index, const dp_run_t *r)
+{
+    finished_ctx_t *f = ctx;
+    (void)index;
+    f->res->n_weights = dp_run_weights(r, f->res->weights, DP_CEREB_MAX_BASES);
+    f->res->saved_len = dp_run_save_cereb_size(r);
+    f->res->saved = malloc(f->res->saved_len ? f->res->saved_len : 1);
+    f->failed = !f->res->saved || dp_run_save_cereb(r, f->res->saved, f->res->saved_len) != f->res->saved_len;
+}
+
 int pydp_run(const dp_config_t *cfg, int adaptive, uint32_t seed, const uint8_t *state, size_t state_len,
              pydp_run_result_t *res, char *err, size_t err_len)
 {
     memset(res, 0, sizeof *res);
-    dp_run_t *r = dp_run_create(cfg, adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, seed, err, err_len);
-    if (!r)
-        return -1;
+    /* paint_sim's protocol (protocol.h) with one run of one condition, no file, no thread of its own to signal. */
+    dp_config_t one = *cfg;
+    one.runs = 1;
+    one.seed = seed;
+    one.run_adaptive = adaptive != 0;
+    one.run_reactive = !adaptive;
+    finished_ctx_t f = {res, 0};
+    dp_protocol_def_t d;
+    dp_protocol_def_default(&d);
+    d.keep_traces = 1;
+    d.jobs = 1;
+    d.signals = 0;
+    d.state = state;
+    d.state_len = state_len;
+    d.finished = on_finished;
+    d.finished_ctx = &f;
     if (state) {
-        dp_status_t st = dp_run_load_cereb(r, state, state_len);
+        dp_run_t *probe = dp_run_create(&one, DP_COND_ADAPTIVE, seed, err, err_len);
+        dp_status_t st = probe ? dp_run_load_cereb(probe, state, state_len) : DP_E_RANGE;
+        dp_run_destroy(probe);
+        if (!probe)
+            return -1;
         if (st != DP_OK) {
             snprintf(err, err_len, "not a saved cerebellum for this config: %s", pydp_status_text(st));
-            dp_run_destroy(r);
             return -1;
         }
     }
-    dp_run_execute(r, NULL, NULL);
-    const dp_trace_t *t = dp_run_trace(r);
-    int rc = -1;
-    if (dp_trace_init(&res->trace, t->n) != 0) {
-        snprintf(err, err_len, "out of memory for the trace");
-    } else {
-        if (t->n)
-            memcpy(res->trace.rows, t->rows, t->n * sizeof *t->rows);
-        res->trace.n = t->n;
-        if (dp_metrics_compute(&res->trace, cfg, &res->metrics) != 0) {
-            snprintf(err, err_len, "metrics could not be computed");
-        } else {
-            res->n_weights = dp_run_weights(r, res->weights, DP_CEREB_MAX_BASES);
-            res->saved_len = dp_run_save_cereb_size(r);
-            res->saved = malloc(res->saved_len ? res->saved_len : 1);
-            if (!res->saved || dp_run_save_cereb(r, res->saved, res->saved_len) != res->saved_len)
-                snprintf(err, err_len, "out of memory for the saved state");
-            else
-                rc = 0;
-        }
+    dp_protocol_result_t pr;
+    int rc = dp_protocol_run(&one, &d, &pr, err, err_len);
+    if (rc == 0 && f.failed) {
+        snprintf(err, err_len, "out of memory for the saved state");
+        rc = -1;
     }
-    dp_run_destroy(r);
+    if (rc == 0) {
+        res->metrics = pr.metrics[0];
+        res->trace = pr.traces[0]; /* the rows move to res */
+        memset(&pr.traces[0], 0, sizeof pr.traces[0]);
+    }
+    dp_protocol_result_free(&pr);
     if (rc != 0)
         pydp_run_result_free(res);
     return rc;

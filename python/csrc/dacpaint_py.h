@@ -67,9 +67,9 @@ typedef struct {
 } pydp_run_result_t;
 
 /*
- * One run of cfg as paint_sim runs it: dp_run_create, the saved cerebellum state (may be NULL)
- * loaded as --load-weights does, dp_run_execute, dp_metrics_compute. 0, or -1 with err filled
- * (res is then empty). pydp_run_result_free releases what res holds.
+ * One run of cfg as paint_sim runs it: its protocol (dp_protocol_run, protocol.h) with one run of the one
+ * condition and no file, the saved cerebellum state (may be NULL; checked first) loaded as --load-weights does.
+ * 0, or -1 with err filled (res is then empty). pydp_run_result_free releases what res holds.
  */
 int pydp_run(const dp_config_t *cfg, int adaptive, uint32_t seed, const uint8_t *state, size_t state_len,
              pydp_run_result_t *res, char *err, size_t err_len);

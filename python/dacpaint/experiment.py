@@ -18,11 +18,9 @@ TRACE_DTYPE = np.dtype(
     + [("tx", "f8"), ("ty", "f8"), ("q0", "f8"), ("q1", "f8"), ("q2", "f8"), ("shape", "u1")]
 )
 
-# The columns of paint_sim's summary.csv: condition, run, seed, then dp_metrics_t's fields.
-SUMMARY_COLUMNS = (
-    "condition", "run", "seed", "iterations", "us_episodes", "us_width_mean", "us_width_std", "us_frac",
-    "us_frac_first", "us_frac_last", "outside_frac", "coverage", "spill", "anticipations", "first_anticipation",
-)
+# The columns of paint_sim's summary.csv, from the library's one writer (protocol.h): condition, run, seed, then
+# dp_metrics_t's fields, of the same names.
+SUMMARY_COLUMNS = tuple(ffi.string(lib.dp_summary_column(i)).decode() for i in range(lib.DP_SUMMARY_N_COLUMNS))
 _INT_METRICS = ("iterations", "us_episodes", "anticipations", "first_anticipation")
 
 

@@ -9,6 +9,7 @@
 #include "dacpaint/atomic_file.h"
 #include "dacpaint/file_read.h"
 #include "dacpaint/num.h"
+#include "dacpaint/protocol.h"
 #include "dacpaint/render.h"
 #include "sweep_internal.h"
 
@@ -53,8 +54,13 @@ int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, char *err, size_t 
     dp_atomic_file_t a;
     if (dp_atomic_open(&a, path) != 0)
         return dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
-    char *header = NULL;
     int rc = 0;
+    fputs("point", a.f);
+    for (size_t ax = 0; ax < s->n_axes; ax++) {
+        fputc(',', a.f);
+        put_field(a.f, s->axes[ax].key);
+    }
+    fprintf(a.f, ",%s\n", dp_summary_header());
     for (size_t p = 0; p < s->n_points && rc == 0; p++) {
         char dir[PATH_CAP], sum[PATH_CAP + 16];
         dp_sweep_point_dir(s, out_dir, p, dir, sizeof dir);
@@ -70,18 +76,9 @@ int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, char *err, size_t 
             rc = dp_sweep_fail(err, err_len, "%s: not a summary.csv (no header line, or an unfinished last line)", sum);
         } else {
             *nl = '\0';
-            /* Every point has the same columns: paint_sim's summary.csv header, taken from the first point. */
-            if (!header) {
-                header = strdup(text);
-                fputs("point", a.f);
-                for (size_t ax = 0; ax < s->n_axes; ax++) {
-                    fputc(',', a.f);
-                    put_field(a.f, s->axes[ax].key);
-                }
-                fprintf(a.f, ",%s\n", text);
-            } else if (strcmp(header, text) != 0) {
-                rc = dp_sweep_fail(err, err_len, "%s: its columns differ from point 0's", sum);
-            }
+            /* Every point has paint_sim's columns: the header of the library's one writer (protocol.h). */
+            if (strcmp(text, dp_summary_header()) != 0)
+                rc = dp_sweep_fail(err, err_len, "%s: not paint_sim's summary.csv columns", sum);
             for (char *row = nl + 1; rc == 0 && *row;) {
                 char *end = strchr(row, '\n');
                 *end = '\0';
@@ -98,7 +95,6 @@ int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, char *err, size_t 
         }
         free(text);
     }
-    free(header);
     if (rc != 0) {
         dp_atomic_abort(&a);
         return -1;
