@@ -217,10 +217,11 @@ int main(int argc, char **argv)
     int failed = dp_protocol_run(&cfg, &def, &res, why_run, sizeof why_run) != 0;
     dp_live_destroy(def.live);
     free(weights);
-    if (res.signal) {
+    const int sig = res.signal;
+    if (sig) {
         dp_protocol_result_free(&res);
-        fprintf(stderr, PROG ": interrupted by signal %d: no partial file left\n", res.signal);
-        return 128 + res.signal;
+        fprintf(stderr, PROG ": interrupted by signal %d: no partial file left\n", sig);
+        return 128 + sig;
     }
     if (failed && why_run[0])
         fprintf(stderr, PROG ": %s\n", why_run);
