@@ -84,13 +84,14 @@ PIC      := -fPIC -fno-semantic-interposition
 COMMON   := $(OPT) -g -ffp-contract=off $(PIC) -Iinclude -MMD -MP $(SANFLAGS)
 PKG_CFLAGS := $(shell pkg-config --cflags $(HOST_PKGS) 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs $(LINK_PKGS) 2>/dev/null) -ldl -lpthread
-# The test set's packages (CUnit, Eigen) only for what tests/ and bench/ compile: a run builds without them.
+# The test set's packages (CUnit, Eigen), asked for on their own: on a machine with the run set only they are
+# absent and the flags empty, and the libraries and programs build all the same (only tests/ uses them).
 TEST_CFLAGS := $(shell pkg-config --cflags $(TEST_PKGS) 2>/dev/null)
 TEST_LIBS  := $(shell pkg-config --libs cunit 2>/dev/null)
 
 CORE_CFLAGS := $(COMMON) $(CORE_WARN) -ffreestanding
-HOST_CFLAGS := $(COMMON) $(WARN) -std=c11 -Wmissing-prototypes -D_POSIX_C_SOURCE=200809L $(PKG_CFLAGS)
-HOST_CXXFLAGS := $(COMMON) $(WARN) -std=c++17 $(PKG_CFLAGS)
+HOST_CFLAGS := $(COMMON) $(WARN) -std=c11 -Wmissing-prototypes -D_POSIX_C_SOURCE=200809L $(PKG_CFLAGS) $(TEST_CFLAGS)
+HOST_CXXFLAGS := $(COMMON) $(WARN) -std=c++17 $(PKG_CFLAGS) $(TEST_CFLAGS)
 LDLIBS := $(PKG_LIBS) -lstdc++ -lm
 
 .PHONY: FORCE all deps run tests run-suites run-tests test test-all test-host test-san bench cross install uninstall \
@@ -118,14 +119,12 @@ $(BUILD)/obj/%.o: %.cpp
 
 # The objects depend on the flags they were built with, so that a change of flags (PIC, OPT) rebuilds them.
 FLAGS_STAMP := $(BUILD)/flags.stamp
-FLAGS_NOW := $(CORE_CFLAGS) | $(HOST_CFLAGS) | $(HOST_CXXFLAGS) | $(TEST_CFLAGS)
+FLAGS_NOW := $(CORE_CFLAGS) | $(HOST_CFLAGS) | $(HOST_CXXFLAGS)
 $(FLAGS_STAMP): FORCE
 	@mkdir -p $(@D)
 	$(Q)if [ "$$(cat $@ 2>/dev/null)" != '$(FLAGS_NOW)' ]; then printf '%s\n' '$(FLAGS_NOW)' > $@; fi
 # Naming every object here also keeps make from deleting the programs' and suites' objects as intermediates.
 $(CORE_OBJS) $(HOST_OBJS) $(SUPP_OBJS) $(APP_OBJS) $(TEST_OBJS) $(BENCH_OBJS): $(FLAGS_STAMP)
-$(SUPP_OBJS) $(TEST_OBJS): HOST_CFLAGS += $(TEST_CFLAGS)
-$(SUPP_OBJS) $(TEST_OBJS): HOST_CXXFLAGS += $(TEST_CFLAGS)
 FORCE:
 
 $(CORE_LIB): $(CORE_OBJS)
