@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/error.h"
 #include "dacpaint/file_read.h"
 #include "dacpaint/live.h"
 #include "dacpaint/num.h"
@@ -144,9 +145,9 @@ int main(int argc, char **argv)
 
     dp_config_t cfg;
     dp_config_default(&cfg);
-    dp_config_error_t err;
+    dp_error_t err;
     if (o.config && dp_config_load_file(&cfg, o.config, &err) != 0) {
-        fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
+        dp_error_print(stderr, PROG, &err);
         return 2;
     }
     if (o.has_runs)
@@ -168,14 +169,13 @@ int main(int argc, char **argv)
     }
     if (dp_config_check(&cfg, &err) != 0) {
         /* The file alone was valid: the clash comes with the command-line options. */
-        fprintf(stderr, PROG ": %s:0:0: %s (with the command-line options)\n",
-                o.config ? o.config : "(built-in default)", err.message);
+        fprintf(stderr, PROG ": %s: %s (with the command-line options)\n", o.config ? o.config : "(built-in default)",
+                err.message);
         return 2;
     }
     /* The config must also build a run (reachable area, valid shapes) before any file is written. */
-    char why[512];
-    if (dp_run_check(&cfg, why, sizeof why) != 0) {
-        fprintf(stderr, PROG ": %s:0:0: %s\n", o.config ? o.config : "(built-in default)", why);
+    if (dp_run_check(&cfg, &err) != 0) {
+        fprintf(stderr, PROG ": %s: %s\n", o.config ? o.config : "(built-in default)", err.message);
         return 2;
     }
     dp_protocol_def_t def;
@@ -191,20 +191,20 @@ int main(int argc, char **argv)
     if (o.load_weights && read_weights(o.load_weights, &weights, &def.state_len) != 0)
         return 2;
     def.state = weights;
-    if (dp_protocol_check(&cfg, &def, why, sizeof why) != 0) {
-        fprintf(stderr, PROG ": %s\n", why);
+    if (dp_protocol_check(&cfg, &def, &err) != 0) {
+        dp_error_print(stderr, PROG, &err);
         free(weights);
         return 2;
     }
-    if (dp_protocol_prepare_dir(o.out, why, sizeof why) != 0) {
-        fprintf(stderr, PROG ": %s\n", why);
+    if (dp_protocol_prepare_dir(o.out, &err) != 0) {
+        dp_error_print(stderr, PROG, &err);
         free(weights);
         return 1;
     }
     if (o.live.serve) {
-        def.live = dp_live_create(&o.live, &cfg, cfg.run_adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, why, sizeof why);
+        def.live = dp_live_create(&o.live, &cfg, cfg.run_adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, &err);
         if (!def.live) {
-            fprintf(stderr, PROG ": %s\n", why);
+            dp_error_print(stderr, PROG, &err);
             free(weights);
             return 1;
         }
@@ -213,8 +213,8 @@ int main(int argc, char **argv)
     }
 
     dp_protocol_result_t res;
-    char why_run[700];
-    int failed = dp_protocol_run(&cfg, &def, &res, why_run, sizeof why_run) != 0;
+    err.message[0] = '\0';
+    int failed = dp_protocol_run(&cfg, &def, &res, &err) != 0;
     dp_live_destroy(def.live);
     free(weights);
     const int sig = res.signal;
@@ -223,8 +223,8 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": interrupted by signal %d: no partial file left\n", sig);
         return 128 + sig;
     }
-    if (failed && why_run[0])
-        fprintf(stderr, PROG ": %s\n", why_run);
+    if (failed && err.message[0])
+        dp_error_print(stderr, PROG, &err);
     if (!failed && !o.quiet) {
         dp_protocol_report(stderr, PROG, &res);
         fprintf(stderr, PROG ": results in %s/ (summary.csv, config.yaml%s%s)\n", o.out,

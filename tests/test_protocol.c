@@ -99,11 +99,11 @@ static void test_run_in_memory(void)
     struct sigaction before, after;
     sigaction(SIGINT, NULL, &before);
     dp_protocol_result_t one, three;
-    char err[600];
+    dp_error_t err;
     d.jobs = 1;
-    CU_ASSERT_EQUAL_FATAL(dp_protocol_run(&cfg, &d, &one, err, sizeof err), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_protocol_run(&cfg, &d, &one, &err), 0);
     d.jobs = 3;
-    CU_ASSERT_EQUAL_FATAL(dp_protocol_run(&cfg, &d, &three, err, sizeof err), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_protocol_run(&cfg, &d, &three, &err), 0);
     sigaction(SIGINT, NULL, &after);
     CU_ASSERT(before.sa_handler == after.sa_handler);
     for (int i = 0; i < 6; ++i)
@@ -152,10 +152,11 @@ static void test_run_into_folder(void)
     small_config(&cfg);
     cfg.runs = 2;
     cfg.run_reactive = 0;
-    char dir[512], path[700], err[600];
+    char dir[512], path[700];
+    dp_error_t err;
     dp_test_tmpsub(dir, sizeof dir, "out");
     snprintf(path, sizeof path, "%s/deep/er", dir);
-    CU_ASSERT_EQUAL_FATAL(dp_protocol_prepare_dir(path, err, sizeof err), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_protocol_prepare_dir(path, &err), 0);
     dp_protocol_def_t d;
     dp_protocol_def_default(&d);
     d.out_dir = path;
@@ -165,7 +166,7 @@ static void test_run_into_folder(void)
     snprintf(state_path, sizeof state_path, "%s/weights.bin", dir);
     d.save_state = state_path;
     dp_protocol_result_t res;
-    CU_ASSERT_EQUAL_FATAL(dp_protocol_run(&cfg, &d, &res, err, sizeof err), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_protocol_run(&cfg, &d, &res, &err), 0);
     CU_ASSERT_PTR_NULL(res.traces); /* nothing kept without pictures */
     char file[900];
     struct stat st;
@@ -187,18 +188,18 @@ static void test_run_into_folder(void)
     d.state = res.state;
     d.state_len = res.state_len;
     d.state_name = state_path;
-    CU_ASSERT_EQUAL(dp_protocol_check(&cfg, &d, err, sizeof err), 0);
+    CU_ASSERT_EQUAL(dp_protocol_check(&cfg, &d, &err), 0);
     d.state_len = 5;
-    CU_ASSERT_EQUAL(dp_protocol_check(&cfg, &d, err, sizeof err), -1);
-    CU_ASSERT(strstr(err, state_path) == err && strstr(err, "not a saved cerebellum") != NULL);
+    CU_ASSERT_EQUAL(dp_protocol_check(&cfg, &d, &err), -1);
+    CU_ASSERT(strstr(err.message, state_path) == err.message && strstr(err.message, "not a saved cerebellum") != NULL);
     dp_protocol_result_free(&res);
 
     /* Only the reactive condition and a state to save: refused, after the other files. */
     cfg.run_reactive = 1;
     cfg.run_adaptive = 0;
     d.state = NULL;
-    CU_ASSERT_EQUAL(dp_protocol_run(&cfg, &d, &res, err, sizeof err), -1);
-    CU_ASSERT_STRING_EQUAL(err, "--save-weights: no adaptive run to save");
+    CU_ASSERT_EQUAL(dp_protocol_run(&cfg, &d, &res, &err), -1);
+    CU_ASSERT_STRING_EQUAL(err.message, "--save-weights: no adaptive run to save");
     dp_protocol_result_free(&res);
 }
 
@@ -212,11 +213,11 @@ static void test_check_kept_rows(void)
     dp_protocol_def_t d;
     dp_protocol_def_default(&d);
     d.out_dir = "unused";
-    char err[600];
-    CU_ASSERT_EQUAL(dp_protocol_check(&cfg, &d, err, sizeof err), -1);
-    CU_ASSERT_PTR_NOT_NULL(strstr(err, "2000000000 trace rows to keep for the pictures"));
+    dp_error_t err;
+    CU_ASSERT_EQUAL(dp_protocol_check(&cfg, &d, &err), -1);
+    CU_ASSERT_PTR_NOT_NULL(strstr(err.message, "2000000000 trace rows to keep for the pictures"));
     d.render = 0;
-    CU_ASSERT_EQUAL(dp_protocol_check(&cfg, &d, err, sizeof err), 0);
+    CU_ASSERT_EQUAL(dp_protocol_check(&cfg, &d, &err), 0);
 }
 
 /* The report: a line per condition with the five means, each starting with the program's name. */

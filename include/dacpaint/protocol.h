@@ -8,6 +8,7 @@
 
 #include "dacpaint/cereb.h"
 #include "dacpaint/config.h"
+#include "dacpaint/error.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/live.h"
 #include "dacpaint/trace.h"
@@ -61,24 +62,23 @@ typedef struct {
 /*
  * What must hold before anything is written, beyond dp_config_check and dp_run_check: d->state loads into an
  * adaptive run of cfg, and the traces the pictures keep fit the bound (2^25 rows of dp_trace_row_t; without
- * pictures nothing is kept). 0, or -1 with a one-line reason in err.
+ * pictures nothing is kept). 0, or -1 with a one-line reason in err (no position).
  */
-int dp_protocol_check(const dp_config_t *cfg, const dp_protocol_def_t *d, char *err, size_t err_len);
+int dp_protocol_check(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_error_t *err);
 
 /*
  * The output folder, before any work: made (mkdir -p), a killed run's temporaries in it removed
- * (dp_atomic_remove_stale), and a probe file written and removed. 0, or -1 with a one-line reason in err.
+ * (dp_atomic_remove_stale), and a probe file written and removed. 0, or -1 with a one-line reason in err (no position).
  */
-int dp_protocol_prepare_dir(const char *dir, char *err, size_t err_len);
+int dp_protocol_prepare_dir(const char *dir, dp_error_t *err);
 
 /*
  * Runs the protocol on d->jobs threads (the calling thread shows the progress and takes the signals), then writes
  * summary.csv, config.yaml, d->save_state and the pictures, each whole or not at all, in that order. 0; or -1 with
- * a one-line reason in err, or after a signal with res->signal set (err empty): nothing more is written once a
+ * a one-line reason in err (no position), or after a signal with res->signal set (err's message empty): nothing more is written once a
  * run failed or a signal came. res holds the results in every case.
  */
-int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_protocol_result_t *res, char *err,
-                    size_t err_len);
+int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_protocol_result_t *res, dp_error_t *err);
 void dp_protocol_result_free(dp_protocol_result_t *res);
 
 /*

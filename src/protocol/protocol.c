@@ -4,7 +4,6 @@
 #include <errno.h>
 #include <pthread.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +13,8 @@
 #include <unistd.h>
 
 #include "dacpaint/atomic_file.h"
+#include "dacpaint/config_map.h"
+#include "dacpaint/error.h"
 #include "dacpaint/render.h"
 
 #define MAX_JOBS 256
@@ -40,57 +41,39 @@ void dp_protocol_def_default(dp_protocol_def_t *d)
     d->signals = 1;
 }
 
-/* The one-line reason into err; -1, for `return fail(...)`. */
-#if defined(__GNUC__)
-__attribute__((format(printf, 3, 4)))
-#endif
-static int fail(char *err, size_t err_len, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, err_len, fmt, ap);
-    va_end(ap);
-    return -1;
-}
-
-int dp_protocol_check(const dp_config_t *cfg, const dp_protocol_def_t *d, char *err, size_t err_len)
+int dp_protocol_check(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_error_t *err)
 {
     if (d->state) {
-        char why[512];
-        dp_run_t *probe = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, why, sizeof why);
+        dp_run_t *probe = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, NULL);
         dp_status_t st = probe ? dp_run_load_state(probe, d->state, d->state_len) : DP_E_RANGE;
         dp_run_destroy(probe);
         const char *name = d->state_name ? d->state_name : "the saved state";
-        if (st == DP_E_VERSION) {
-            snprintf(err, err_len, "%s: saved-state version %u; this build reads version %u only (save it again)",
-                     name, dp_cereb_image_version(d->state, d->state_len), DP_CEREB_SAVE_VERSION);
-            return -1;
-        }
+        if (st == DP_E_VERSION)
+            return dp_error_set(err, "%s: saved-state version %u; this build reads version %u only (save it again)",
+                                name, dp_cereb_image_version(d->state, d->state_len), DP_CEREB_SAVE_VERSION);
         if (st != DP_OK)
-            return fail(err, err_len, "%s: not a saved cerebellum for this config (%s)", name,
+            return dp_error_set(err, "%s: not a saved cerebellum for this config (%s)", name,
                         st == DP_E_MISMATCH ? "made with another cerebellum config" : "bad format or checksum");
     }
     /* With pictures every run's trace is kept for the figures (120 B a row): bounded, so that a large runs x
      * iterations is refused here with a clear line instead of ending in the OOM killer midway
      * (docs/reliability.md). Without pictures nothing is kept: traces are streamed to their files. */
     const double kept_rows = (double)(cfg->run_reactive + cfg->run_adaptive) * (double)cfg->runs * (double)cfg->iterations;
-    if (d->out_dir && d->render && kept_rows > MAX_KEPT_ROWS) {
-        snprintf(err, err_len,
-                 "conditions x runs x iterations = %.0f trace rows to keep for the pictures (%.1f GiB), more than "
-                 "%.0f (%.1f GiB): fewer runs or iterations, or --no-render",
-                 kept_rows, kept_rows * (double)sizeof(dp_trace_row_t) / 1073741824.0, MAX_KEPT_ROWS,
-                 MAX_KEPT_ROWS * (double)sizeof(dp_trace_row_t) / 1073741824.0);
-        return -1;
-    }
+    if (d->out_dir && d->render && kept_rows > MAX_KEPT_ROWS)
+        return dp_error_set(err,
+                            "conditions x runs x iterations = %.0f trace rows to keep for the pictures (%.1f GiB), more "
+                            "than %.0f (%.1f GiB): fewer runs or iterations, or --no-render",
+                            kept_rows, kept_rows * (double)sizeof(dp_trace_row_t) / 1073741824.0, MAX_KEPT_ROWS,
+                            MAX_KEPT_ROWS * (double)sizeof(dp_trace_row_t) / 1073741824.0);
     return 0;
 }
 
-int dp_protocol_prepare_dir(const char *dir, char *err, size_t err_len)
+int dp_protocol_prepare_dir(const char *dir, dp_error_t *err)
 {
     char path[4096];
     size_t n = strlen(dir);
     if (n == 0 || n >= sizeof path - 64)
-        return fail(err, err_len, "%s: output folder name is empty or too long", dir);
+        return dp_error_set(err, "%s: output folder name is empty or too long", dir);
     /* mkdir -p */
     memcpy(path, dir, n + 1);
     for (size_t i = 1; i <= n; ++i)
@@ -98,7 +81,7 @@ int dp_protocol_prepare_dir(const char *dir, char *err, size_t err_len)
             char c = path[i];
             path[i] = '\0';
             if (mkdir(path, 0777) != 0 && errno != EEXIST)
-                return fail(err, err_len, "%s: cannot create the output folder: %s", path, strerror(errno));
+                return dp_error_set(err, "%s: cannot create the output folder: %s", path, strerror(errno));
             path[i] = c;
         }
     /* A killed run's temporaries go (only ours, of dead pids: atomic_file.h), so the folder holds whole results. */
@@ -107,7 +90,7 @@ int dp_protocol_prepare_dir(const char *dir, char *err, size_t err_len)
     snprintf(path, sizeof path, "%s/.paint_sim.probe.%ld.XXXXXX", dir, (long)getpid());
     int fd = mkstemp(path);
     if (fd < 0)
-        return fail(err, err_len, "%s: cannot write into the output folder: %s", dir, strerror(errno));
+        return dp_error_set(err, "%s: cannot write into the output folder: %s", dir, strerror(errno));
     close(fd);
     unlink(path);
     return 0;
@@ -166,9 +149,12 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     } else {
         ro.trace_path = NULL;
     }
-    dp_run_t *r = dp_run_create_ex(cfg, c, seed, &ro, why, ERR_LEN);
-    if (!r)
+    dp_error_t e;
+    dp_run_t *r = dp_run_create_ex(cfg, c, seed, &ro, &e);
+    if (!r) {
+        snprintf(why, ERR_LEN, "%s", e.message);
         return NULL;
+    }
     if (c == DP_COND_ADAPTIVE && p->d->state && dp_run_load_state(r, p->d->state, p->d->state_len) != DP_OK) {
         snprintf(why, ERR_LEN, "%s: could not be loaded", p->d->state_name ? p->d->state_name : "the saved state");
         dp_run_destroy(r);
@@ -287,7 +273,7 @@ static void show_progress(long now, long total, long jobs)
 
 /* Runs the runs on n_jobs threads; the calling thread only shows the progress and takes the signals (the jobs
  * block them). 0 when every run succeeded, else -1 with err (empty after a signal). */
-static int run_all(protocol_t *p, long n_jobs, char *err, size_t err_len)
+static int run_all(protocol_t *p, long n_jobs, dp_error_t *err)
 {
     if (n_jobs > p->n_runs)
         n_jobs = p->n_runs;
@@ -321,12 +307,12 @@ static int run_all(protocol_t *p, long n_jobs, char *err, size_t err_len)
         fprintf(stderr, "\n");
     }
     if (started == 0)
-        return fail(err, err_len, "no job could be started");
+        return dp_error_set(err, "no job could be started");
     if (atomic_load(&protocol_signal))
         return -1;
     for (long i = 0; i < p->n_runs; ++i)
         if (p->error[i][0])
-            return fail(err, err_len, "%s", p->error[i]);
+            return dp_error_set(err, "%s", p->error[i]);
     return atomic_load(&p->next) >= p->n_runs ? 0 : -1;
 }
 
@@ -350,36 +336,36 @@ static int stopped(int failed)
 
 /* summary.csv, config.yaml and the saved state, each whole; 0 or -1 with err. */
 static int write_results(const dp_config_t *cfg, const dp_protocol_def_t *d, const dp_protocol_result_t *res,
-                         char *err, size_t err_len)
+                         dp_error_t *err)
 {
     char path[4096];
     dp_atomic_file_t a;
     snprintf(path, sizeof path, "%s/summary.csv", d->out_dir);
     if (dp_atomic_open(&a, path) != 0)
-        return fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set(err, "%s: %s", path, strerror(errno));
     (void)dp_summary_write(a.f, res);
     if (dp_atomic_commit(&a) != 0)
-        return fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set(err, "%s: %s", path, strerror(errno));
     if (stopped(0))
         return -1;
     snprintf(path, sizeof path, "%s/config.yaml", d->out_dir);
     if (dp_atomic_open(&a, path) != 0 || dp_config_write(cfg, a.f) != 0 || dp_atomic_commit(&a) != 0)
-        return fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set(err, "%s: %s", path, strerror(errno));
     if (stopped(0) || !d->save_state)
         return stopped(0) ? -1 : 0;
     if (!res->state)
-        return fail(err, err_len, "--save-weights: no adaptive run to save");
+        return dp_error_set(err, "--save-weights: no adaptive run to save");
     if (write_bytes_atomic(d->save_state, res->state, res->state_len) != 0)
-        return fail(err, err_len, "%s: %s", d->save_state, strerror(errno));
+        return dp_error_set(err, "%s: %s", d->save_state, strerror(errno));
     return 0;
 }
 
 /* fig_context.png: the adaptive runs (with the layer) against the same runs without it, run here. 0 or 1. */
 static int render_context(dp_render_t *rr, const dp_config_t *cfg, const dp_trace_t *with, const char *dir)
 {
-    char why[512], path[4096];
+    char path[4096];
     dp_trace_t *without = calloc((size_t)cfg->runs, sizeof *without);
-    int failed = !without || dp_run_without_context(cfg, without, (size_t)cfg->runs, why, sizeof why) != 0;
+    int failed = !without || dp_run_without_context(cfg, without, (size_t)cfg->runs, NULL) != 0;
     snprintf(path, sizeof path, "%s/fig_context.png", dir);
     failed = failed || dp_render_set_size(rr, cfg->render_size[0], cfg->render_size[1]) != 0 ||
              dp_render_fig_context(rr, with, (size_t)cfg->runs, without, (size_t)cfg->runs, DP_RENDER_FEEDBACK_WINDOW,
@@ -392,17 +378,17 @@ static int render_context(dp_render_t *rr, const dp_config_t *cfg, const dp_trac
 
 /* The paintings and the figures from the kept traces; 0 or -1 with err. */
 static int write_pictures(const dp_config_t *cfg, const dp_protocol_def_t *d, const dp_protocol_result_t *res,
-                          char *err, size_t err_len)
+                          dp_error_t *err)
 {
     dp_render_t *rr = dp_render_create(cfg->render_size[0], cfg->render_size[1]);
     if (!rr)
-        return fail(err, err_len, "the off-screen renderer could not start (use --no-render)");
+        return dp_error_set(err, "the off-screen renderer could not start (use --no-render)");
     char path[4096];
     int failed = 0;
     const int n_cond = res->n_conditions;
     const dp_trace_t *traces = res->traces;
     dp_render_scene_t scene;
-    dp_render_scene_from_config(&scene, cfg);
+    dp_config_map_scene(cfg, &scene);
     const dp_trace_t *rx = cfg->run_reactive ? &traces[0] : NULL;
     const dp_trace_t *ad = cfg->run_adaptive ? &traces[(size_t)(n_cond - 1) * (size_t)cfg->runs] : NULL;
     for (int ci = 0; ci < n_cond && !stopped(failed); ++ci)
@@ -427,16 +413,15 @@ static int write_pictures(const dp_config_t *cfg, const dp_protocol_def_t *d, co
     if (!failed && cfg->context_enabled && ad && (failed = render_context(rr, cfg, ad, d->out_dir)) != 0)
         snprintf(path, sizeof path, "%s/fig_context.png", d->out_dir);
     if (failed)
-        snprintf(err, err_len, "%s: %s", path, dp_render_error(rr));
+        dp_error_set(err, "%s: %s", path, dp_render_error(rr));
     dp_render_destroy(rr);
     return failed || stopped(0) ? -1 : 0;
 }
 
-int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_protocol_result_t *res, char *err,
-                    size_t err_len)
+int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_protocol_result_t *res, dp_error_t *err)
 {
     memset(res, 0, sizeof *res);
-    err[0] = '\0';
+    dp_error_set(err, "%s", "");
     if (cfg->run_reactive)
         res->conditions[res->n_conditions++] = DP_COND_REACTIVE;
     if (cfg->run_adaptive)
@@ -459,7 +444,7 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
     if (!res->metrics || (p.keep_traces && !res->traces) || !p.error || !p.finishers) {
         free(p.error);
         free(p.finishers);
-        return fail(err, err_len, "out of memory");
+        return dp_error_set(err, "out of memory");
     }
 
     struct sigaction sa, old_int, old_term;
@@ -476,13 +461,13 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
         long cores = sysconf(_SC_NPROCESSORS_ONLN);
         n_jobs = cores < 1 ? 1 : (cores > MAX_JOBS ? MAX_JOBS : cores);
     }
-    int rc = run_all(&p, n_jobs > MAX_JOBS ? MAX_JOBS : n_jobs, err, err_len);
+    int rc = run_all(&p, n_jobs > MAX_JOBS ? MAX_JOBS : n_jobs, err);
     free(p.error);
     free(p.finishers);
     if (rc == 0 && d->out_dir && !stopped(0))
-        rc = write_results(cfg, d, res, err, err_len);
+        rc = write_results(cfg, d, res, err);
     if (rc == 0 && d->out_dir && d->render && !stopped(0))
-        rc = write_pictures(cfg, d, res, err, err_len);
+        rc = write_pictures(cfg, d, res, err);
     res->signal = atomic_load(&protocol_signal);
     if (d->signals) {
         sigaction(SIGINT, &old_int, NULL);
@@ -490,7 +475,7 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
         atomic_store(&protocol_signal, 0);
     }
     if (res->signal) {
-        err[0] = '\0';
+        dp_error_set(err, "%s", "");
         return -1;
     }
     return rc;
