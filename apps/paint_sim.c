@@ -1,4 +1,5 @@
 /* paint_sim: runs the painting experiment (reactive and adaptive conditions) and writes results and pictures. */
+#include <arpa/inet.h>
 #include <dirent.h>
 #include <errno.h>
 #include <pthread.h>
@@ -29,20 +30,21 @@ static const char usage[] =
     "                 [--condition reactive|adaptive|both] [--iterations N]\n"
     "                 [--save-weights FILE] [--load-weights FILE] [--jobs N] [--trace csv|none]\n"
     "                 [--no-render] [--quiet] [--help]\n"
-    "                 [--serve PORT [--speed X] [--bind ADDR]]\n"
+    "                 [--serve PORT [--speed X] [--bind ADDR [--allow-remote]]]\n"
     "Runs the paper's painting experiment; writes summary.csv, trace_<condition>_<run>.csv,\n"
     "paintings and figures (PNG) and config.yaml into DIR (default out/).\n"
     "--jobs N runs N runs at a time (default: the machine's cores); the outputs do not depend on N.\n"
     "--trace none writes no trace files.\n"
     "--save-weights FILE: '-' is stdout; a FIFO, device or symlink is written through, never replaced.\n"
     "--serve: one run (adaptive unless --condition) paced in real time (x --speed), taught by a person\n"
-    "in the browser at the address printed (docs/live.md).\n";
+    "in the browser at the address printed (docs/live.md). --bind beyond loopback needs --allow-remote.\n";
 
 typedef struct {
     const char *config, *out, *save_weights, *load_weights, *condition;
     long runs, iterations, jobs;
     long long seed;
     int has_runs, has_iterations, has_seed, no_render, quiet, no_trace;
+    int serve; /* --serve given: a live run (docs/live.md) */
     dp_live_def_t live;
 } options_t;
 
@@ -64,6 +66,52 @@ static int parse_long(const char *s, long long lo, long long hi, long long *out)
     return 0;
 }
 
+/*
+ * The options of a live run: "--serve PORT", "--speed X", "--bind ADDR" (each with a value) and
+ * "--allow-remote". The number of arguments taken (1 or 2), 0 when name is none of them, -1 with a
+ * one-line reason in err when the value is missing or bad.
+ */
+static int parse_live_option(options_t *o, const char *name, const char *value, char *err, size_t err_len)
+{
+    dp_live_def_t *d = &o->live;
+    if (!strcmp(name, "--allow-remote")) {
+        d->allow_remote = 1;
+        return 1;
+    }
+    int which = !strcmp(name, "--serve") ? 1 : !strcmp(name, "--speed") ? 2 : !strcmp(name, "--bind") ? 3 : 0;
+    if (!which)
+        return 0;
+    if (!value) {
+        snprintf(err, err_len, "%s: needs a value", name);
+        return -1;
+    }
+    if (which == 1) {
+        long long p;
+        if (parse_long(value, 0, 65535, &p) != 0) {
+            snprintf(err, err_len, "--serve: '%s' is not a port in 0..65535", value);
+            return -1;
+        }
+        o->serve = 1;
+        d->port = (unsigned)p;
+    } else if (which == 2) {
+        double v;
+        if (dp_num_parse_double(value, strlen(value), &v) != DP_NUM_OK || !(v > 0.0) || v > DP_LIVE_MAX_SPEED) {
+            snprintf(err, err_len, "--speed: '%s' is not a number in (0, %g]", value, DP_LIVE_MAX_SPEED);
+            return -1;
+        }
+        d->speed = v;
+    } else {
+        unsigned char a[16];
+        if (strlen(value) >= sizeof d->bind ||
+            (inet_pton(AF_INET, value, a) != 1 && inet_pton(AF_INET6, value, a) != 1)) {
+            snprintf(err, err_len, "--bind: '%s' is not a numeric IPv4 or IPv6 address", value);
+            return -1;
+        }
+        snprintf(d->bind, sizeof d->bind, "%s", value);
+    }
+    return 2;
+}
+
 static int parse_options(int argc, char **argv, options_t *o)
 {
     memset(o, 0, sizeof *o);
@@ -74,11 +122,11 @@ static int parse_options(int argc, char **argv, options_t *o)
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         long long n;
         char why[160];
-        int live = dp_live_parse_arg(&o->live, a, v, why, sizeof why);
+        int live = parse_live_option(o, a, v, why, sizeof why);
         if (live < 0)
             return bad_usage("%s", why);
         if (live > 0) {
-            ++i;
+            i += live - 1;
         } else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             fputs(usage, stdout);
             exit(0);
@@ -255,8 +303,9 @@ static dp_run_t *run_one(protocol_t *p, long idx)
         return NULL;
     }
     if (p->live) {
-        if (dp_live_execute(p->live, r) != 0) { /* Ctrl-C or SIGTERM (taken by the live loop) */
-            atomic_store(&stop_signal, SIGINT);
+        int sig = dp_live_execute(p->live, r);
+        if (sig != 0) { /* Ctrl-C or SIGTERM (taken by the live loop) */
+            atomic_store(&stop_signal, sig);
             dp_run_destroy(r);
             return NULL;
         }
@@ -497,7 +546,9 @@ int main(int argc, char **argv)
         cfg.run_reactive = strcmp(o.condition, "adaptive") != 0;
         cfg.run_adaptive = strcmp(o.condition, "reactive") != 0;
     }
-    if (o.live.serve) { /* one run, one condition: adaptive unless said */
+    if (o.live.allow_remote && !o.serve)
+        return bad_usage("%s", "--allow-remote: only with --serve");
+    if (o.serve) { /* one run, one condition: adaptive unless said */
         if ((o.has_runs && o.runs != 1) || (o.condition && !strcmp(o.condition, "both")))
             return bad_usage("%s", "--serve: one run of one condition (no --runs, no --condition both)");
         cfg.runs = 1;
@@ -539,14 +590,19 @@ int main(int argc, char **argv)
         return 1;
     }
     dp_live_t *live = NULL;
-    if (o.live.serve) {
+    if (o.serve) {
         live = dp_live_create(&o.live, &cfg, cfg.run_adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, why, sizeof why);
         if (!live) {
             fprintf(stderr, PROG ": %s\n", why);
             free(weights);
             return 1;
         }
-        printf(PROG ": open %s\n", dp_live_url(live));
+        if (o.live.allow_remote)
+            fprintf(stderr,
+                    PROG ": warning: --allow-remote: listening on %s, beyond this machine: anyone who can reach it "
+                    "can take the seat and make the robot grasp (plain HTTP, no password; docs/live.md)\n",
+                    dp_live_bound(live));
+        printf(PROG ": open %s (listening on %s)\n", dp_live_url(live), dp_live_bound(live));
         fflush(stdout);
     }
 

@@ -128,6 +128,8 @@ void dp_run_profile(const dp_run_t *r, double seconds[DP_RUN_N_PARTS]);
 
 /* The rows kept in memory: all of them with keep_trace, none (n = 0) without. */
 const dp_trace_t *dp_run_trace(const dp_run_t *r);
+/* The latest row recorded, whether rows are kept or not (a live run streams it); NULL before the first step. */
+const dp_trace_row_t *dp_run_last_row(const dp_run_t *r);
 const dp_ctrl_t *dp_run_ctrl(const dp_run_t *r);
 /* The learned weights as doubles, basis i*n + j (CS i, replica j); returns the count (5 n). */
 size_t dp_run_weights(const dp_run_t *r, double *w, size_t cap);

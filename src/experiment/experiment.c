@@ -37,6 +37,8 @@ struct dp_run {
     dp_trace_t trace;            /* every row with opts.keep_trace */
     dp_trace_writer_t writer;    /* the streamed CSV with opts.trace_path */
     dp_metrics_acc_t *metrics;   /* on the fly, always */
+    dp_trace_row_t last;         /* the latest row, kept or not (dp_run_last_row) */
+    long n_rows;                 /* rows recorded so far */
     double profile[DP_RUN_N_PARTS], profile_t; /* s per part, and the clock at the last stamp */
 };
 
@@ -227,6 +229,8 @@ void dp_run_destroy(dp_run_t *r)
 /* A row to memory (capacity is the run's length), to the streamed file and to the metrics. */
 static void record(dp_run_t *r, const dp_trace_row_t *row)
 {
+    r->last = *row;
+    ++r->n_rows;
     if (r->opts.keep_trace)
         (void)dp_trace_push(&r->trace, row);
     if (r->writer.open)
@@ -337,6 +341,11 @@ void dp_run_profile(const dp_run_t *r, double seconds[DP_RUN_N_PARTS])
 const dp_trace_t *dp_run_trace(const dp_run_t *r)
 {
     return &r->trace;
+}
+
+const dp_trace_row_t *dp_run_last_row(const dp_run_t *r)
+{
+    return r->n_rows > 0 ? &r->last : NULL;
 }
 
 const dp_ctrl_t *dp_run_ctrl(const dp_run_t *r)

@@ -1,17 +1,21 @@
-/* The live run's server: the embedded page, one teacher's event stream and grasps, on libmicrohttpd. */
+/* The live run's server: the embedded page, one teacher's seat, event stream and dead-man grasp, on libmicrohttpd. */
+#define _GNU_SOURCE /* accept4, pipe2, POLLRDHUP: the gate is Linux's, as is the rest of the host code */
 #include "dacpaint/live.h"
 
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <ifaddrs.h>
 #include <math.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
@@ -24,24 +28,46 @@
 #include "dacpaint/trace.h"
 
 #include "assets.h"
+#include "live_format.h"
 
 #define TOKEN_HEX 32 /* a seat's cookie: 128 random bits */
+#define TAB_MAX 32   /* a page's tab id: up to 32 of [0-9A-Za-z_-] (the page makes 16 hex digits) */
 #define COOKIE_NAME "dp_teacher"
 #define STREAM_BLOCK 32768 /* bytes: the event stream's write buffer */
-#define ROW_MAX 200        /* bytes: the longest row of the stream, formatted */
+#define ROW_MAX 4096       /* bytes: a formatted row; 9 doubles of at most 317 characters (%.5f of 1e308) fit */
 #define PING_S 1.0         /* s: an idle stream sends a comment this often (a dead peer shows up) */
 #define MAX_LAG_S 0.25     /* s (wall): beyond this the pacing drops its lag */
 #define SCENE_MAX 16384    /* bytes: /scene.json */
+#define MAX_HOSTS 40       /* Host header values accepted */
+#define GATE_POLL_S 0.1    /* s: the gate looks at its deadlines at least this often */
+
+/* A connection at the gate: accepted, its first request not complete yet. */
+typedef struct {
+    int fd;
+    double t0; /* monotonic s: accepted */
+    struct sockaddr_storage addr;
+    socklen_t addr_len;
+} pending_t;
 
 struct dp_live {
     dp_live_def_t def;
     dp_config_t cfg;
     dp_condition_t cond;
     struct MHD_Daemon *mhd;
+    int listen_fd;
+    int wake[2]; /* a byte on wake[1] stops the gate */
+    pthread_t gate;
+    int gate_started;
+    pending_t pending[DP_LIVE_MAX_PENDING]; /* the gate thread's own */
+    size_t n_pending;
+    struct pollfd pf[2 + DP_LIVE_MAX_PENDING]; /* the gate's poll set */
     unsigned port;
+    int loopback;
     char url[96];
-    char host_ok[4][96]; /* Host header values accepted on a loopback bind; [0][0] == 0: any */
-    char *scene;         /* /scene.json, built at creation */
+    char bound[96];
+    char host_ok[MAX_HOSTS][96]; /* Host header values accepted */
+    size_t n_hosts;
+    char *scene; /* /scene.json, built at creation */
     size_t scene_len;
     sigset_t old_mask;
 
@@ -53,12 +79,14 @@ struct dp_live {
     int done, stopping;
     long next_k; /* the first iteration a grasp posted now applies to */
     char token[TOKEN_HEX + 1];
-    int seat;            /* a token has been handed out */
-    unsigned gen;        /* increments per accepted stream */
-    unsigned stream_gen; /* the open stream of the seat, 0: none */
-    int done_sent;       /* the open stream has sent the end of the run */
-    double seat_until;   /* monotonic s: without a stream the seat stays taken until then */
-    double grasp;        /* the person's grasp, [0, 1]; 0 while no stream is open */
+    int seat;              /* a token has been handed out */
+    char tab[TAB_MAX + 1]; /* the seat's tab: its streams and grasps come from this page only */
+    unsigned gen;          /* increments per accepted stream */
+    unsigned stream_gen;   /* the open stream of the seat, 0: none */
+    int done_sent;         /* the open stream has sent the end of the run */
+    double seat_until;     /* monotonic s: without a stream the seat stays taken until then */
+    double grasp;          /* the person's grasp, [0, 1] */
+    double grasp_t;        /* monotonic s: when the page last confirmed it */
 };
 
 static double now_s(void)
@@ -77,45 +105,9 @@ void dp_live_def_default(dp_live_def_t *d)
     d->flush_wait = 2.0;
 }
 
-int dp_live_parse_arg(dp_live_def_t *d, const char *name, const char *value, char *err, size_t err_len)
-{
-    int which = !strcmp(name, "--serve") ? 1 : !strcmp(name, "--speed") ? 2 : !strcmp(name, "--bind") ? 3 : 0;
-    if (!which)
-        return 0;
-    if (!value) {
-        snprintf(err, err_len, "%s: needs a value", name);
-        return -1;
-    }
-    if (which == 1) {
-        long long p;
-        if (dp_num_parse_integer(value, strlen(value), &p) != DP_NUM_OK || p < 0 || p > 65535) {
-            snprintf(err, err_len, "--serve: '%s' is not a port in 0..65535", value);
-            return -1;
-        }
-        d->serve = 1;
-        d->port = (unsigned)p;
-    } else if (which == 2) {
-        double s;
-        if (dp_num_parse_double(value, strlen(value), &s) != DP_NUM_OK || !(s > 0.0) || s > DP_LIVE_MAX_SPEED) {
-            snprintf(err, err_len, "--speed: '%s' is not a number in (0, %g]", value, DP_LIVE_MAX_SPEED);
-            return -1;
-        }
-        d->speed = s;
-    } else {
-        unsigned char a[16];
-        if (strlen(value) >= sizeof d->bind ||
-            (inet_pton(AF_INET, value, a) != 1 && inet_pton(AF_INET6, value, a) != 1)) {
-            snprintf(err, err_len, "--bind: '%s' is not a numeric IPv4 or IPv6 address", value);
-            return -1;
-        }
-        snprintf(d->bind, sizeof d->bind, "%s", value);
-    }
-    return 1;
-}
-
 /* ---- responses ---------------------------------------------------------------------------------------- */
 
-static void common_headers(struct MHD_Response *resp)
+static void common_headers(struct MHD_Response *resp, int keep)
 {
     MHD_add_response_header(resp, "Cache-Control", "no-store");
     MHD_add_response_header(resp, "X-Content-Type-Options", "nosniff");
@@ -123,15 +115,26 @@ static void common_headers(struct MHD_Response *resp)
     MHD_add_response_header(resp, "Content-Security-Policy",
                             "default-src 'none'; script-src 'self'; style-src 'self'; connect-src 'self'; "
                             "img-src 'self'; frame-ancestors 'none'; base-uri 'none'; form-action 'none'");
+    /* Only the teacher's connections are kept open: any other must pass the gate's deadline again. */
+    if (!keep)
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_CONNECTION, "close");
 }
 
-static enum MHD_Result send_bytes(struct MHD_Connection *c, unsigned status, const char *type, const void *data,
-                                  size_t len, enum MHD_ResponseMemoryMode mode, const char *cookie)
+/* What one request may get: its connection kept (the teacher's) or not. */
+typedef struct {
+    char body[DP_LIVE_MAX_BODY + 1];
+    size_t len;
+    int too_big;
+    int keep; /* the request carried the seat's cookie */
+} upload_t;
+
+static enum MHD_Result send_bytes(struct MHD_Connection *c, int keep, unsigned status, const char *type,
+                                  const void *data, size_t len, enum MHD_ResponseMemoryMode mode, const char *cookie)
 {
     struct MHD_Response *resp = MHD_create_response_from_buffer(len, (void *)data, mode);
     if (!resp)
         return MHD_NO;
-    common_headers(resp);
+    common_headers(resp, keep);
     MHD_add_response_header(resp, "Content-Type", type);
     if (cookie)
         MHD_add_response_header(resp, "Set-Cookie", cookie);
@@ -140,17 +143,24 @@ static enum MHD_Result send_bytes(struct MHD_Connection *c, unsigned status, con
     return ret;
 }
 
-static enum MHD_Result send_text(struct MHD_Connection *c, unsigned status, const char *text)
+static enum MHD_Result send_text(struct MHD_Connection *c, int keep, unsigned status, const char *text)
 {
-    return send_bytes(c, status, "text/plain; charset=utf-8", text, strlen(text), MHD_RESPMEM_PERSISTENT, NULL);
+    return send_bytes(c, keep, status, "text/plain; charset=utf-8", text, strlen(text), MHD_RESPMEM_PERSISTENT,
+                      NULL);
 }
 
-static enum MHD_Result send_asset(struct MHD_Connection *c, unsigned status, const char *path, const char *cookie)
+static enum MHD_Result send_json(struct MHD_Connection *c, int keep, unsigned status, const char *json,
+                                 const char *cookie)
+{
+    return send_bytes(c, keep, status, "application/json", json, strlen(json), MHD_RESPMEM_MUST_COPY, cookie);
+}
+
+static enum MHD_Result send_asset(struct MHD_Connection *c, int keep, unsigned status, const char *path)
 {
     const dp_live_asset_t *a = dp_live_asset(path);
     if (!a)
-        return send_text(c, MHD_HTTP_INTERNAL_SERVER_ERROR, "asset missing from the build\n");
-    return send_bytes(c, status, a->content_type, a->data, a->size, MHD_RESPMEM_PERSISTENT, cookie);
+        return send_text(c, keep, MHD_HTTP_INTERNAL_SERVER_ERROR, "asset missing from the build\n");
+    return send_bytes(c, keep, status, a->content_type, a->data, a->size, MHD_RESPMEM_PERSISTENT, NULL);
 }
 
 const dp_live_asset_t *dp_live_asset(const char *path)
@@ -165,7 +175,7 @@ const dp_live_asset_t *dp_live_asset(const char *path)
     return NULL;
 }
 
-/* ---- the seat: one teacher at a time ----------------------------------------------------------------- */
+/* ---- the seat: one teacher, one tab, at a time ------------------------------------------------------- */
 
 /* Compares in time independent of where the strings differ. */
 static int token_equal(const char *a, const char *b)
@@ -181,7 +191,7 @@ static int token_equal(const char *a, const char *b)
 static int new_token(char out[TOKEN_HEX + 1])
 {
     unsigned char raw[TOKEN_HEX / 2];
-    int fd = open("/dev/urandom", O_RDONLY);
+    int fd = open("/dev/urandom", O_RDONLY | O_CLOEXEC);
     if (fd < 0)
         return -1;
     ssize_t got = read(fd, raw, sizeof raw);
@@ -199,10 +209,27 @@ static int seat_taken(const dp_live_t *l, double now)
     return l->seat && (l->stream_gen != 0 || now < l->seat_until);
 }
 
+/* Under mu: the request carries the seat's cookie. */
 static int has_seat(dp_live_t *l, struct MHD_Connection *c)
 {
     const char *cookie = MHD_lookup_connection_value(c, MHD_COOKIE_KIND, COOKIE_NAME);
     return l->seat && token_equal(cookie, l->token);
+}
+
+/* The page's tab id from "?tab=", NULL when missing or not of [0-9A-Za-z_-]{1,TAB_MAX}. */
+static const char *tab_of(struct MHD_Connection *c)
+{
+    const char *t = MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "tab");
+    size_t n = t ? strlen(t) : 0;
+    if (n == 0 || n > TAB_MAX)
+        return NULL;
+    for (size_t i = 0; i < n; ++i) {
+        char ch = t[i];
+        if (!((ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || ch == '_' ||
+              ch == '-'))
+            return NULL;
+    }
+    return t;
 }
 
 /* ---- the event stream --------------------------------------------------------------------------------- */
@@ -214,12 +241,72 @@ typedef struct {
     int hello_sent;
 } stream_t;
 
-/* One row as the page reads it: [k, x, y, inside, cs, us, cr, h, mode, q0, q1, q2, shape]; at most ROW_MAX bytes. */
-static int format_row(char *buf, size_t cap, const dp_trace_row_t *r)
+/* Appends to a bounded buffer; the length reaches cap once it no longer fits. */
+static size_t put(char *buf, size_t len, size_t cap, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+static size_t put(char *buf, size_t len, size_t cap, const char *fmt, ...)
 {
-    return snprintf(buf, cap, "[%ld,%.5f,%.5f,%d,%u,%.4f,%.4f,%.4f,%d,%.4f,%.4f,%.4f,%d]", r->k, r->x, r->y,
-                    r->inside ? 1 : 0, (unsigned)r->cs, r->us, r->cr, r->h, (int)r->mode, r->q[0], r->q[1], r->q[2],
-                    r->shape_index);
+    if (len >= cap)
+        return len;
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(buf + len, cap - len, fmt, ap);
+    va_end(ap);
+    return n < 0 || (size_t)n >= cap - len ? cap : len + (size_t)n;
+}
+
+/* A number as JSON reads it: NaN and infinities have no JSON form, they go as null. */
+static size_t put_num(char *buf, size_t len, size_t cap, const char *sep, int digits, double v)
+{
+    return isfinite(v) ? put(buf, len, cap, "%s%.*f", sep, digits, v) : put(buf, len, cap, "%snull", sep);
+}
+
+size_t dp_live_format_row(char *buf, size_t cap, const dp_trace_row_t *r)
+{
+    size_t n = put(buf, 0, cap, "[%ld", r->k);
+    n = put_num(buf, n, cap, ",", 5, r->x);
+    n = put_num(buf, n, cap, ",", 5, r->y);
+    n = put(buf, n, cap, ",%d,%u", r->inside ? 1 : 0, (unsigned)r->cs);
+    n = put_num(buf, n, cap, ",", 4, r->us);
+    n = put_num(buf, n, cap, ",", 4, r->cr);
+    n = put_num(buf, n, cap, ",", 4, r->h);
+    n = put(buf, n, cap, ",%d", (int)r->mode);
+    for (int i = 0; i < 3; ++i)
+        n = put_num(buf, n, cap, ",", 4, r->q[i]);
+    n = put(buf, n, cap, ",%d]", r->shape_index);
+    return n < cap ? n : 0;
+}
+
+size_t dp_live_format_batch(char *buf, size_t cap, const dp_trace_row_t *rows, size_t *cursor, size_t n_rows)
+{
+    const char tail[] = "]\n\n";
+    char head[48];
+    size_t c = *cursor, len = 0;
+    char row[ROW_MAX];
+    /* The head names the cursor after the batch: written last, into room kept for it. */
+    size_t head_room = sizeof head;
+    if (cap < head_room + sizeof tail)
+        return 0;
+    size_t body = head_room;
+    while (c < n_rows) {
+        size_t n = dp_live_format_row(row, sizeof row, &rows[c]);
+        if (n == 0 || body + len + (len ? 1 : 0) + n + sizeof tail > cap) /* the rest goes in the next batch */
+            break;
+        if (len)
+            buf[body + len++] = ',';
+        memcpy(buf + body + len, row, n);
+        len += n;
+        ++c;
+    }
+    if (len == 0)
+        return 0;
+    int h = snprintf(head, sizeof head, "id: %zu\ndata: [", c);
+    if (h <= 0 || (size_t)h >= sizeof head)
+        return 0;
+    memmove(buf + (size_t)h, buf + body, len);
+    memcpy(buf, head, (size_t)h);
+    memcpy(buf + (size_t)h + len, tail, sizeof tail - 1);
+    *cursor = c;
+    return (size_t)h + len + sizeof tail - 1;
 }
 
 static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max)
@@ -229,7 +316,11 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max)
     dp_live_t *l = s->l;
     if (!s->hello_sent) {
         s->hello_sent = 1;
-        int n = snprintf(buf, max, "retry: 1000\nevent: hello\ndata: {\"iterations\":%ld}\n\n", l->cfg.iterations);
+        int n = snprintf(buf, max,
+                         "retry: 1000\nevent: hello\ndata: {\"iterations\":%ld,\"from\":%zu,\"hold_ms\":%d,"
+                         "\"beat_ms\":%d}\n\n",
+                         l->cfg.iterations, s->cursor, (int)(1000.0 * DP_LIVE_GRASP_HOLD_S),
+                         (int)(1000.0 * DP_LIVE_GRASP_BEAT_S));
         return n > 0 && (size_t)n < max ? n : MHD_CONTENT_READER_END_WITH_ERROR;
     }
     pthread_mutex_lock(&l->mu);
@@ -254,17 +345,9 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max)
     pthread_mutex_unlock(&l->mu);
 
     /* Published rows never change: they are formatted outside the lock. */
-    size_t len = 0;
-    if (s->cursor < n_rows && max > 64 + ROW_MAX) {
-        len = (size_t)snprintf(buf, max, "data: [");
-        while (s->cursor < n_rows && len + ROW_MAX + 8 < max) {
-            if (buf[len - 1] == ']')
-                buf[len++] = ',';
-            len += (size_t)format_row(buf + len, max - len, &l->rows[s->cursor]);
-            ++s->cursor;
-        }
-        len += (size_t)snprintf(buf + len, max - len, "]\n\n");
-        return (ssize_t)len;
+    if (s->cursor < n_rows) {
+        size_t len = dp_live_format_batch(buf, max, l->rows, &s->cursor, n_rows);
+        return len > 0 ? (ssize_t)len : MHD_CONTENT_READER_END_WITH_ERROR;
     }
     if (done && s->cursor == n_rows) {
         pthread_mutex_lock(&l->mu);
@@ -272,11 +355,13 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max)
             l->done_sent = 1;
             pthread_cond_broadcast(&l->cv);
             pthread_mutex_unlock(&l->mu);
-            return snprintf(buf, max, "event: done\ndata: {\"k\":%zu}\n\n", n_rows);
+            int n = snprintf(buf, max, "event: done\ndata: {}\n\n");
+            return n > 0 && (size_t)n < max ? n : MHD_CONTENT_READER_END_WITH_ERROR;
         }
         pthread_mutex_unlock(&l->mu);
     }
-    return snprintf(buf, max, ": ping\n\n");
+    int n = snprintf(buf, max, ": ping\n\n");
+    return n > 0 && (size_t)n < max ? n : MHD_CONTENT_READER_END_WITH_ERROR;
 }
 
 /* The stream ended (page closed, network gone, replaced, server stopping): the person lets go. */
@@ -295,17 +380,32 @@ static void stream_free(void *cls)
     free(s);
 }
 
-static enum MHD_Result open_stream(dp_live_t *l, struct MHD_Connection *c)
+/* The row a reconnection resumes from: Last-Event-ID (the browser's own reconnect), else "?from=", else 0. */
+static size_t resume_from(struct MHD_Connection *c)
+{
+    const char *v = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Last-Event-ID");
+    if (!v)
+        v = MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "from");
+    long long n;
+    if (!v || dp_num_parse_integer(v, strlen(v), &n) != DP_NUM_OK || n < 0)
+        return 0;
+    return (size_t)n;
+}
+
+/* Under mu with the seat and tab checked: the stream of the seat from row `from` (clamped to what exists). */
+static enum MHD_Result open_stream(dp_live_t *l, struct MHD_Connection *c, size_t from)
 {
     stream_t *s = calloc(1, sizeof *s);
-    if (!s)
-        return send_text(c, MHD_HTTP_SERVICE_UNAVAILABLE, "out of memory\n");
+    if (!s) {
+        pthread_mutex_unlock(&l->mu);
+        return send_text(c, 1, MHD_HTTP_SERVICE_UNAVAILABLE, "out of memory\n");
+    }
     s->l = l;
-    pthread_mutex_lock(&l->mu);
     s->gen = ++l->gen;
     if (s->gen == 0)
         s->gen = ++l->gen;
-    l->stream_gen = s->gen; /* a newer stream of the same seat replaces the old one (a reload, a reconnect) */
+    s->cursor = from < l->n_rows ? from : l->n_rows;
+    l->stream_gen = s->gen; /* a newer stream of the same tab replaces the old one (a reload, a reconnect) */
     l->grasp = 0.0;
     l->done_sent = 0;
     pthread_cond_broadcast(&l->cv);
@@ -316,7 +416,7 @@ static enum MHD_Result open_stream(dp_live_t *l, struct MHD_Connection *c)
         stream_free(s);
         return MHD_NO;
     }
-    common_headers(resp);
+    common_headers(resp, 1);
     MHD_add_response_header(resp, "Content-Type", "text/event-stream");
     enum MHD_Result ret = MHD_queue_response(c, MHD_HTTP_OK, resp);
     MHD_destroy_response(resp);
@@ -325,34 +425,49 @@ static enum MHD_Result open_stream(dp_live_t *l, struct MHD_Connection *c)
 
 /* ---- requests ----------------------------------------------------------------------------------------- */
 
-typedef struct {
-    char body[DP_LIVE_MAX_BODY + 1];
-    size_t len;
-    int too_big;
-} upload_t;
-
-/* A loopback server answers only to its own names: a page of another site cannot reach it by DNS rebinding. */
-static int host_allowed(const dp_live_t *l, struct MHD_Connection *c)
+static enum MHD_Result count_host(void *cls, enum MHD_ValueKind kind, const char *key, const char *value)
 {
-    if (!l->host_ok[0][0])
-        return 1;
-    const char *h = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
-    if (!h)
-        return 0;
-    for (int i = 0; i < 4; ++i)
-        if (l->host_ok[i][0] && !strcmp(h, l->host_ok[i]))
-            return 1;
-    return 0;
+    (void)kind;
+    (void)value;
+    if (!strcasecmp(key, MHD_HTTP_HEADER_HOST))
+        ++*(int *)cls;
+    return MHD_YES;
 }
 
-/* A grasp comes from the page itself: no Origin (not a browser) or this server's own. */
-static int origin_allowed(struct MHD_Connection *c)
+/*
+ * The server answers only to its own names (the bound address, this machine's names: a page of
+ * another site cannot reach it by DNS rebinding), given once: two Host headers are refused, as a
+ * proxy in front might have read the other one.
+ */
+static int host_check(const dp_live_t *l, struct MHD_Connection *c)
+{
+    int n = 0;
+    MHD_get_connection_values(c, MHD_HEADER_KIND, count_host, &n);
+    if (n != 1)
+        return n == 0 ? MHD_HTTP_FORBIDDEN : MHD_HTTP_BAD_REQUEST;
+    const char *h = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
+    for (size_t i = 0; h && i < l->n_hosts; ++i)
+        if (!strcasecmp(h, l->host_ok[i]))
+            return 0;
+    return MHD_HTTP_FORBIDDEN;
+}
+
+/*
+ * A request of the page itself: Origin, when sent, is this server's own; Sec-Fetch-Site, when sent, is
+ * "same-origin". Strict: one of the two must be there. Browsers send Origin with every POST and
+ * Sec-Fetch-Site with every request to a loopback address, so a cross-origin page (another port of
+ * 127.0.0.1 included, which SameSite counts as the same site) is refused whatever it tries.
+ */
+static int same_origin(struct MHD_Connection *c, int strict)
 {
     const char *o = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin");
+    const char *sfs = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Sec-Fetch-Site");
     const char *h = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
-    if (!o)
-        return 1;
-    return h && !strncmp(o, "http://", 7) && !strcmp(o + 7, h);
+    if (sfs && strcmp(sfs, "same-origin") != 0)
+        return 0;
+    if (o)
+        return h && !strncmp(o, "http://", 7) && !strcasecmp(o + 7, h);
+    return sfs != NULL || !strict;
 }
 
 /* "0", "1", "0.9", ...: a plain decimal in [0, 1]. */
@@ -363,52 +478,90 @@ static int parse_grasp(const char *s, size_t n, double *g)
     return n > 0 && dp_num_parse_double(s, n, g) == DP_NUM_OK && *g >= 0.0 && *g <= 1.0 ? 0 : -1;
 }
 
+/* POST /grasp: the person's grasp, confirmed; it lasts DP_LIVE_GRASP_HOLD_S unless confirmed again. */
 static enum MHD_Result post_grasp(dp_live_t *l, struct MHD_Connection *c, const upload_t *u)
 {
     if (u->too_big)
-        return send_text(c, MHD_HTTP_CONTENT_TOO_LARGE, "body too large\n");
+        return send_text(c, u->keep, MHD_HTTP_CONTENT_TOO_LARGE, "body too large\n");
     double g;
     if (parse_grasp(u->body, u->len, &g) != 0)
-        return send_text(c, MHD_HTTP_BAD_REQUEST, "a grasp is a number in [0, 1]\n");
+        return send_text(c, u->keep, MHD_HTTP_BAD_REQUEST, "a grasp is a number in [0, 1]\n");
+    const char *tab = tab_of(c);
     pthread_mutex_lock(&l->mu);
-    int ok = has_seat(l, c) && l->stream_gen != 0;
+    int ok = has_seat(l, c) && l->stream_gen != 0 && tab && !strcmp(tab, l->tab);
     long k = l->next_k;
-    if (ok)
+    int changed = ok && l->grasp != g; /* a new value, or a grasp the run had let go (the hold passed) */
+    if (ok) {
         l->grasp = g;
+        l->grasp_t = now_s();
+    }
     pthread_mutex_unlock(&l->mu);
     if (!ok)
-        return send_text(c, MHD_HTTP_FORBIDDEN, "not the teacher (open the page first)\n");
+        return send_text(c, u->keep, MHD_HTTP_FORBIDDEN, "not the teacher's page (take the seat first)\n");
     char reply[64];
-    int n = snprintf(reply, sizeof reply, "{\"k\":%ld}", k);
-    return send_bytes(c, MHD_HTTP_OK, "application/json", reply, (size_t)n, MHD_RESPMEM_MUST_COPY, NULL);
+    snprintf(reply, sizeof reply, "{\"k\":%ld,\"changed\":%d}", k, changed);
+    return send_json(c, u->keep, MHD_HTTP_OK, reply, NULL);
 }
 
-static enum MHD_Result get_page(dp_live_t *l, struct MHD_Connection *c)
+/*
+ * POST /seat?tab=T: the person asks to teach (a button, or their first key press on the page). Free
+ * seat: theirs, with a new cookie. Their own seat: this tab's, unless another tab of theirs streams
+ * ("tab"). Someone else's: "taken". With &resume=1 (a reloaded page) a free seat is not taken: only
+ * an act of the person takes one.
+ */
+static enum MHD_Result post_seat(dp_live_t *l, struct MHD_Connection *c, const upload_t *u)
 {
+    const char *tab = tab_of(c);
+    if (!tab)
+        return send_text(c, u->keep, MHD_HTTP_BAD_REQUEST, "a seat is asked with ?tab=ID\n");
+    int resume = MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "resume") != NULL;
     char cookie[128];
     pthread_mutex_lock(&l->mu);
     double now = now_s();
-    int mine = has_seat(l, c);
-    int taken = !mine && seat_taken(l, now);
-    int fresh = !mine && !taken;
-    if (fresh) {
-        if (new_token(l->token) != 0) {
+    if (has_seat(l, c)) {
+        if (l->stream_gen != 0 && strcmp(l->tab, tab) != 0) {
             pthread_mutex_unlock(&l->mu);
-            return send_text(c, MHD_HTTP_INTERNAL_SERVER_ERROR, "no random token\n");
+            return send_json(c, 1, MHD_HTTP_CONFLICT, "{\"seat\":\"tab\"}", NULL);
         }
-        l->seat = 1;
-        l->stream_gen = 0; /* an older seat's stream, if any, ends */
-        l->grasp = 0.0;
+        snprintf(l->tab, sizeof l->tab, "%s", tab);
         l->seat_until = now + l->def.grace;
-        pthread_cond_broadcast(&l->cv);
-        snprintf(cookie, sizeof cookie, COOKIE_NAME "=%s; Path=/; HttpOnly; SameSite=Strict", l->token);
-    } else if (mine) {
-        l->seat_until = now + l->def.grace;
+        pthread_mutex_unlock(&l->mu);
+        return send_json(c, 1, MHD_HTTP_OK, "{\"seat\":\"yours\"}", NULL);
     }
+    int taken = seat_taken(l, now);
+    if (resume || taken) {
+        pthread_mutex_unlock(&l->mu);
+        return send_json(c, 0, MHD_HTTP_CONFLICT, taken ? "{\"seat\":\"taken\"}" : "{\"seat\":\"free\"}", NULL);
+    }
+    if (new_token(l->token) != 0) {
+        pthread_mutex_unlock(&l->mu);
+        return send_text(c, 0, MHD_HTTP_INTERNAL_SERVER_ERROR, "no random token\n");
+    }
+    l->seat = 1;
+    snprintf(l->tab, sizeof l->tab, "%s", tab);
+    l->stream_gen = 0; /* an older seat's stream, if any, ends */
+    l->grasp = 0.0;
+    l->seat_until = now + l->def.grace;
+    pthread_cond_broadcast(&l->cv);
+    snprintf(cookie, sizeof cookie, COOKIE_NAME "=%s; Path=/; HttpOnly; SameSite=Strict", l->token);
     pthread_mutex_unlock(&l->mu);
-    if (taken)
-        return send_asset(c, MHD_HTTP_CONFLICT, "/busy.html", NULL);
-    return send_asset(c, MHD_HTTP_OK, "/index.html", fresh ? cookie : NULL);
+    return send_json(c, 1, MHD_HTTP_OK, "{\"seat\":\"yours\"}", cookie);
+}
+
+/* GET /events?tab=T: the seat's stream, for the seat's tab only (another tab of the same browser: 409). */
+static enum MHD_Result get_events(dp_live_t *l, struct MHD_Connection *c, const upload_t *u)
+{
+    const char *tab = tab_of(c);
+    pthread_mutex_lock(&l->mu);
+    if (!has_seat(l, c)) {
+        pthread_mutex_unlock(&l->mu);
+        return send_text(c, u->keep, MHD_HTTP_FORBIDDEN, "not the teacher (take the seat first)\n");
+    }
+    if (!tab || strcmp(tab, l->tab) != 0) {
+        pthread_mutex_unlock(&l->mu);
+        return send_text(c, 1, MHD_HTTP_CONFLICT, "the run is taught from another tab\n");
+    }
+    return open_stream(l, c, resume_from(c)); /* unlocks */
 }
 
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url, const char *method,
@@ -419,48 +572,56 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
     dp_live_t *l = cls;
     int is_get = !strcmp(method, "GET") || !strcmp(method, "HEAD");
     int is_post = !strcmp(method, "POST");
-    if (is_post && !strcmp(url, "/grasp")) {
-        upload_t *u = *con_cls;
-        if (!u) {
-            if (!host_allowed(l, c) || !origin_allowed(c))
-                return send_text(c, MHD_HTTP_FORBIDDEN, "wrong Host or Origin\n");
+    int is_action = is_post && (!strcmp(url, "/grasp") || !strcmp(url, "/seat"));
+    upload_t *u = *con_cls;
+    if (!u) { /* the headers are in: everything but the body is checked here, before any of it is read */
+        if (!(u = calloc(1, sizeof *u)))
+            return MHD_NO;
+        *con_cls = u;
+        pthread_mutex_lock(&l->mu);
+        u->keep = has_seat(l, c);
+        pthread_mutex_unlock(&l->mu);
+        int bad = host_check(l, c);
+        if (bad)
+            return send_text(c, 0, (unsigned)bad, bad == MHD_HTTP_BAD_REQUEST ? "one Host header\n" : "wrong Host\n");
+        /* Bodies are a few bytes with a Content-Length: no chunk sizes or codings to decode (and wait on). */
+        if (MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_TRANSFER_ENCODING))
+            return send_text(c, 0, MHD_HTTP_LENGTH_REQUIRED, "send a Content-Length, no Transfer-Encoding\n");
+        if (!is_get && !is_action)
+            return send_text(c, 0, is_post ? MHD_HTTP_NOT_FOUND : MHD_HTTP_METHOD_NOT_ALLOWED, "not here\n");
+        if (is_action) {
+            if (!same_origin(c, 1))
+                return send_text(c, 0, MHD_HTTP_FORBIDDEN, "not from this server's page (Origin)\n");
             const char *cl = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
             if (cl && (strlen(cl) > 6 || atol(cl) > DP_LIVE_MAX_BODY))
-                return send_text(c, MHD_HTTP_CONTENT_TOO_LARGE, "body too large\n");
-            if (!(u = calloc(1, sizeof *u)))
-                return MHD_NO;
-            *con_cls = u;
+                return send_text(c, 0, MHD_HTTP_CONTENT_TOO_LARGE, "body too large\n");
             return MHD_YES;
         }
-        if (*upload_data_size) {
-            if (u->len + *upload_data_size > DP_LIVE_MAX_BODY) {
-                u->too_big = 1;
-            } else {
-                memcpy(u->body + u->len, upload_data, *upload_data_size);
-                u->len += *upload_data_size;
-            }
-            *upload_data_size = 0;
-            return MHD_YES;
+        if (!strcmp(url, "/") || !strcmp(url, "/index.html"))
+            return send_asset(c, u->keep, MHD_HTTP_OK, "/index.html"); /* never a seat: only POST /seat */
+        if (!strcmp(url, "/events")) {
+            if (!same_origin(c, l->loopback))
+                return send_text(c, 0, MHD_HTTP_FORBIDDEN, "not from this server's page (Origin)\n");
+            return get_events(l, c, u);
         }
-        return post_grasp(l, c, u);
+        if (!strcmp(url, "/scene.json"))
+            return send_bytes(c, u->keep, MHD_HTTP_OK, "application/json", l->scene, l->scene_len,
+                              MHD_RESPMEM_PERSISTENT, NULL);
+        if (dp_live_asset(url))
+            return send_asset(c, u->keep, MHD_HTTP_OK, url);
+        return send_text(c, u->keep, MHD_HTTP_NOT_FOUND, "not found\n");
     }
-    if (!host_allowed(l, c))
-        return send_text(c, MHD_HTTP_FORBIDDEN, "wrong Host\n");
-    if (!is_get)
-        return send_text(c, is_post ? MHD_HTTP_NOT_FOUND : MHD_HTTP_METHOD_NOT_ALLOWED, "not here\n");
-    if (!strcmp(url, "/") || !strcmp(url, "/index.html"))
-        return get_page(l, c);
-    if (!strcmp(url, "/events")) {
-        pthread_mutex_lock(&l->mu);
-        int mine = has_seat(l, c);
-        pthread_mutex_unlock(&l->mu);
-        return mine ? open_stream(l, c) : send_text(c, MHD_HTTP_FORBIDDEN, "not the teacher (open the page first)\n");
+    if (*upload_data_size) {
+        if (u->len + *upload_data_size > DP_LIVE_MAX_BODY) {
+            u->too_big = 1;
+        } else {
+            memcpy(u->body + u->len, upload_data, *upload_data_size);
+            u->len += *upload_data_size;
+        }
+        *upload_data_size = 0;
+        return MHD_YES;
     }
-    if (!strcmp(url, "/scene.json"))
-        return send_bytes(c, MHD_HTTP_OK, "application/json", l->scene, l->scene_len, MHD_RESPMEM_PERSISTENT, NULL);
-    if (strcmp(url, "/busy.html") && dp_live_asset(url))
-        return send_asset(c, MHD_HTTP_OK, url, NULL);
-    return send_text(c, MHD_HTTP_NOT_FOUND, "not found\n");
+    return !strcmp(url, "/grasp") ? post_grasp(l, c, u) : post_seat(l, c, u);
 }
 
 /*
@@ -484,19 +645,6 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls, en
 }
 
 /* ---- the scene ---------------------------------------------------------------------------------------- */
-
-/* Appends to a bounded buffer; the length reaches cap once it no longer fits. */
-static size_t put(char *buf, size_t len, size_t cap, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
-static size_t put(char *buf, size_t len, size_t cap, const char *fmt, ...)
-{
-    if (len >= cap)
-        return len;
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf(buf + len, cap - len, fmt, ap);
-    va_end(ap);
-    return n < 0 ? cap : len + (size_t)n;
-}
 
 static size_t put_shape(char *b, size_t n, size_t cap, const dp_shape_config_t *sc)
 {
@@ -546,6 +694,197 @@ static int build_scene(dp_live_t *l)
     return 0;
 }
 
+/* ---- the gate: every connection waits here, one thread for all, until its first request is in -------- */
+
+static const char answer_408[] = "HTTP/1.1 408 Request Timeout\r\nConnection: close\r\nContent-Type: text/plain\r\n"
+                                 "Content-Length: 28\r\n\r\nthe request came too slowly\n";
+static const char answer_400[] = "HTTP/1.1 400 Bad Request\r\nConnection: close\r\nContent-Type: text/plain\r\n"
+                                 "Content-Length: 24\r\n\r\nnot an HTTP/1.x request\n";
+static const char answer_503[] = "HTTP/1.1 503 Service Unavailable\r\nConnection: close\r\nContent-Type: text/plain\r\n"
+                                 "Content-Length: 25\r\n\r\ntoo many connections now\n";
+
+static int same_addr(const struct sockaddr_storage *a, const struct sockaddr_storage *b)
+{
+    if (a->ss_family != b->ss_family)
+        return 0;
+    if (a->ss_family == AF_INET)
+        return ((const struct sockaddr_in *)a)->sin_addr.s_addr == ((const struct sockaddr_in *)b)->sin_addr.s_addr;
+    return a->ss_family == AF_INET6 && !memcmp(&((const struct sockaddr_in6 *)a)->sin6_addr,
+                                               &((const struct sockaddr_in6 *)b)->sin6_addr, 16);
+}
+
+/* Takes pending[i] out, oldest first order kept; closes it after the answer when close_it. */
+static void gate_remove(dp_live_t *l, size_t i, const char *answer, int close_it)
+{
+    if (answer)
+        (void)send(l->pending[i].fd, answer, strlen(answer), MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (close_it)
+        close(l->pending[i].fd);
+    memmove(&l->pending[i], &l->pending[i + 1], (l->n_pending - i - 1) * sizeof l->pending[0]);
+    --l->n_pending;
+}
+
+/* Where needle starts in b[0, n), or NULL. */
+static const char *find(const char *b, size_t n, const char *needle)
+{
+    size_t m = strlen(needle);
+    for (size_t i = 0; i + m <= n; ++i)
+        if (!memcmp(b + i, needle, m))
+            return b + i;
+    return NULL;
+}
+
+/* The value of header `name` in the header block b[0, n) (case-insensitive name), its length in *len; NULL if absent. */
+static const char *header_value(const char *b, size_t n, const char *name, size_t *len)
+{
+    size_t m = strlen(name);
+    for (const char *p = b; p && p < b + n;) {
+        const char *eol = find(p, (size_t)(b + n - p), "\r\n");
+        if (!eol)
+            return NULL;
+        if ((size_t)(eol - p) > m && p[m] == ':' && !strncasecmp(p, name, m)) {
+            const char *v = p + m + 1;
+            while (v < eol && *v == ' ')
+                ++v;
+            *len = (size_t)(eol - v);
+            return v;
+        }
+        p = eol + 2;
+    }
+    return NULL;
+}
+
+/*
+ * What the bytes so far (n, at most cap) say: 0 wait for more; 1 hand over (the request line, headers
+ * and a small declared body are in, or the request is too large or not HTTP/1.x: the HTTP library
+ * answers those at once); -1 no request line at all (a TLS hello, blank lines): the gate answers 400.
+ */
+static int request_ready(const char *b, size_t n, size_t cap)
+{
+    if (n >= cap)
+        return 1;
+    size_t i = 0;
+    while (i < n && b[i] >= 'A' && b[i] <= 'Z')
+        ++i;
+    if (i < n && (i == 0 || b[i] != ' '))
+        return -1;
+    const char *eol = find(b, n, "\r\n");
+    if (eol && !find(b, (size_t)(eol - b), " HTTP/1."))
+        return 1;
+    const char *end = find(b, n, "\r\n\r\n");
+    if (!end)
+        return 0;
+    size_t head = (size_t)(end - b) + 4, len;
+    const char *cl = header_value(b, head, "Content-Length", &len);
+    long long body;
+    if (cl && dp_num_parse_integer(cl, len, &body) == DP_NUM_OK && body > 0 && body <= DP_LIVE_MAX_BODY &&
+        n < head + (size_t)body)
+        return 0;
+    return 1;
+}
+
+/* Whether a request's header block carries the seat's cookie (for the reserve; the request itself checks again). */
+static int gate_is_teacher(dp_live_t *l, const char *b, size_t n)
+{
+    const char *end = find(b, n, "\r\n\r\n");
+    size_t len;
+    const char *v = end ? header_value(b, (size_t)(end - b) + 4, "Cookie", &len) : NULL;
+    const char *t = v ? find(v, len, COOKIE_NAME "=") : NULL;
+    if (!t || (size_t)(v + len - t) < sizeof COOKIE_NAME + TOKEN_HEX)
+        return 0;
+    char tok[TOKEN_HEX + 1];
+    memcpy(tok, t + sizeof COOKIE_NAME, TOKEN_HEX);
+    tok[TOKEN_HEX] = '\0';
+    pthread_mutex_lock(&l->mu);
+    int yes = l->seat && token_equal(tok, l->token);
+    pthread_mutex_unlock(&l->mu);
+    return yes;
+}
+
+/* pending[i]'s request is in: to the HTTP library, unless the served connections are full for it. */
+static void gate_pass(dp_live_t *l, size_t i, const char *b, size_t n)
+{
+    const union MHD_DaemonInfo *info = MHD_get_daemon_info(l->mhd, MHD_DAEMON_INFO_CURRENT_CONNECTIONS);
+    unsigned now_served = info ? info->num_connections : 0;
+    unsigned limit = gate_is_teacher(l, b, n) ? DP_LIVE_MAX_CONNECTIONS : DP_LIVE_MAX_CONNECTIONS - DP_LIVE_SEAT_RESERVE;
+    if (now_served >= limit) {
+        gate_remove(l, i, answer_503, 1);
+        return;
+    }
+    pending_t p = l->pending[i];
+    gate_remove(l, i, NULL, 0);
+    (void)MHD_add_connection(l->mhd, p.fd, (const struct sockaddr *)&p.addr, p.addr_len); /* closes it on failure */
+}
+
+static void gate_accept(dp_live_t *l)
+{
+    for (int round = 0; round < 64; ++round) {
+        pending_t p;
+        p.addr_len = sizeof p.addr;
+        p.fd = accept4(l->listen_fd, (struct sockaddr *)&p.addr, &p.addr_len, SOCK_NONBLOCK | SOCK_CLOEXEC);
+        if (p.fd < 0)
+            return;
+        p.t0 = now_s();
+        /* Full: the oldest waiting connection goes, never the new one (which may be the teacher's). */
+        size_t same = 0, oldest_same = l->n_pending;
+        for (size_t i = 0; i < l->n_pending; ++i)
+            if (same_addr(&l->pending[i].addr, &p.addr) && same++ == 0)
+                oldest_same = i;
+        if (same >= DP_LIVE_CLIENT_PENDING)
+            gate_remove(l, oldest_same, answer_503, 1);
+        else if (l->n_pending == DP_LIVE_MAX_PENDING)
+            gate_remove(l, 0, answer_503, 1);
+        l->pending[l->n_pending++] = p;
+    }
+}
+
+static void *gate_main(void *arg)
+{
+    dp_live_t *l = arg;
+    struct pollfd *pf = l->pf;
+    char *peek = malloc(DP_LIVE_MEMORY_LIMIT);
+    while (peek) {
+        pf[0] = (struct pollfd){l->wake[0], POLLIN, 0};
+        pf[1] = (struct pollfd){l->listen_fd, POLLIN, 0};
+        size_t np = l->n_pending;
+        for (size_t i = 0; i < np; ++i)
+            pf[2 + i] = (struct pollfd){l->pending[i].fd, POLLIN | POLLRDHUP, 0};
+        double now = now_s(), next = now + GATE_POLL_S;
+        if (np > 0 && l->pending[0].t0 + DP_LIVE_REQUEST_DEADLINE_S < next)
+            next = l->pending[0].t0 + DP_LIVE_REQUEST_DEADLINE_S;
+        int ms = next > now ? (int)ceil(1000.0 * (next - now)) : 0;
+        if (poll(pf, 2 + np, ms) < 0 && errno != EINTR)
+            break;
+        if (pf[0].revents)
+            break;
+        for (size_t i = np; i-- > 0;) { /* from the last: a removal moves only those already seen */
+            if (!pf[2 + i].revents)
+                continue;
+            ssize_t r = recv(l->pending[i].fd, peek, DP_LIVE_MEMORY_LIMIT, MSG_PEEK | MSG_DONTWAIT);
+            if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR))
+                continue;
+            if (r <= 0) {
+                gate_remove(l, i, NULL, 1);
+                continue;
+            }
+            int ready = request_ready(peek, (size_t)r, DP_LIVE_MEMORY_LIMIT);
+            if (ready < 0)
+                gate_remove(l, i, answer_400, 1);
+            else if (ready > 0)
+                gate_pass(l, i, peek, (size_t)r);
+            else if (pf[2 + i].revents & (POLLRDHUP | POLLHUP | POLLERR)) /* half a request, then the end */
+                gate_remove(l, i, NULL, 1);
+        }
+        now = now_s();
+        while (l->n_pending > 0 && now - l->pending[0].t0 > DP_LIVE_REQUEST_DEADLINE_S)
+            gate_remove(l, 0, answer_408, 1);
+        if (pf[1].revents & POLLIN)
+            gate_accept(l);
+    }
+    free(peek);
+    return NULL;
+}
+
 /* ---- life cycle --------------------------------------------------------------------------------------- */
 
 static dp_live_t *fail(dp_live_t *l, char *err, size_t err_len, const char *what)
@@ -553,6 +892,102 @@ static dp_live_t *fail(dp_live_t *l, char *err, size_t err_len, const char *what
     snprintf(err, err_len, "%s", what);
     dp_live_destroy(l);
     return NULL;
+}
+
+/* One accepted Host value: name:port, and name alone on port 80 (browsers leave the default port out). */
+static void add_host(dp_live_t *l, const char *name, int v6)
+{
+    const char *o = v6 ? "[" : "", *e = v6 ? "]" : "";
+    if (l->n_hosts < MAX_HOSTS)
+        snprintf(l->host_ok[l->n_hosts++], sizeof l->host_ok[0], "%s%s%s:%u", o, name, e, l->port);
+    if (l->port == 80 && l->n_hosts < MAX_HOSTS)
+        snprintf(l->host_ok[l->n_hosts++], sizeof l->host_ok[0], "%s%s%s", o, name, e);
+}
+
+/* The names this server answers to: loopback's, the bound address, and beyond loopback this machine's. */
+static void add_hosts(dp_live_t *l, int wildcard)
+{
+    add_host(l, "127.0.0.1", 0);
+    add_host(l, "localhost", 0);
+    add_host(l, "::1", 1);
+    if (!wildcard && strcmp(l->def.bind, "127.0.0.1") && strcmp(l->def.bind, "::1"))
+        add_host(l, l->def.bind, strchr(l->def.bind, ':') != NULL);
+    if (l->loopback)
+        return;
+    char name[256];
+    if (gethostname(name, sizeof name) == 0) {
+        name[sizeof name - 1] = '\0';
+        add_host(l, name, 0);
+    }
+    struct ifaddrs *ifs = NULL;
+    if (!wildcard || getifaddrs(&ifs) != 0)
+        return;
+    for (struct ifaddrs *i = ifs; i; i = i->ifa_next) {
+        char a[INET6_ADDRSTRLEN];
+        if (!i->ifa_addr)
+            continue;
+        if (i->ifa_addr->sa_family == AF_INET &&
+            inet_ntop(AF_INET, &((struct sockaddr_in *)i->ifa_addr)->sin_addr, a, sizeof a))
+            add_host(l, a, 0);
+        else if (i->ifa_addr->sa_family == AF_INET6 &&
+                 inet_ntop(AF_INET6, &((struct sockaddr_in6 *)i->ifa_addr)->sin6_addr, a, sizeof a))
+            add_host(l, a, 1);
+    }
+    freeifaddrs(ifs);
+}
+
+/* The listening socket on d->bind: 0, or -1 with the reason in why. */
+static int listen_on(dp_live_t *l, int *wildcard, char *why, size_t why_len)
+{
+    const dp_live_def_t *d = &l->def;
+    struct sockaddr_storage ss;
+    memset(&ss, 0, sizeof ss);
+    struct sockaddr_in *a4 = (struct sockaddr_in *)&ss;
+    struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)&ss;
+    socklen_t len;
+    if (inet_pton(AF_INET, d->bind, &a4->sin_addr) == 1) {
+        a4->sin_family = AF_INET;
+        a4->sin_port = htons((uint16_t)d->port);
+        l->loopback = (ntohl(a4->sin_addr.s_addr) >> 24) == 127;
+        *wildcard = a4->sin_addr.s_addr == htonl(INADDR_ANY);
+        len = sizeof *a4;
+    } else if (inet_pton(AF_INET6, d->bind, &a6->sin6_addr) == 1) {
+        a6->sin6_family = AF_INET6;
+        a6->sin6_port = htons((uint16_t)d->port);
+        l->loopback = IN6_IS_ADDR_LOOPBACK(&a6->sin6_addr);
+        *wildcard = IN6_IS_ADDR_UNSPECIFIED(&a6->sin6_addr);
+        len = sizeof *a6;
+    } else {
+        snprintf(why, why_len, "--bind: '%s' is not a numeric IPv4 or IPv6 address", d->bind);
+        return -1;
+    }
+    if (!l->loopback && !d->allow_remote) {
+        snprintf(why, why_len,
+                 "--bind %s reaches beyond this machine: refused without --allow-remote (anyone who reaches it "
+                 "can take the seat; docs/live.md)",
+                 d->bind);
+        return -1;
+    }
+    int one = 1;
+    l->listen_fd = socket(ss.ss_family, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (l->listen_fd < 0 || setsockopt(l->listen_fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
+        bind(l->listen_fd, (struct sockaddr *)&ss, len) != 0 || listen(l->listen_fd, 128) != 0) {
+        snprintf(why, why_len, "cannot listen on %s port %u (%s)", d->bind, d->port, strerror(errno));
+        return -1;
+    }
+    len = sizeof ss;
+    char a[INET6_ADDRSTRLEN] = "?";
+    if (getsockname(l->listen_fd, (struct sockaddr *)&ss, &len) != 0) {
+        snprintf(why, why_len, "cannot listen on %s: %s", d->bind, strerror(errno));
+        return -1;
+    }
+    int v6 = ss.ss_family == AF_INET6;
+    inet_ntop(ss.ss_family, v6 ? (void *)&a6->sin6_addr : (void *)&a4->sin_addr, a, sizeof a);
+    l->port = ntohs(v6 ? a6->sin6_port : a4->sin_port);
+    snprintf(l->bound, sizeof l->bound, "%s%s%s:%u", v6 ? "[" : "", a, v6 ? "]" : "", l->port);
+    const char *host = *wildcard ? (v6 ? "::1" : "127.0.0.1") : d->bind;
+    snprintf(l->url, sizeof l->url, "http://%s%s%s:%u/", v6 ? "[" : "", host, v6 ? "]" : "", l->port);
+    return 0;
 }
 
 dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_condition_t cond, char *err,
@@ -564,8 +999,10 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
         return NULL;
     }
     l->def = *d;
+    l->def.bind[sizeof l->def.bind - 1] = '\0';
     l->cfg = *cfg;
     l->cond = cond;
+    l->listen_fd = l->wake[0] = l->wake[1] = -1;
     pthread_mutex_init(&l->mu, NULL);
     pthread_cond_init(&l->cv, NULL);
     /* The signals the run waits for: blocked here, before the server's threads inherit the mask. */
@@ -578,50 +1015,26 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
         return fail(l, err, err_len, "live: speed, grace or flush_wait out of range");
     if (!(l->rows = calloc((size_t)cfg->iterations, sizeof *l->rows)) || build_scene(l) != 0)
         return fail(l, err, err_len, "out of memory");
-
-    struct sockaddr_storage ss;
-    memset(&ss, 0, sizeof ss);
-    struct sockaddr_in *a4 = (struct sockaddr_in *)&ss;
-    struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)&ss;
-    unsigned flags = MHD_USE_THREAD_PER_CONNECTION | MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_POLL;
-    int loopback, wildcard;
-    if (inet_pton(AF_INET, d->bind, &a4->sin_addr) == 1) {
-        a4->sin_family = AF_INET;
-        a4->sin_port = htons((uint16_t)d->port);
-        loopback = (ntohl(a4->sin_addr.s_addr) >> 24) == 127;
-        wildcard = a4->sin_addr.s_addr == htonl(INADDR_ANY);
-    } else if (inet_pton(AF_INET6, d->bind, &a6->sin6_addr) == 1) {
-        a6->sin6_family = AF_INET6;
-        a6->sin6_port = htons((uint16_t)d->port);
-        loopback = IN6_IS_ADDR_LOOPBACK(&a6->sin6_addr);
-        wildcard = IN6_IS_ADDR_UNSPECIFIED(&a6->sin6_addr);
-        flags |= MHD_USE_IPv6;
-    } else {
-        return fail(l, err, err_len, "--bind: not a numeric IPv4 or IPv6 address");
-    }
-    l->mhd = MHD_start_daemon(flags, (uint16_t)d->port, NULL, NULL, on_request, l, MHD_OPTION_SOCK_ADDR,
-                              (struct sockaddr *)&ss, MHD_OPTION_CONNECTION_LIMIT, (unsigned)DP_LIVE_MAX_CONNECTIONS,
-                              MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)DP_LIVE_IDLE_TIMEOUT_S,
-                              MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)DP_LIVE_MEMORY_LIMIT,
-                              MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED, on_completed, l,
-                              MHD_OPTION_UNESCAPE_CALLBACK, keep_escapes, l, MHD_OPTION_END);
-    if (!l->mhd) {
-        char why[160];
-        snprintf(why, sizeof why, "cannot listen on %s port %u (in use, or not an address of this machine)", d->bind,
-                 d->port);
+    char why[256];
+    int wildcard = 0;
+    if (listen_on(l, &wildcard, why, sizeof why) != 0)
         return fail(l, err, err_len, why);
-    }
-    const union MHD_DaemonInfo *info = MHD_get_daemon_info(l->mhd, MHD_DAEMON_INFO_BIND_PORT);
-    l->port = info ? info->port : d->port;
-    const char *host = wildcard ? (a4->sin_family == AF_INET ? "127.0.0.1" : "[::1]") : d->bind;
-    int v6 = !wildcard && a4->sin_family != AF_INET;
-    snprintf(l->url, sizeof l->url, "http://%s%s%s:%u/", v6 ? "[" : "", host, v6 ? "]" : "", l->port);
-    if (loopback) {
-        snprintf(l->host_ok[0], sizeof l->host_ok[0], "%s%s%s:%u", v6 ? "[" : "", d->bind, v6 ? "]" : "", l->port);
-        snprintf(l->host_ok[1], sizeof l->host_ok[1], "localhost:%u", l->port);
-        snprintf(l->host_ok[2], sizeof l->host_ok[2], "127.0.0.1:%u", l->port);
-        snprintf(l->host_ok[3], sizeof l->host_ok[3], "[::1]:%u", l->port);
-    }
+    add_hosts(l, wildcard);
+    if (pipe2(l->wake, O_CLOEXEC | O_NONBLOCK) != 0)
+        return fail(l, err, err_len, "no pipe for the server's gate");
+    unsigned flags = MHD_USE_THREAD_PER_CONNECTION | MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_POLL |
+                     MHD_USE_NO_LISTEN_SOCKET | MHD_USE_ITC;
+    l->mhd = MHD_start_daemon(flags, 0, NULL, NULL, on_request, l, MHD_OPTION_CONNECTION_LIMIT,
+                              (unsigned)DP_LIVE_MAX_CONNECTIONS, MHD_OPTION_CONNECTION_TIMEOUT,
+                              (unsigned)DP_LIVE_IDLE_TIMEOUT_S, MHD_OPTION_CONNECTION_MEMORY_LIMIT,
+                              (size_t)DP_LIVE_MEMORY_LIMIT, MHD_OPTION_STRICT_FOR_CLIENT, (int)1,
+                              MHD_OPTION_NOTIFY_COMPLETED, on_completed, l, MHD_OPTION_UNESCAPE_CALLBACK, keep_escapes,
+                              l, MHD_OPTION_END);
+    if (!l->mhd)
+        return fail(l, err, err_len, "the HTTP library (libmicrohttpd) did not start");
+    if (pthread_create(&l->gate, NULL, gate_main, l) != 0)
+        return fail(l, err, err_len, "no thread for the server's gate");
+    l->gate_started = 1;
     return l;
 }
 
@@ -635,7 +1048,12 @@ const char *dp_live_url(const dp_live_t *l)
     return l->url;
 }
 
-/* Sleeps until the monotonic time t; 1 when SIGINT or SIGTERM arrived first (they are blocked: taken here). */
+const char *dp_live_bound(const dp_live_t *l)
+{
+    return l->bound;
+}
+
+/* Sleeps until the monotonic time t; SIGINT or SIGTERM when one arrived first (they are blocked: taken here), else 0. */
 static int wait_until(double t)
 {
     sigset_t set;
@@ -644,37 +1062,40 @@ static int wait_until(double t)
     sigaddset(&set, SIGTERM);
     for (;;) {
         double left = t - now_s();
-        if (left <= 0.0) {
-            struct timespec zero = {0, 0};
-            int sig = sigtimedwait(&set, NULL, &zero);
-            return sig == SIGINT || sig == SIGTERM;
+        struct timespec ts = {0, 0};
+        if (left > 0.0) {
+            ts.tv_sec = (time_t)left;
+            ts.tv_nsec = (long)((left - (double)ts.tv_sec) * 1e9);
         }
-        struct timespec ts;
-        ts.tv_sec = (time_t)left;
-        ts.tv_nsec = (long)((left - (double)ts.tv_sec) * 1e9);
         int sig = sigtimedwait(&set, NULL, &ts);
         if (sig == SIGINT || sig == SIGTERM)
-            return 1;
+            return sig;
+        if (left <= 0.0)
+            return 0;
     }
 }
 
 int dp_live_execute(dp_live_t *l, dp_run_t *r)
 {
-    const dp_trace_t *t = dp_run_trace(r);
     const double step = l->cfg.period / l->def.speed;
     double next = now_s();
-    while (t->n < (size_t)l->cfg.iterations) {
-        if (wait_until(next))
-            return 1;
+    for (long k = 0; k < l->cfg.iterations; ++k) {
+        int sig = wait_until(next);
+        if (sig)
+            return sig;
         pthread_mutex_lock(&l->mu);
-        double g = l->stream_gen ? l->grasp : 0.0;
-        l->next_k = (long)t->n + 1;
+        /* The dead-man rule: a grasp the page stopped confirming, or whose stream is gone, is let go. */
+        if (l->stream_gen == 0 || now_s() - l->grasp_t > DP_LIVE_GRASP_HOLD_S)
+            l->grasp = 0.0;
+        double g = l->grasp;
+        l->next_k = k + 1;
         pthread_mutex_unlock(&l->mu);
         dp_run_set_external_us(r, g);
-        if (dp_run_step(r) != 0 || t->n == 0)
+        const dp_trace_row_t *row = dp_run_step(r) == 0 ? dp_run_last_row(r) : NULL;
+        if (!row)
             break;
         pthread_mutex_lock(&l->mu);
-        l->rows[l->n_rows++] = t->rows[t->n - 1];
+        l->rows[l->n_rows++] = *row;
         pthread_cond_broadcast(&l->cv);
         pthread_mutex_unlock(&l->mu);
         next += step;
@@ -708,8 +1129,19 @@ void dp_live_destroy(dp_live_t *l)
     l->stopping = 1;
     pthread_cond_broadcast(&l->cv);
     pthread_mutex_unlock(&l->mu);
+    if (l->gate_started) {
+        (void)!write(l->wake[1], "x", 1);
+        pthread_join(l->gate, NULL);
+    }
+    for (size_t i = 0; i < l->n_pending; ++i)
+        close(l->pending[i].fd);
     if (l->mhd)
         MHD_stop_daemon(l->mhd);
+    if (l->listen_fd >= 0)
+        close(l->listen_fd);
+    for (int i = 0; i < 2; ++i)
+        if (l->wake[i] >= 0)
+            close(l->wake[i]);
     pthread_sigmask(SIG_SETMASK, &l->old_mask, NULL);
     pthread_cond_destroy(&l->cv);
     pthread_mutex_destroy(&l->mu);

@@ -1,48 +1,124 @@
-/* The live page: draws the rows the server streams (/events) and posts the person's grasp (/grasp). */
+/* The live page: takes the seat on the person's act, draws the rows the server streams (/events), confirms the grasp (/grasp). */
 'use strict';
 (function () {
   // A row, as the server formats it: [k, x, y, inside, cs, us, cr, h, mode, q0, q1, q2, shape].
   const K = 0, X = 1, Y = 2, INSIDE = 3, CS = 4, US = 5, CR = 6, H = 7, MODE = 8, Q = 9, SHAPE = 12;
   const MODES = ['explore', 'home_grasp', 'home_anticipation'];
   const STRIP_S = 10; // s of US and CR in the strip chart
+  const FADE_EVERY = 50, FADE = 0.02; // the trail's fading (paint())
+  const WARN_MS = 400; // the grasp the robot feels may lag the person's by this much before the page warns
 
   const $ = (id) => document.getElementById(id);
   const table = $('table'), strip = $('strip'), slider = $('intensity');
   const trail = document.createElement('canvas'); // the painted stroke so far, redrawn only on resize
-  let scene = null, view = null, painted = 0;
+  let scene = null, view = null, painted = 0, fading = true;
   const rows = [];
-  let done = false, live = false, source = null;
-  const held = { key: false, pointer: false };
-  let sent = 0; // the grasp the server was last told
-  let posts = Promise.resolve();
-  const log = []; // every grasp change: {g, k (the first iteration it applies to), t (ms, page clock)}
+  let done = false, live = false, source = null, seat = 'none'; // seat: none | asking | yours | tab | taken
+  const held = { key: false, pointer: false, button: false };
+  let beatMs = 50; // how often a held grasp is confirmed (the server's hello says)
+  let acked = 0;   // the last grasp the server acknowledged
+  let want = 0;    // what the person is doing now
+  let inflight = 0;
+  let mismatchSince = null;
+  const log = []; // grasp changes as the run applied them: {g, k (first iteration), t (ms, page clock), why}
+
+  // One id per tab, kept across a reload of that tab (sessionStorage), new in a new tab.
+  const tab = (function () {
+    let t = null;
+    try { t = sessionStorage.getItem('dp_tab'); } catch (e) { t = null; }
+    if (!t || !/^[0-9a-f]{16}$/.test(t)) {
+      const b = new Uint8Array(8);
+      crypto.getRandomValues(b);
+      t = Array.from(b, (x) => x.toString(16).padStart(2, '0')).join('');
+      try { sessionStorage.setItem('dp_tab', t); } catch (e) { /* a page without storage gets a new id per load */ }
+    }
+    return t;
+  })();
 
   function status(text, cls) {
-    const s = $('status');
-    s.textContent = text;
-    s.className = cls || '';
+    $('status').textContent = text;
+    $('conn').className = 'conn ' + (cls || '');
   }
 
-  // ---- the grasp -------------------------------------------------------------------------------------
-  function grasp() {
-    const g = held.key || held.pointer ? Number(slider.value) : 0;
-    const el = $('grasp');
-    el.textContent = g > 0 ? 'grasping (' + g.toFixed(2) + ')' : 'not grasping';
-    el.className = g > 0 ? 'grasp on' : 'grasp';
-    el.style.background = g > 0 && scene ? scene.colours.us : '';
-    if (g === sent || !live) return;
-    sent = g;
-    const t = performance.now();
-    posts = posts
-      .then(() => fetch('/grasp', { method: 'POST', body: String(g), headers: { 'Content-Type': 'text/plain' } }))
-      .then((r) => (r.ok ? r.json() : Promise.reject(new Error('HTTP ' + r.status))))
-      .then((j) => log.push({ g: g, k: j.k, t: t }))
-      .catch((e) => log.push({ g: g, k: -1, t: t, error: String(e) }));
+  function showSeat(text, button) {
+    $('seat-text').textContent = text;
+    $('take').hidden = !button;
+    $('seat').querySelector('.small').hidden = !button;
+    $('seat').hidden = false;
   }
+
+  // ---- the seat: taken by the person's act (button, space bar, a press on the table), never by loading the page
+  function askSeat(resume) {
+    if (seat === 'asking' || seat === 'yours' || done) return;
+    seat = 'asking';
+    fetch('/seat?tab=' + tab + (resume ? '&resume=1' : ''), { method: 'POST', body: '' })
+      .then((r) => r.json().then((j) => ({ ok: r.ok, j: j })))
+      .then(({ ok, j }) => {
+        if (ok) {
+          seat = 'yours';
+          $('seat').hidden = true;
+          connect();
+        } else if (j.seat === 'tab') {
+          seat = 'tab';
+          status('open in another tab', 'lost');
+          showSeat('This run is already open in another tab of this browser: teach it there. ' +
+                   'To teach from this tab instead, close the other one first.', true);
+        } else if (j.seat === 'taken') {
+          seat = 'taken';
+          status('someone else is teaching', 'lost');
+          showSeat('Someone else is teaching this run: a live run has one teacher at a time. ' +
+                   'The seat frees itself a few seconds after their page closes.', true);
+        } else {
+          seat = 'none';
+          status('waiting for a teacher');
+          showSeat('This run is waiting for its teacher.', true);
+        }
+      })
+      .catch(() => {
+        seat = 'none';
+        status('the server does not answer', 'lost');
+        showSeat('The server does not answer. Try again in a moment.', true);
+      });
+  }
+  $('take').addEventListener('click', () => askSeat(false));
+
+  // ---- the grasp: sent on every change and confirmed every beat while held; the server lets go without it
+  function intended() { return held.key || held.pointer || held.button ? Number(slider.value) : 0; }
+
+  function send(g) {
+    if (!live || inflight >= 2) return;
+    inflight++;
+    const t = performance.now();
+    const ctl = new AbortController();
+    const timer = setTimeout(() => ctl.abort(), 3 * beatMs + 100);
+    fetch('/grasp?tab=' + tab, { method: 'POST', body: String(g), signal: ctl.signal })
+      .then((r) => (r.ok ? r.json() : Promise.reject(new Error('HTTP ' + r.status))))
+      .then((j) => {
+        // Logged when the run's grasp changed with it: a new value, or a grasp the server had let go.
+        if (j.changed) log.push({ g: g, k: j.k, t: t });
+        acked = g;
+      })
+      .catch(() => { /* retried at the next beat (a release is sent until acknowledged) */ })
+      .finally(() => { clearTimeout(timer); inflight--; });
+  }
+
+  function grasp() {
+    want = intended();
+    const el = $('grasp');
+    el.textContent = want > 0 ? 'you: grasping ' + want.toFixed(2) : 'you: not grasping';
+    el.className = want > 0 ? 'grasp on' : 'grasp';
+    el.style.background = want > 0 && scene ? scene.colours.us : '';
+    $('hold').className = want > 0 ? 'hold on' : 'hold';
+    if (want !== acked) send(want);
+  }
+  // The beat: a held grasp is confirmed, a release not yet acknowledged is sent again.
+  setInterval(() => { if (live && (want > 0 || acked !== 0)) send(want); }, 50);
+
   function isSpace(e) { return e.code === 'Space' || e.key === ' '; }
   document.addEventListener('keydown', (e) => {
-    if (!isSpace(e)) return;
+    if (!isSpace(e) || e.target === $('take')) return;
     e.preventDefault();
+    if (seat !== 'yours') { if (!e.repeat) askSeat(false); return; }
     if (!held.key) { held.key = true; grasp(); }
   });
   document.addEventListener('keyup', (e) => {
@@ -51,29 +127,38 @@
     held.key = false;
     grasp();
   });
-  table.addEventListener('pointerdown', (e) => {
-    if (e.button !== 0) return;
-    table.setPointerCapture(e.pointerId);
-    held.pointer = true;
-    grasp();
-  });
-  const letGo = () => { held.pointer = false; grasp(); };
-  window.addEventListener('pointerup', letGo);
-  window.addEventListener('pointercancel', letGo);
-  window.addEventListener('blur', () => { held.key = false; held.pointer = false; grasp(); });
+  function holdOn(el, which) {
+    el.addEventListener('pointerdown', (e) => {
+      if (e.button !== 0) return;
+      e.preventDefault();
+      if (seat !== 'yours') { askSeat(false); return; }
+      el.setPointerCapture(e.pointerId);
+      held[which] = true;
+      grasp();
+    });
+    const letGo = () => { if (held[which]) { held[which] = false; grasp(); } };
+    el.addEventListener('pointerup', letGo);
+    el.addEventListener('pointercancel', letGo);
+    el.addEventListener('lostpointercapture', letGo);
+  }
+  holdOn(table, 'pointer');
+  holdOn($('hold'), 'button');
+  window.addEventListener('blur', () => { held.key = held.pointer = held.button = false; grasp(); });
+  document.addEventListener('visibilitychange', () => { if (document.hidden) { held.key = held.pointer = held.button = false; grasp(); } });
   slider.addEventListener('input', () => { $('g-val').textContent = Number(slider.value).toFixed(2); grasp(); });
+  $('fade').addEventListener('change', () => { fading = $('fade').checked; painted = 0; clearTrail(); });
 
-  // ---- the stream ------------------------------------------------------------------------------------
+  // ---- the stream: resumes from the last row this page has ----------------------------------------------
   function connect() {
-    source = new EventSource('/events');
-    source.addEventListener('hello', () => {
-      // A (re)connection: the server sends the whole run again, and holds no grasp.
-      rows.length = 0;
-      painted = 0;
-      clearTrail();
+    if (source) source.close();
+    source = new EventSource('/events?tab=' + tab + '&from=' + rows.length);
+    source.addEventListener('hello', (e) => {
+      const h = JSON.parse(e.data);
+      if (h.from < rows.length) { rows.length = h.from; painted = 0; clearTrail(); }
+      beatMs = h.beat_ms || beatMs;
       live = true;
-      sent = 0;
-      status('live: you are the teacher');
+      acked = 0; // a new stream holds no grasp
+      status('connected: you are the teacher', 'on');
       grasp();
     });
     source.onmessage = (e) => {
@@ -89,9 +174,38 @@
     source.onerror = () => {
       if (done) return;
       live = false;
-      if (source.readyState === EventSource.CLOSED) status('this page is no longer the teacher: reload it', 'lost');
-      else status('connection lost: reconnecting…', 'lost');
+      acked = 0;
+      if (source.readyState === EventSource.CLOSED) { // refused: ask why, without taking anything
+        source = null;
+        seat = 'none';
+        status('connection refused: checking the seat…', 'lost');
+        setTimeout(() => askSeat(true), 500);
+      } else {
+        status('connection lost: reconnecting…', 'lost');
+      }
     };
+  }
+
+  // What the robot feels (the latest row's US, from the server) against what the person does.
+  function drawGrasp() {
+    const r = rows.length ? rows[rows.length - 1] : null;
+    const felt = r ? r[US] : 0;
+    const el = $('felt');
+    el.textContent = felt > 0 ? 'robot: grasped ' + felt.toFixed(2) : 'robot: no grasp';
+    el.className = felt > 0 ? 'grasp on' : 'grasp';
+    el.style.background = felt > 0 && scene ? scene.colours.us : '';
+    const differs = seat === 'yours' && !done && (want > 0) !== (felt > 0);
+    const now = performance.now();
+    if (!differs) mismatchSince = null;
+    else if (mismatchSince === null) mismatchSince = now;
+    const w = $('warn');
+    if (mismatchSince !== null && now - mismatchSince > WARN_MS) {
+      w.textContent = want > 0 ? '⚠ the robot does not feel your grasp' + (live ? '' : ' (no connection)')
+                               : '⚠ the robot still feels a grasp you let go';
+      w.hidden = false;
+    } else {
+      w.hidden = true;
+    }
   }
 
   // ---- drawing ---------------------------------------------------------------------------------------
@@ -115,6 +229,8 @@
   function clearTrail() { trail.getContext('2d').clearRect(0, 0, trail.width, trail.height); }
 
   // Paints the rows not yet on the trail: a segment per row in that row's colour, a ring where a grasp began.
+  // With fading on, every FADE_EVERY rows the whole trail loses FADE of its opacity: the last 1000 rows keep
+  // two thirds or more of it, rows older than about 6000 the 10 % floor of 8-bit alpha, so the pen stands out.
   function paint() {
     const g = trail.getContext('2d');
     g.lineCap = 'round';
@@ -122,6 +238,13 @@
     g.lineWidth = Math.max(1, scene.stroke * view.s);
     for (; painted < rows.length; ++painted) {
       const r = rows[painted], p = painted > 0 ? rows[painted - 1] : null;
+      if (fading && painted % FADE_EVERY === 0 && painted > 0) {
+        g.save();
+        g.globalCompositeOperation = 'destination-out';
+        g.fillStyle = 'rgba(0, 0, 0, ' + FADE + ')';
+        g.fillRect(0, 0, trail.width, trail.height);
+        g.restore();
+      }
       const a = px(r[X], r[Y]);
       g.strokeStyle = scene.colours[MODES[r[MODE]]];
       g.beginPath();
@@ -254,6 +377,7 @@
     drawTable();
     drawStrip();
     drawSignals();
+    drawGrasp();
     window.requestAnimationFrame(frame);
   }
 
@@ -263,12 +387,16 @@
     state: function () {
       const r = rows.length ? rows[rows.length - 1] : null;
       const n = scene ? scene.iterations : null;
-      if (!r) return { k: -1, iterations: n, inside: false, x: null, y: null, us: 0, cr: 0, h: 0, mode: 'explore', done: done };
-      return { k: r[K], iterations: n, inside: r[INSIDE] === 1, x: r[X], y: r[Y], us: r[US], cr: r[CR], h: r[H],
-               mode: MODES[r[MODE]], done: done };
+      const common = { iterations: n, done: done, live: live, seat: seat, want: want, rows: rows.length,
+                       warning: $('warn').hidden ? '' : $('warn').textContent };
+      if (!r) return Object.assign({ k: -1, inside: false, x: null, y: null, us: 0, cr: 0, h: 0, mode: 'explore' }, common);
+      return Object.assign({ k: r[K], inside: r[INSIDE] === 1, x: r[X], y: r[Y], us: r[US], cr: r[CR], h: r[H],
+                             mode: MODES[r[MODE]] }, common);
     },
-    // The grasp changes this page sent, with the iteration each applies from (k = -1: refused).
+    // The grasp changes the run applied from this page's posts, with the iteration each applies from.
     log: function () { return log.slice(); },
+    // Whether the rows received are exactly 0..n-1, each once (a resumed stream sends only what is missing).
+    rowsContiguous: function () { return rows.every((r, i) => r[K] === i); },
   };
 
   fetch('/scene.json')
@@ -280,7 +408,9 @@
       $('cr-bar').style.background = s.colours.cr;
       for (const m of MODES) document.querySelector('.sw.' + m).style.background = s.colours[m];
       document.querySelector('.sw.ring').style.borderColor = s.colours.grasp_mark;
-      connect();
+      status('waiting for a teacher');
+      showSeat('This run is waiting for its teacher.', true);
+      askSeat(true); // a reload of the teacher's own tab goes on; a free seat waits for the person's act
       window.requestAnimationFrame(frame);
     })
     .catch((e) => status('cannot load the scene: ' + e, 'lost'));
