@@ -103,6 +103,15 @@ static void finish(fixture_t *f)
     dp_run_destroy(f->run);
 }
 
+/* Ends the run now, as Ctrl-C would (SIGTERM to its thread, which waits for it), for a test done with it. */
+static void stop_early(fixture_t *f)
+{
+    pthread_kill(f->thread, SIGTERM);
+    pthread_join(f->thread, NULL);
+    dp_live_destroy(f->live);
+    dp_run_destroy(f->run);
+}
+
 /* ---- a small HTTP client: raw bytes, so that the tests can send what a browser would not -------------- */
 
 /* A connection to ip:port (numeric IPv4), its reads and writes bounded by IO_TIMEOUT_S; -1 when refused. */
@@ -289,7 +298,7 @@ static int teacher(unsigned port, char *cookie, size_t cap, char *ev, size_t ev_
 
 /* ---- a page's event stream read in a thread: every row's US and when it arrived ------------------------ */
 
-#define READER_MAX 4000 /* rows: every run of this suite is shorter */
+#define READER_MAX 4000 /* rows: every stream read in this suite ends before */
 
 typedef struct {
     int s;
@@ -495,8 +504,8 @@ static void test_paths(void)
     snprintf(req, sizeof req, "DELETE / HTTP/1.1\r\nHost: 127.0.0.1:%u\r\nConnection: close\r\n\r\n", f.port);
     CU_ASSERT_EQUAL(request(f.port, req, strlen(req), resp, sizeof resp), 405);
     CU_ASSERT(request(f.port, put, sizeof put - 1, resp, sizeof resp) >= 400);
-    finish(&f);
-    CU_ASSERT_EQUAL(f.rc, 0);
+    stop_early(&f);
+    CU_ASSERT_EQUAL(f.rc, SIGTERM);
 }
 
 /* The server answers only to its own names (DNS rebinding), one Host header; the default port may be left out. */
@@ -518,7 +527,7 @@ static void test_host(void)
     snprintf(req, sizeof req, "GET /app.js HTTP/1.1\r\nHost: evil.example\r\nHost: 127.0.0.1:%u\r\nConnection: close\r\n\r\n",
              f.port);
     CU_ASSERT_EQUAL(request(f.port, req, strlen(req), resp, sizeof resp), 400);
-    finish(&f);
+    stop_early(&f);
 
     /* Port 80 (on a loopback address of its own, free of other servers): browsers send Host without ":80". */
     const char *ip = "127.0.80.1";
@@ -536,7 +545,7 @@ static void test_host(void)
             close(s);
             CU_ASSERT(!strncmp(resp, "HTTP/1.1 200", 12));
         }
-        finish(&f);
+        stop_early(&f);
     }
 }
 
@@ -592,7 +601,7 @@ static void test_seat_same_origin(void)
     CU_ASSERT(strstr(resp, "{\"seat\":\"taken\"}") != NULL && strstr(resp, "Set-Cookie") == NULL);
     if (s >= 0)
         close(s);
-    finish(&f);
+    stop_early(&f);
 }
 
 /* Requests and headers are bounded: too large is refused, and the server goes on. */
@@ -645,7 +654,7 @@ static void test_sizes(void)
     CU_ASSERT_EQUAL(get(f.port, "/app.js", NULL, resp, sizeof resp), 200);
     close(s);
     free(req);
-    finish(&f);
+    stop_early(&f);
 }
 
 /* Junk on the wire, half requests, abrupt closes: refused or dropped at once, and the server goes on. */
@@ -676,8 +685,8 @@ static void test_junk(void)
             close(s);
     }
     CU_ASSERT_EQUAL(get(f.port, "/app.js", NULL, resp, sizeof resp), 200);
-    finish(&f);
-    CU_ASSERT_EQUAL(f.rc, 0);
+    stop_early(&f);
+    CU_ASSERT_EQUAL(f.rc, SIGTERM);
 }
 
 /* A request that does not come whole within DP_LIVE_REQUEST_DEADLINE_S is closed, however it trickles. */
@@ -707,7 +716,7 @@ static void test_request_deadline(void)
     printf("\n  a request trickling a byte every 0.1 s: closed after %.2f s (deadline %.1f s)", closed_at,
            DP_LIVE_REQUEST_DEADLINE_S);
     CU_ASSERT(closed_at > DP_LIVE_REQUEST_DEADLINE_S - 0.05 && closed_at < DP_LIVE_REQUEST_DEADLINE_S + 0.5);
-    finish(&f);
+    stop_early(&f);
 }
 
 /* One teacher at a time; the seat frees itself after its page went away, and the old cookie is then refused. */
@@ -730,7 +739,7 @@ static void test_one_teacher(void)
     CU_ASSERT(strcmp(a, b) != 0);
     CU_ASSERT(open_stream(f.port, a, "A", ev, sizeof ev) < 0); /* the old seat is gone */
     CU_ASSERT_EQUAL(post_grasp(f.port, a, "A", "0.9", resp, sizeof resp), 403);
-    finish(&f);
+    stop_early(&f);
 }
 
 /* Two tabs of one browser (one cookie): the second is told so and does not take the stream from the first. */
@@ -758,7 +767,7 @@ static void test_two_tabs(void)
     CU_ASSERT_EQUAL(post(f.port, "/seat?tab=A&resume=1", a, NULL, "", resp, sizeof resp), 409);
     if (s2 >= 0)
         close(s2);
-    finish(&f);
+    stop_early(&f);
 }
 
 /* A reconnection resumes: it gets the rows from the one it names (Last-Event-ID or ?from=), not the whole run. */
@@ -855,7 +864,7 @@ static void test_dead_man(void)
 {
     fixture_t f;
     const double speed = 1.0, period = 0.02 / speed; /* s of wall per iteration */
-    CU_ASSERT_FATAL(start(&f, 150, speed, 5.0) == 0);
+    CU_ASSERT_FATAL(start(&f, 1000, speed, 5.0) == 0);
     char a[128], ev[4096];
     int s = teacher(f.port, a, sizeof a, ev, sizeof ev);
     reader_t rd;
@@ -904,7 +913,7 @@ static void test_dead_man(void)
     if (ka.s >= 0)
         close(ka.s);
     reader_stop(&rd);
-    finish(&f);
+    stop_early(&f);
 }
 
 /*
@@ -1049,7 +1058,7 @@ static void *flood_main(void *arg)
 static void test_flood(void)
 {
     fixture_t f;
-    CU_ASSERT_FATAL(start(&f, 260, 1.0, 5.0) == 0);
+    CU_ASSERT_FATAL(start(&f, 10000, 1.0, 5.0) == 0);
     char a[128], ev[4096];
     int s = teacher(f.port, a, sizeof a, ev, sizeof ev);
     reader_t rd;
@@ -1112,7 +1121,7 @@ static void test_flood(void)
     if (ka.s >= 0)
         close(ka.s);
     reader_stop(&rd);
-    finish(&f);
+    stop_early(&f);
 }
 
 /* The run keeps its pace whatever the clients do: none, one that never reads, one that sends slowly. */

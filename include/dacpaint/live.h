@@ -20,9 +20,9 @@ extern "C" {
  * The dead-man grasp: a grasp lasts DP_LIVE_GRASP_HOLD_S after the page last confirmed it; the page
  * confirms every DP_LIVE_GRASP_BEAT_S while the person holds. Silence lets go: the run's US is 0 from
  * the first iteration after the hold, at most DP_LIVE_GRASP_HOLD_S + period / speed after the last
- * confirmation (0.17 s at speed 1; docs/live.md).
+ * confirmation (0.22 s at speed 1; docs/live.md).
  */
-#define DP_LIVE_GRASP_HOLD_S 0.15
+#define DP_LIVE_GRASP_HOLD_S 0.2
 #define DP_LIVE_GRASP_BEAT_S 0.05
 /* Availability under a hostile local client (docs/live.md): */
 #define DP_LIVE_REQUEST_DEADLINE_S 2.0 /* s from the connection: its first request (headers, body) must be in */

@@ -578,8 +578,9 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
         if (!(u = calloc(1, sizeof *u)))
             return MHD_NO;
         *con_cls = u;
+        /* The teacher's page keeps its connections; another origin of theirs (it has their cookie) does not. */
         pthread_mutex_lock(&l->mu);
-        u->keep = has_seat(l, c);
+        u->keep = has_seat(l, c) && same_origin(c, 0);
         pthread_mutex_unlock(&l->mu);
         int bad = host_check(l, c);
         if (bad)
@@ -788,6 +789,9 @@ static int gate_is_teacher(dp_live_t *l, const char *b, size_t n)
 {
     const char *end = find(b, n, "\r\n\r\n");
     size_t len;
+    const char *sfs = end ? header_value(b, (size_t)(end - b) + 4, "Sec-Fetch-Site", &len) : NULL;
+    if (sfs && (len != 11 || strncmp(sfs, "same-origin", 11) != 0)) /* another page of the teacher's browser */
+        return 0;
     const char *v = end ? header_value(b, (size_t)(end - b) + 4, "Cookie", &len) : NULL;
     const char *t = v ? find(v, len, COOKIE_NAME "=") : NULL;
     if (!t || (size_t)(v + len - t) < sizeof COOKIE_NAME + TOKEN_HEX)

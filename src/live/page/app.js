@@ -17,9 +17,12 @@
   const held = { key: false, pointer: false, button: false };
   let beatMs = 50; // how often a held grasp is confirmed (the server's hello says)
   let acked = 0;   // the last grasp the server acknowledged
+  let logged = 0;  // the last grasp value in the log
   let want = 0;    // what the person is doing now
   let inflight = 0;
   let mismatchSince = null;
+  let lastRowAt = 0; // page clock (ms) of the last batch of rows
+  const STALE_MS = 500; // no row for this long while the run goes on: the page no longer knows the robot's grasp
   const log = []; // grasp changes as the run applied them: {g, k (first iteration), t (ms, page clock), why}
 
   // One id per tab, kept across a reload of that tab (sessionStorage), new in a new tab.
@@ -86,7 +89,7 @@
   function intended() { return held.key || held.pointer || held.button ? Number(slider.value) : 0; }
 
   function send(g) {
-    if (!live || inflight >= 2) return;
+    if (!live || inflight >= 4) return; // a slow answer does not hold up the next beats
     inflight++;
     const t = performance.now();
     const ctl = new AbortController();
@@ -94,8 +97,11 @@
     fetch('/grasp?tab=' + tab, { method: 'POST', body: String(g), signal: ctl.signal })
       .then((r) => (r.ok ? r.json() : Promise.reject(new Error('HTTP ' + r.status))))
       .then((j) => {
-        // Logged when the run's grasp changed with it: a new value, or a grasp the server had let go.
-        if (j.changed) log.push({ g: g, k: j.k, t: t });
+        // Logged when the run's grasp changes with it: the person's new value (press), or the same value
+        // again after the server had let go of it (regrasp: a confirmation came later than the hold).
+        if (g !== logged) log.push({ g: g, k: j.k, t: t, why: 'press' });
+        else if (j.changed) log.push({ g: g, k: j.k, t: t, why: 'regrasp' });
+        logged = g;
         acked = g;
       })
       .catch(() => { /* retried at the next beat (a release is sent until acknowledged) */ })
@@ -143,6 +149,10 @@
   }
   holdOn(table, 'pointer');
   holdOn($('hold'), 'button');
+  // The browser says the network is gone: the server will let go within its hold; the page says so at once.
+  let offlineK = null;
+  window.addEventListener('offline', () => { offlineK = rows.length - 1; status('offline: the robot lets go of any grasp', 'lost'); });
+  window.addEventListener('online', () => { if (live) status('connected: you are the teacher', 'on'); });
   window.addEventListener('blur', () => { held.key = held.pointer = held.button = false; grasp(); });
   document.addEventListener('visibilitychange', () => { if (document.hidden) { held.key = held.pointer = held.button = false; grasp(); } });
   slider.addEventListener('input', () => { $('g-val').textContent = Number(slider.value).toFixed(2); grasp(); });
@@ -157,11 +167,13 @@
       if (h.from < rows.length) { rows.length = h.from; painted = 0; clearTrail(); }
       beatMs = h.beat_ms || beatMs;
       live = true;
+      lastRowAt = performance.now();
       acked = 0; // a new stream holds no grasp
       status('connected: you are the teacher', 'on');
       grasp();
     });
     source.onmessage = (e) => {
+      lastRowAt = performance.now();
       const batch = JSON.parse(e.data);
       for (const r of batch) rows.push(r);
     };
@@ -187,20 +199,24 @@
   }
 
   // What the robot feels (the latest row's US, from the server) against what the person does.
+  // Without a live stream the robot feels no grasp: the server lets go of it within its hold (dead-man).
   function drawGrasp() {
     const r = rows.length ? rows[rows.length - 1] : null;
-    const felt = r ? r[US] : 0;
+    const now = performance.now();
+    const stale = live && !done && (now - lastRowAt > STALE_MS || navigator.onLine === false);
+    if (stale) status('no data from the server: connection stalled…', 'lost');
+    else if (live && $('conn').className.indexOf('lost') >= 0) status('connected: you are the teacher', 'on');
+    const felt = r && live && !stale ? r[US] : 0;
     const el = $('felt');
     el.textContent = felt > 0 ? 'robot: grasped ' + felt.toFixed(2) : 'robot: no grasp';
     el.className = felt > 0 ? 'grasp on' : 'grasp';
     el.style.background = felt > 0 && scene ? scene.colours.us : '';
     const differs = seat === 'yours' && !done && (want > 0) !== (felt > 0);
-    const now = performance.now();
     if (!differs) mismatchSince = null;
     else if (mismatchSince === null) mismatchSince = now;
     const w = $('warn');
     if (mismatchSince !== null && now - mismatchSince > WARN_MS) {
-      w.textContent = want > 0 ? '⚠ the robot does not feel your grasp' + (live ? '' : ' (no connection)')
+      w.textContent = want > 0 ? '⚠ the robot does not feel your grasp' + (live && !stale ? '' : ' (no connection)')
                                : '⚠ the robot still feels a grasp you let go';
       w.hidden = false;
     } else {
@@ -387,7 +403,7 @@
     state: function () {
       const r = rows.length ? rows[rows.length - 1] : null;
       const n = scene ? scene.iterations : null;
-      const common = { iterations: n, done: done, live: live, seat: seat, want: want, rows: rows.length,
+      const common = { iterations: n, done: done, live: live, seat: seat, want: want, rows: rows.length, offline_k: offlineK,
                        warning: $('warn').hidden ? '' : $('warn').textContent };
       if (!r) return Object.assign({ k: -1, inside: false, x: null, y: null, us: 0, cr: 0, h: 0, mode: 'explore' }, common);
       return Object.assign({ k: r[K], inside: r[INSIDE] === 1, x: r[X], y: r[Y], us: r[US], cr: r[CR], h: r[H],
@@ -397,6 +413,10 @@
     log: function () { return log.slice(); },
     // Whether the rows received are exactly 0..n-1, each once (a resumed stream sends only what is missing).
     rowsContiguous: function () { return rows.every((r, i) => r[K] === i); },
+    // The run's US (the grasp the robot felt) from row `from` on, as the server sent it.
+    us: function (from) { return rows.slice(from).map((r) => r[US]); },
+    // Forgets the row the last 'offline' event saw (a test goes offline more than once).
+    clearOffline: function () { offlineK = null; },
   };
 
   fetch('/scene.json')
