@@ -777,8 +777,8 @@ static void test_reconnect_resumes(void)
     CU_ASSERT_FATAL(start(&f, 400, 4.0, 5.0) == 0);
     char a[128], ev[1 << 15];
     int s = teacher(f.port, a, sizeof a, ev, sizeof ev);
-    CU_ASSERT(strstr(ev, "data: [[0,") || read_until(s, ev, sizeof ev, "data: [[0,"));
     CU_ASSERT(strstr(ev, "\"from\":0") != NULL);
+    CU_ASSERT(strstr(ev, "data: [[0,") || read_until(s, ev, sizeof ev, "data: [[0,"));
     sleep_s(0.3);
     close(s);
     char extra[64], want[32];
@@ -1264,7 +1264,7 @@ static void test_bind_remote(void)
     }
 }
 
-/* Starts paint_sim with args (NULL-terminated), its stdout's first line into line; the pid. */
+/* Starts paint_sim with args (NULL-terminated), its stdout's first two lines into line; the pid. */
 static pid_t spawn(const char *const *args, const char *err_path, char *line, size_t cap)
 {
     char path[400];
@@ -1285,7 +1285,8 @@ static pid_t spawn(const char *const *args, const char *err_path, char *line, si
     struct pollfd pf = {pipefd[0], POLLIN, 0};
     size_t n = 0;
     line[0] = '\0';
-    while (n + 1 < cap && !strchr(line, '\n') && poll(&pf, 1, (int)(IO_TIMEOUT_S * 1000)) == 1) {
+    while (n + 1 < cap && !(strchr(line, '\n') && strchr(strchr(line, '\n') + 1, '\n')) &&
+           poll(&pf, 1, (int)(IO_TIMEOUT_S * 1000)) == 1) {
         ssize_t r = read(pipefd[0], line + n, cap - 1 - n);
         if (r <= 0)
             break;
@@ -1366,7 +1367,8 @@ static void test_program(void)
         const char *args[] = {"paint_sim", "--serve", "0", "--quiet", "--out", out, NULL};
         pid_t pid = spawn(args, err_path, got, sizeof got);
         unsigned port = 0, port2 = 0;
-        CU_ASSERT(sscanf(got, "paint_sim: open http://127.0.0.1:%u/ (listening on 127.0.0.1:%u)\n", &port, &port2) == 2 &&
+        CU_ASSERT(sscanf(got, "paint_sim: open http://127.0.0.1:%u/\npaint_sim: listening on 127.0.0.1:%u\n", &port,
+                         &port2) == 2 &&
                   port > 0 && port == port2);
         CU_ASSERT(port == 0 || get(port, "/app.js", NULL, resp, sizeof resp) == 200);
         kill(pid, sigs[i]);
@@ -1425,7 +1427,7 @@ static void test_program(void)
         const char *args[] = {"paint_sim", "--serve", "0", "--bind", "127.0.0.1", "--allow-remote", "--quiet",
                               "--out", out, NULL};
         pid_t pid = spawn(args, err_path, got, sizeof got);
-        CU_ASSERT(strstr(got, "(listening on 127.0.0.1:") != NULL);
+        CU_ASSERT(strstr(got, "\npaint_sim: listening on 127.0.0.1:") != NULL);
         kill(pid, SIGTERM);
         CU_ASSERT_EQUAL(reap(pid), 143);
         first_line(err_path, msg, sizeof msg);

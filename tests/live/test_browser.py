@@ -100,9 +100,9 @@ def read_url(proc, timeout):
                 break
             line += c
     text = line.decode()
-    if not text.startswith("paint_sim: open http://127.0.0.1:") or "(listening on 127.0.0.1:" not in text:
+    if not text.startswith("paint_sim: open http://127.0.0.1:"):
         raise RuntimeError("paint_sim printed %r" % text)
-    return text.split("open ", 1)[1].split()[0]
+    return text.split("open ", 1)[1].strip()
 
 
 # The cross-origin page: on another port of 127.0.0.1 (the same site for SameSite, so the teacher's cookie goes
@@ -302,7 +302,7 @@ def features(driver, binary, tmp, procs, evils):
     check("offline while grasping: the run's US is 0 within 250 ms", held and back and i0 is not None and us[0] > 0
           and 0 < release_ms <= 250,
           "attempt %d: held (US %.2f) at k=%s, the last row the page had when it went offline; 0 from k=%s: %.0f ms "
-          "at 1x (an upper bound: the page's rows lag the server's)" % (attempt, us[0] if us else -1, k_cut,
+          "at 1x (the page's rows lag the server's by a few ms)" % (attempt, us[0] if us else -1, k_cut,
                                                                        (k_cut + i0) if i0 is not None else None,
                                                                        release_ms))
     check("offline while grasping: the page warns that the robot does not feel the grasp",
