@@ -600,7 +600,7 @@ int main(int argc, char **argv)
         if (o.live.allow_remote)
             fprintf(stderr,
                     PROG ": warning: --allow-remote: listening on %s, beyond this machine: anyone who can reach it "
-                    "can take the seat and make the robot grasp (plain HTTP, no password; docs/live.md)\n",
+                         "can take the seat and make the robot grasp (plain HTTP, no password; docs/live.md)\n",
                     dp_live_bound(live));
         printf(PROG ": open %s\n" PROG ": listening on %s\n", dp_live_url(live), dp_live_bound(live));
         fflush(stdout);

@@ -19,9 +19,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "../src/live/live_format.h"
 #include "dacpaint/config.h"
 #include "dacpaint/experiment.h"
-#include "../src/live/live_format.h"
 #include "support/cu_run.h"
 #include "support/run_cmd.h"
 #include "support/tmpdir.h"
@@ -212,8 +212,8 @@ static int get(unsigned port, const char *path, const char *cookie, char *resp, 
  * POST target with body; origin: NULL for this server's own Origin header, "" for none, else the
  * whole header line(s) to send instead ("Origin: http://evil.example\r\n"). The status.
  */
-static int post(unsigned port, const char *target, const char *cookie, const char *origin, const char *body,
-                char *resp, size_t cap)
+static int post(unsigned port, const char *target, const char *cookie, const char *origin, const char *body, char *resp,
+                size_t cap)
 {
     char req[1400], org[256];
     if (!origin)
@@ -306,9 +306,9 @@ typedef struct {
     char *buf; /* everything received */
     size_t n, parsed;
     pthread_mutex_t mu;
-    long n_rows;            /* rows seen: k = 0 .. n_rows - 1 when the stream started at row 0 */
-    long first_k;           /* the first row's k */
-    double us[READER_MAX];  /* by k */
+    long n_rows;             /* rows seen: k = 0 .. n_rows - 1 when the stream started at row 0 */
+    long first_k;            /* the first row's k */
+    double us[READER_MAX];   /* by k */
     double seen[READER_MAX]; /* monotonic s when row k arrived */
     int closed;
 } reader_t;
@@ -521,11 +521,11 @@ static void test_host(void)
     snprintf(req, sizeof req, "GET /app.js HTTP/1.1\r\nHost: localhost:%u\r\nConnection: close\r\n\r\n", f.port);
     CU_ASSERT_EQUAL(request(f.port, req, strlen(req), resp, sizeof resp), 200);
     /* two Host headers: refused, whichever comes first */
-    snprintf(req, sizeof req, "GET /app.js HTTP/1.1\r\nHost: 127.0.0.1:%u\r\nHost: evil.example\r\nConnection: close\r\n\r\n",
-             f.port);
+    snprintf(req, sizeof req,
+             "GET /app.js HTTP/1.1\r\nHost: 127.0.0.1:%u\r\nHost: evil.example\r\nConnection: close\r\n\r\n", f.port);
     CU_ASSERT_EQUAL(request(f.port, req, strlen(req), resp, sizeof resp), 400);
-    snprintf(req, sizeof req, "GET /app.js HTTP/1.1\r\nHost: evil.example\r\nHost: 127.0.0.1:%u\r\nConnection: close\r\n\r\n",
-             f.port);
+    snprintf(req, sizeof req,
+             "GET /app.js HTTP/1.1\r\nHost: evil.example\r\nHost: 127.0.0.1:%u\r\nConnection: close\r\n\r\n", f.port);
     CU_ASSERT_EQUAL(request(f.port, req, strlen(req), resp, sizeof resp), 400);
     stop_early(&f);
 
@@ -539,7 +539,8 @@ static void test_host(void)
         for (size_t i = 0; i < 4; ++i) {
             int s = connect_at(ip, 80);
             CU_ASSERT_FATAL(s >= 0);
-            int n = snprintf(req, sizeof req, "GET /app.js HTTP/1.1\r\nHost: %s\r\nConnection: close\r\n\r\n", hosts[i]);
+            int n =
+                snprintf(req, sizeof req, "GET /app.js HTTP/1.1\r\nHost: %s\r\nConnection: close\r\n\r\n", hosts[i]);
             send_all(s, req, (size_t)n);
             read_all(s, resp, sizeof resp);
             close(s);
@@ -633,8 +634,8 @@ static void test_sizes(void)
                  f.port, f.port, cookie);
     CU_ASSERT_EQUAL(request(f.port, req, (size_t)n, resp, sizeof resp), 413);
     /* Transfer-Encoding of any kind: refused at once, before a chunk size is read (2^64 - 1, or gzip first) */
-    const char *codings[] = {"chunked\r\n\r\n10\r\n0.90000000000000\r\n0\r\n\r\n", "chunked\r\n\r\nffffffffffffffff\r\n0.9",
-                             "gzip, chunked\r\n\r\n3\r\n0.9\r\n0\r\n\r\n"};
+    const char *codings[] = {"chunked\r\n\r\n10\r\n0.90000000000000\r\n0\r\n\r\n",
+                             "chunked\r\n\r\nffffffffffffffff\r\n0.9", "gzip, chunked\r\n\r\n3\r\n0.9\r\n0\r\n\r\n"};
     for (int i = 0; i < 3; ++i) {
         n = snprintf(req, 1024,
                      "POST /grasp?tab=A HTTP/1.1\r\nHost: 127.0.0.1:%u\r\nOrigin: http://127.0.0.1:%u\r\nCookie: %s\r\n"
@@ -728,7 +729,8 @@ static void test_one_teacher(void)
     int s = teacher(f.port, a, sizeof a, ev, sizeof ev);
     CU_ASSERT_EQUAL(take_seat(f.port, "Z", NULL, b, sizeof b), 409);
     CU_ASSERT_EQUAL(take_seat(f.port, "Z", "dp_teacher=00000000000000000000000000000000", b, sizeof b), 409);
-    CU_ASSERT_EQUAL(post_grasp(f.port, "dp_teacher=00000000000000000000000000000000", "A", "0.9", resp, sizeof resp), 403);
+    CU_ASSERT_EQUAL(post_grasp(f.port, "dp_teacher=00000000000000000000000000000000", "A", "0.9", resp, sizeof resp),
+                    403);
     CU_ASSERT(open_stream(f.port, "dp_teacher=00000000000000000000000000000000", "A", ev, sizeof ev) < 0);
     /* the teacher leaves; within the grace the seat is still theirs, after it anyone's (by their act) */
     close(s);
@@ -813,8 +815,8 @@ typedef struct {
     pthread_t thread;
     const char *volatile value;
     volatile int stop;
-    long last_ok_k;   /* the k of the last acknowledged beat */
-    int refused;      /* beats answered 403 */
+    long last_ok_k; /* the k of the last acknowledged beat */
+    int refused;    /* beats answered 403 */
     pthread_mutex_t mu;
 } beat_t;
 
@@ -1096,7 +1098,8 @@ static void test_flood(void)
         /* the teacher's browser opens a new connection now and then: served through the flood */
         double t1 = now_s();
         char req[512];
-        int len = snprintf(req, sizeof req, "GET /app.js HTTP/1.1\r\nHost: 127.0.0.1:%u\r\nCookie: %s\r\nConnection: close\r\n\r\n",
+        int len = snprintf(req, sizeof req,
+                           "GET /app.js HTTP/1.1\r\nHost: 127.0.0.1:%u\r\nCookie: %s\r\nConnection: close\r\n\r\n",
                            f.port, a);
         CU_ASSERT_EQUAL(request(f.port, req, (size_t)len, resp, sizeof resp), 200);
         double dt1 = now_s() - t1;
@@ -1110,8 +1113,7 @@ static void test_flood(void)
     printf("\n  flood: %ld connections opened by the attacker, %ld ended by the server; the teacher's grasps on the "
            "stream after %.1f ms on average, %.1f ms at worst (%d of 8, %d over 100 ms, %d lost); a new connection "
            "of theirs answered within %.1f ms",
-           fl.opened, fl.refused, n ? 1000.0 * sum / n : -1.0, 1000.0 * worst, n, late, lost,
-           1000.0 * new_conn_worst);
+           fl.opened, fl.refused, n ? 1000.0 * sum / n : -1.0, 1000.0 * worst, n, late, lost, 1000.0 * new_conn_worst);
     CU_ASSERT(fl.opened >= FLOOD_N && fl.refused > 0);
     CU_ASSERT(stream_alive);
     CU_ASSERT_EQUAL(lost, 0);
@@ -1136,9 +1138,10 @@ static void test_pace(void)
     int rcv = 1024;
     setsockopt(slow, SOL_SOCKET, SO_RCVBUF, &rcv, sizeof rcv);
     char req[512];
-    int n = snprintf(req, sizeof req,
-                     "GET /events?tab=A HTTP/1.1\r\nHost: 127.0.0.1:%u\r\nSec-Fetch-Site: same-origin\r\nCookie: %s\r\n\r\n",
-                     f.port, a);
+    int n = snprintf(
+        req, sizeof req,
+        "GET /events?tab=A HTTP/1.1\r\nHost: 127.0.0.1:%u\r\nSec-Fetch-Site: same-origin\r\nCookie: %s\r\n\r\n", f.port,
+        a);
     CU_ASSERT(send_all(slow, req, (size_t)n) == 0); /* and never read */
     int loris = connect_to(f.port);
     CU_ASSERT(send_all(loris, "GET / HTTP/1.1\r\nHo", 18) == 0);
@@ -1337,11 +1340,14 @@ static void test_program(void)
         {"--serve -1", "paint_sim: --serve: '-1' is not a port in 0..65535 (see --help)\n", 2},
         {"--serve 0 --speed 0", "paint_sim: --speed: '0' is not a number in (0, 100] (see --help)\n", 2},
         {"--serve 0 --speed nan", "paint_sim: --speed: 'nan' is not a number in (0, 100] (see --help)\n", 2},
-        {"--serve 0 --bind localhost", "paint_sim: --bind: 'localhost' is not a numeric IPv4 or IPv6 address (see --help)\n", 2},
+        {"--serve 0 --bind localhost",
+         "paint_sim: --bind: 'localhost' is not a numeric IPv4 or IPv6 address (see --help)\n", 2},
         {"--allow-remote", "paint_sim: --allow-remote: only with --serve (see --help)\n", 2},
         {"--serve 0 --condition both", NULL, 2},
-        {"--serve 0 --bind 0.0.0.0", "paint_sim: --bind 0.0.0.0 reaches beyond this machine: refused without "
-                                     "--allow-remote (anyone who reaches it can take the seat; docs/live.md)\n", 1},
+        {"--serve 0 --bind 0.0.0.0",
+         "paint_sim: --bind 0.0.0.0 reaches beyond this machine: refused without "
+         "--allow-remote (anyone who reaches it can take the seat; docs/live.md)\n",
+         1},
         {"--serve 0 --bind 10.255.255.254 --allow-remote", NULL, 1},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
@@ -1394,7 +1400,7 @@ static void test_program(void)
         snprintf(out, sizeof out, "%s/norender", tmpdir);
         snprintf(err_path, sizeof err_path, "%s/norender.err", tmpdir);
         const char *args[] = {"paint_sim", "--serve", "0", "--no-render", "--iterations", "100", "--speed", "20",
-                              "--quiet", "--out", out, NULL};
+                              "--quiet",   "--out",   out, NULL};
         pid_t pid = spawn(args, err_path, got, sizeof got);
         CU_ASSERT(strncmp(got, "paint_sim: open http://127.0.0.1:", 33) == 0);
         CU_ASSERT_EQUAL(reap(pid), 0);
@@ -1424,8 +1430,8 @@ static void test_program(void)
         char err_path[320], got[256], msg[512], out[320];
         snprintf(out, sizeof out, "%s/remote", tmpdir);
         snprintf(err_path, sizeof err_path, "%s/remote.err", tmpdir);
-        const char *args[] = {"paint_sim", "--serve", "0", "--bind", "127.0.0.1", "--allow-remote", "--quiet",
-                              "--out", out, NULL};
+        const char *args[] = {"paint_sim",      "--serve", "0",     "--bind", "127.0.0.1",
+                              "--allow-remote", "--quiet", "--out", out,      NULL};
         pid_t pid = spawn(args, err_path, got, sizeof got);
         CU_ASSERT(strstr(got, "\npaint_sim: listening on 127.0.0.1:") != NULL);
         kill(pid, SIGTERM);

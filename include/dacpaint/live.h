@@ -63,9 +63,9 @@ const char *dp_live_bound(const dp_live_t *l);
 
 /*
  * Runs r to its end, one iteration every period / speed seconds: before each step the grasp of the
- * connected page (0 without one, or once its confirmations stop: DP_LIVE_GRASP_HOLD_S) becomes the run's US (dp_run_set_external_us), after it the row is
- * published to the page. A machine that falls behind by more than 0.25 s (wall) drops the lag
- * rather than rushing. Returns 0 at the run's end (the page has been told, or flush_wait passed),
+ * connected page (0 without one, or once its confirmations stop: DP_LIVE_GRASP_HOLD_S) becomes the run's US
+ * (dp_run_set_external_us), after it the row is published to the page. A machine that falls behind by more than 0.25 s
+ * (wall) drops the lag rather than rushing. Returns 0 at the run's end (the page has been told, or flush_wait passed),
  * the signal's number when SIGINT or SIGTERM came first (the run is then incomplete).
  */
 int dp_live_execute(dp_live_t *l, dp_run_t *r);

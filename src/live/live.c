@@ -145,8 +145,7 @@ static enum MHD_Result send_bytes(struct MHD_Connection *c, int keep, unsigned s
 
 static enum MHD_Result send_text(struct MHD_Connection *c, int keep, unsigned status, const char *text)
 {
-    return send_bytes(c, keep, status, "text/plain; charset=utf-8", text, strlen(text), MHD_RESPMEM_PERSISTENT,
-                      NULL);
+    return send_bytes(c, keep, status, "text/plain; charset=utf-8", text, strlen(text), MHD_RESPMEM_PERSISTENT, NULL);
 }
 
 static enum MHD_Result send_json(struct MHD_Connection *c, int keep, unsigned status, const char *json,
@@ -710,8 +709,8 @@ static int same_addr(const struct sockaddr_storage *a, const struct sockaddr_sto
         return 0;
     if (a->ss_family == AF_INET)
         return ((const struct sockaddr_in *)a)->sin_addr.s_addr == ((const struct sockaddr_in *)b)->sin_addr.s_addr;
-    return a->ss_family == AF_INET6 && !memcmp(&((const struct sockaddr_in6 *)a)->sin6_addr,
-                                               &((const struct sockaddr_in6 *)b)->sin6_addr, 16);
+    return a->ss_family == AF_INET6 &&
+           !memcmp(&((const struct sockaddr_in6 *)a)->sin6_addr, &((const struct sockaddr_in6 *)b)->sin6_addr, 16);
 }
 
 /* Takes pending[i] out, oldest first order kept; closes it after the answer when close_it. */
@@ -735,7 +734,8 @@ static const char *find(const char *b, size_t n, const char *needle)
     return NULL;
 }
 
-/* The value of header `name` in the header block b[0, n) (case-insensitive name), its length in *len; NULL if absent. */
+/* The value of header `name` in the header block b[0, n) (case-insensitive name), its length in *len; NULL if absent.
+ */
 static const char *header_value(const char *b, size_t n, const char *name, size_t *len)
 {
     size_t m = strlen(name);
@@ -810,7 +810,8 @@ static void gate_pass(dp_live_t *l, size_t i, const char *b, size_t n)
 {
     const union MHD_DaemonInfo *info = MHD_get_daemon_info(l->mhd, MHD_DAEMON_INFO_CURRENT_CONNECTIONS);
     unsigned now_served = info ? info->num_connections : 0;
-    unsigned limit = gate_is_teacher(l, b, n) ? DP_LIVE_MAX_CONNECTIONS : DP_LIVE_MAX_CONNECTIONS - DP_LIVE_SEAT_RESERVE;
+    unsigned limit =
+        gate_is_teacher(l, b, n) ? DP_LIVE_MAX_CONNECTIONS : DP_LIVE_MAX_CONNECTIONS - DP_LIVE_SEAT_RESERVE;
     if (now_served >= limit) {
         gate_remove(l, i, answer_503, 1);
         return;
@@ -1028,12 +1029,11 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
         return fail(l, err, err_len, "no pipe for the server's gate");
     unsigned flags = MHD_USE_THREAD_PER_CONNECTION | MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_POLL |
                      MHD_USE_NO_LISTEN_SOCKET | MHD_USE_ITC;
-    l->mhd = MHD_start_daemon(flags, 0, NULL, NULL, on_request, l, MHD_OPTION_CONNECTION_LIMIT,
-                              (unsigned)DP_LIVE_MAX_CONNECTIONS, MHD_OPTION_CONNECTION_TIMEOUT,
-                              (unsigned)DP_LIVE_IDLE_TIMEOUT_S, MHD_OPTION_CONNECTION_MEMORY_LIMIT,
-                              (size_t)DP_LIVE_MEMORY_LIMIT, MHD_OPTION_STRICT_FOR_CLIENT, (int)1,
-                              MHD_OPTION_NOTIFY_COMPLETED, on_completed, l, MHD_OPTION_UNESCAPE_CALLBACK, keep_escapes,
-                              l, MHD_OPTION_END);
+    l->mhd = MHD_start_daemon(
+        flags, 0, NULL, NULL, on_request, l, MHD_OPTION_CONNECTION_LIMIT, (unsigned)DP_LIVE_MAX_CONNECTIONS,
+        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)DP_LIVE_IDLE_TIMEOUT_S, MHD_OPTION_CONNECTION_MEMORY_LIMIT,
+        (size_t)DP_LIVE_MEMORY_LIMIT, MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED, on_completed,
+        l, MHD_OPTION_UNESCAPE_CALLBACK, keep_escapes, l, MHD_OPTION_END);
     if (!l->mhd)
         return fail(l, err, err_len, "the HTTP library (libmicrohttpd) did not start");
     if (pthread_create(&l->gate, NULL, gate_main, l) != 0)
@@ -1057,7 +1057,8 @@ const char *dp_live_bound(const dp_live_t *l)
     return l->bound;
 }
 
-/* Sleeps until the monotonic time t; SIGINT or SIGTERM when one arrived first (they are blocked: taken here), else 0. */
+/* Sleeps until the monotonic time t; SIGINT or SIGTERM when one arrived first (they are blocked: taken here), else 0.
+ */
 static int wait_until(double t)
 {
     sigset_t set;
