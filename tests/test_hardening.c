@@ -17,7 +17,9 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/num.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/replay.h"
 #include "support/cu_run.h"
@@ -357,8 +359,8 @@ static void soak_run(const dp_config_t *cfg, uint64_t seed, long steps, ctrl_box
     dp_cereb_config_t cc;
     dp_reactive_config_t rc;
     const char *why = NULL;
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_cereb(cfg, &cc, &why), DP_OK);
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_reactive(cfg, (uint32_t)seed, &rc, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(cfg, &cc, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(cfg, (uint32_t)seed, &rc, &why), DP_OK);
     dp_cereb_mem_t mem = {box->basis, DP_CEREB_MAX_BASES, box->cs_ring, box->cr_ring, DP_CEREB_MAX_DELAY};
     CU_ASSERT_EQUAL_FATAL(dp_ctrl_init(&box->ctrl, &cc, mem, &rc, 1), DP_OK);
     CU_ASSERT_EQUAL_FATAL(box->ctrl.cereb.learning, 1);
@@ -466,7 +468,7 @@ static void test_soak(void)
         dp_config_t cfg;
         dp_config_default(&cfg);
         soak_cases[i].tweak(&cfg);
-        dp_config_error_t err;
+        dp_error_t err;
         if (dp_config_check(&cfg, &err) != 0)
             printf("\n    %s: config check: %s", soak_cases[i].name, err.message);
         CU_ASSERT_EQUAL(dp_config_check(&cfg, &err), 0);
@@ -554,10 +556,10 @@ static const double_field_t double_fields[] = {
     DF(home, 2, U_REACT | U_CHECK),
     DF(shape.center, 2, U_CHECK),
     DF(shape.size, 1, U_CHECK),
-    DF(shape.vertices, 2 * DP_CONFIG_MAX_VERTICES, 0), /* a square has none */
+    DF(shape.vertices, 2 * DP_SHAPE_MAX_VERTICES, 0), /* a square has none */
     DF(switch_shape.center, 2, 0),                     /* no switch */
     DF(switch_shape.size, 1, 0),
-    DF(switch_shape.vertices, 2 * DP_CONFIG_MAX_VERTICES, 0),
+    DF(switch_shape.vertices, 2 * DP_SHAPE_MAX_VERTICES, 0),
     DF(switch_home, 2, 0),
     DF(thresholds, DP_CONFIG_N_THRESHOLDS, U_CEREB | U_CHECK),
     DF(tau_decay, DP_CONFIG_MAX_REPLICAS, U_CEREB | U_CHECK | U_PER_REPLICA),
@@ -589,8 +591,8 @@ static void test_boundary_not_finite(void)
     dp_cereb_config_t cc0, cc;
     dp_reactive_config_t rc0, rc;
     const char *why = NULL;
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_cereb(&base, &cc0, &why), DP_OK);
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_reactive(&base, 1, &rc0, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(&base, &cc0, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(&base, 1, &rc0, &why), DP_OK);
     long tried = 0, refused_c = 0, refused_r = 0, refused_check = 0, failures = 0;
     size_t covered = 0;
     for (size_t f = 0; f < sizeof double_fields / sizeof double_fields[0]; ++f) {
@@ -607,9 +609,9 @@ static void test_boundary_not_finite(void)
                 dp_cereb_config_t cc_fill = cc;
                 dp_reactive_config_t rc_fill = rc;
                 const char *why_c = NULL, *why_r = NULL;
-                dp_status_t sc = dp_coeffs_cereb(&cfg, &cc, &why_c);
-                dp_status_t sr = dp_coeffs_reactive(&cfg, 1, &rc, &why_r);
-                dp_config_error_t err;
+                dp_status_t sc = dp_config_map_cereb(&cfg, &cc, &why_c);
+                dp_status_t sr = dp_config_map_reactive(&cfg, 1, &rc, &why_r);
+                dp_error_t err;
                 int chk = dp_config_check(&cfg, &err);
                 int ok = 1;
                 if (used && (fd->use & U_CEREB)) {
@@ -710,6 +712,11 @@ static int is_config_error(const run_t *r, const char *prog, const char *file, u
         return 0;
     const char *p = r->err + n;
     char *end;
+    if (*p == ' ' && p[1] != '\n') { /* "PROG: FILE: message": no position, said by the form, never a fake 0:0 */
+        *line = *column = 0;
+        *message = p + 1;
+        return 1;
+    }
     if (*p < '0' || *p > '9')
         return 0;
     *line = strtoul(p, &end, 10);
@@ -771,7 +778,7 @@ static void test_paint_sim_bad_options(void)
     printf("\n    %zu bad command lines, %d not refused with exit 2 and one line", sizeof bad / sizeof bad[0], failures);
     CU_ASSERT_EQUAL(failures, 0);
 
-    /* A file that is valid alone but not with an option: FILE:0:0 names the file, and exit 2. */
+    /* A file that is valid alone but not with an option: "FILE: message" names the file (no position), exit 2. */
     run_t r;
     snprintf(args, sizeof args, "--no-render --quiet --out %s --config configs/switch.yaml --iterations 100", out);
     run_prog("paint_sim", args, NULL, NULL, &r);
@@ -863,7 +870,7 @@ static void test_programs_bad_configs(void)
         snprintf(path, sizeof path, "%.40s/%.127s", dir, names[i]);
         dp_config_t cfg;
         dp_config_default(&cfg);
-        dp_config_error_t err;
+        dp_error_t err;
         int lib_rc = dp_config_load_file(&cfg, path, &err);
         run_t r;
         if (lib_rc == 0) {
@@ -936,12 +943,18 @@ static void test_replay_bad_rows(void)
                 bad_line = ln;
                 snprintf(why, sizeof why, "line too long");
             } else if (ln == 1) {
-                if (dp_replay_check_header(text + start, end - start, why, sizeof why) != 0)
+                dp_error_t e;
+                if (dp_replay_check_header(text + start, end - start, &e) != 0) {
                     bad_line = 1;
+                    snprintf(why, sizeof why, "%.150s", e.message);
+                }
             } else {
                 dp_replay_row_t row;
-                if (dp_replay_parse_row(text + start, end - start, &row, why, sizeof why) != 0)
+                dp_error_t e;
+                if (dp_replay_parse_row(text + start, end - start, &row, &e) != 0) {
                     bad_line = ln;
+                    snprintf(why, sizeof why, "%.150s", e.message);
+                }
                 else
                     ++rows;
             }

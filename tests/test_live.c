@@ -79,11 +79,11 @@ static int start_on(fixture_t *f, long n, double speed, double grace, const char
     d.flush_wait = 0.5;
     snprintf(d.bind, sizeof d.bind, "%s", bind);
     d.port = port;
-    char err[256];
-    f->run = dp_run_create(&f->cfg, DP_COND_ADAPTIVE, 1, err, sizeof err);
-    f->live = f->run ? dp_live_create(&d, &f->cfg, DP_COND_ADAPTIVE, err, sizeof err) : NULL;
+    dp_error_t err;
+    f->run = dp_run_create(&f->cfg, DP_COND_ADAPTIVE, 1, &err);
+    f->live = f->run ? dp_live_create(&d, &f->cfg, DP_COND_ADAPTIVE, &err) : NULL;
     if (!f->live) {
-        fprintf(stderr, "test_live: %s\n", err);
+        fprintf(stderr, "test_live: %s\n", err.message);
         dp_run_destroy(f->run);
         return -1;
     }
@@ -1259,10 +1259,10 @@ static void test_bind_remote(void)
     const char *addrs[] = {"0.0.0.0", "::", "192.0.2.1"};
     for (int i = 0; i < 3; ++i) {
         snprintf(d.bind, sizeof d.bind, "%s", addrs[i]);
-        char err[256] = "";
-        dp_live_t *l = dp_live_create(&d, &cfg, DP_COND_ADAPTIVE, err, sizeof err);
+        dp_error_t err;
+        dp_live_t *l = dp_live_create(&d, &cfg, DP_COND_ADAPTIVE, &err);
         CU_ASSERT(l == NULL);
-        CU_ASSERT(strstr(err, "refused without --allow-remote") != NULL);
+        CU_ASSERT(l == NULL && strstr(err.message, "refused without --allow-remote") != NULL);
         dp_live_destroy(l);
     }
 }

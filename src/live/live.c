@@ -22,6 +22,7 @@
 
 #include <microhttpd.h>
 
+#include "dacpaint/config_map.h"
 #include "dacpaint/num.h"
 #include "dacpaint/render.h"
 #include "dacpaint/shape.h"
@@ -646,7 +647,7 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls, en
 
 /* ---- the scene ---------------------------------------------------------------------------------------- */
 
-static size_t put_shape(char *b, size_t n, size_t cap, const dp_shape_config_t *sc)
+static size_t put_shape(char *b, size_t n, size_t cap, const dp_shape_def_t *sc)
 {
     dp_shape_t s;
     if (dp_shape_init(&s, sc) != DP_SHAPE_OK)
@@ -663,7 +664,7 @@ static size_t put_shape(char *b, size_t n, size_t cap, const dp_shape_config_t *
 static int build_scene(dp_live_t *l)
 {
     dp_render_scene_t sc;
-    dp_render_scene_from_config(&sc, &l->cfg);
+    dp_config_map_scene(&l->cfg, &sc);
     char *b = malloc(SCENE_MAX);
     if (!b)
         return -1;
@@ -892,9 +893,9 @@ static void *gate_main(void *arg)
 
 /* ---- life cycle --------------------------------------------------------------------------------------- */
 
-static dp_live_t *fail(dp_live_t *l, char *err, size_t err_len, const char *what)
+static dp_live_t *fail(dp_live_t *l, dp_error_t *err, const char *what)
 {
-    snprintf(err, err_len, "%s", what);
+    dp_error_set(err, "%s", what);
     dp_live_destroy(l);
     return NULL;
 }
@@ -995,12 +996,11 @@ static int listen_on(dp_live_t *l, int *wildcard, char *why, size_t why_len)
     return 0;
 }
 
-dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_condition_t cond, char *err,
-                          size_t err_len)
+dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_condition_t cond, dp_error_t *err)
 {
     dp_live_t *l = calloc(1, sizeof *l);
     if (!l) {
-        snprintf(err, err_len, "out of memory");
+        dp_error_set(err, "out of memory");
         return NULL;
     }
     l->def = *d;
@@ -1017,16 +1017,16 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
     sigaddset(&block, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &block, &l->old_mask);
     if (!(d->speed > 0.0) || d->speed > DP_LIVE_MAX_SPEED || !(d->grace >= 0.0) || !(d->flush_wait >= 0.0))
-        return fail(l, err, err_len, "live: speed, grace or flush_wait out of range");
+        return fail(l, err, "live: speed, grace or flush_wait out of range");
     if (!(l->rows = calloc((size_t)cfg->iterations, sizeof *l->rows)) || build_scene(l) != 0)
-        return fail(l, err, err_len, "out of memory");
+        return fail(l, err, "out of memory");
     char why[256];
     int wildcard = 0;
     if (listen_on(l, &wildcard, why, sizeof why) != 0)
-        return fail(l, err, err_len, why);
+        return fail(l, err, why);
     add_hosts(l, wildcard);
     if (pipe2(l->wake, O_CLOEXEC | O_NONBLOCK) != 0)
-        return fail(l, err, err_len, "no pipe for the server's gate");
+        return fail(l, err, "no pipe for the server's gate");
     unsigned flags = MHD_USE_THREAD_PER_CONNECTION | MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_POLL |
                      MHD_USE_NO_LISTEN_SOCKET | MHD_USE_ITC;
     l->mhd = MHD_start_daemon(
@@ -1035,9 +1035,9 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
         (size_t)DP_LIVE_MEMORY_LIMIT, MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED, on_completed,
         l, MHD_OPTION_UNESCAPE_CALLBACK, keep_escapes, l, MHD_OPTION_END);
     if (!l->mhd)
-        return fail(l, err, err_len, "the HTTP library (libmicrohttpd) did not start");
+        return fail(l, err, "the HTTP library (libmicrohttpd) did not start");
     if (pthread_create(&l->gate, NULL, gate_main, l) != 0)
-        return fail(l, err, err_len, "no thread for the server's gate");
+        return fail(l, err, "no thread for the server's gate");
     l->gate_started = 1;
     return l;
 }
