@@ -41,6 +41,7 @@
 #define SCENE_MAX 16384    /* bytes: /scene.json */
 #define MAX_HOSTS 40       /* Host header values accepted */
 #define GATE_POLL_S 0.1    /* s: the gate looks at its deadlines at least this often */
+#define GATE_BACKLOG 1024  /* connections the kernel queues for the gate (Linux caps it at somaxconn, 4096) */
 
 /* A connection at the gate: accepted, its first request not complete yet. */
 typedef struct {
@@ -822,9 +823,36 @@ static void gate_pass(dp_live_t *l, size_t i, const char *b, size_t n)
     (void)MHD_add_connection(l->mhd, p.fd, (const struct sockaddr *)&p.addr, p.addr_len); /* closes it on failure */
 }
 
-static void gate_accept(dp_live_t *l)
+/*
+ * Looks at pending[i]'s bytes so far (hup: the peer has closed its side): hands it over once its request
+ * is in, answers what is no request, drops what ended half-sent; leaves it waiting otherwise.
+ */
+static void gate_look(dp_live_t *l, size_t i, char *peek, int hup)
 {
-    for (int round = 0; round < 64; ++round) {
+    ssize_t r = recv(l->pending[i].fd, peek, DP_LIVE_MEMORY_LIMIT, MSG_PEEK | MSG_DONTWAIT);
+    if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR))
+        return;
+    if (r <= 0) {
+        gate_remove(l, i, NULL, 1);
+        return;
+    }
+    int ready = request_ready(peek, (size_t)r, DP_LIVE_MEMORY_LIMIT);
+    if (ready < 0)
+        gate_remove(l, i, answer_400, 1);
+    else if (ready > 0)
+        gate_pass(l, i, peek, (size_t)r);
+    else if (hup) /* half a request, then the end */
+        gate_remove(l, i, NULL, 1);
+}
+
+/*
+ * Takes every connection waiting in the kernel's queue (a queue left full would drop the teacher's
+ * connection attempt for a second), each looked at right away: a request sent with the connection
+ * goes on before later arrivals can push it out.
+ */
+static void gate_accept(dp_live_t *l, char *peek)
+{
+    for (int round = 0; round < DP_LIVE_MAX_PENDING; ++round) {
         pending_t p;
         p.addr_len = sizeof p.addr;
         p.fd = accept4(l->listen_fd, (struct sockaddr *)&p.addr, &p.addr_len, SOCK_NONBLOCK | SOCK_CLOEXEC);
@@ -841,6 +869,7 @@ static void gate_accept(dp_live_t *l)
         else if (l->n_pending == DP_LIVE_MAX_PENDING)
             gate_remove(l, 0, answer_503, 1);
         l->pending[l->n_pending++] = p;
+        gate_look(l, l->n_pending - 1, peek, 0);
     }
 }
 
@@ -863,29 +892,14 @@ static void *gate_main(void *arg)
             break;
         if (pf[0].revents)
             break;
-        for (size_t i = np; i-- > 0;) { /* from the last: a removal moves only those already seen */
-            if (!pf[2 + i].revents)
-                continue;
-            ssize_t r = recv(l->pending[i].fd, peek, DP_LIVE_MEMORY_LIMIT, MSG_PEEK | MSG_DONTWAIT);
-            if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR))
-                continue;
-            if (r <= 0) {
-                gate_remove(l, i, NULL, 1);
-                continue;
-            }
-            int ready = request_ready(peek, (size_t)r, DP_LIVE_MEMORY_LIMIT);
-            if (ready < 0)
-                gate_remove(l, i, answer_400, 1);
-            else if (ready > 0)
-                gate_pass(l, i, peek, (size_t)r);
-            else if (pf[2 + i].revents & (POLLRDHUP | POLLHUP | POLLERR)) /* half a request, then the end */
-                gate_remove(l, i, NULL, 1);
-        }
+        for (size_t i = np; i-- > 0;) /* from the last: a removal moves only those already seen */
+            if (pf[2 + i].revents)
+                gate_look(l, i, peek, (pf[2 + i].revents & (POLLRDHUP | POLLHUP | POLLERR)) != 0);
         now = now_s();
         while (l->n_pending > 0 && now - l->pending[0].t0 > DP_LIVE_REQUEST_DEADLINE_S)
             gate_remove(l, 0, answer_408, 1);
         if (pf[1].revents & POLLIN)
-            gate_accept(l);
+            gate_accept(l, peek);
     }
     free(peek);
     return NULL;
@@ -977,7 +991,7 @@ static int listen_on(dp_live_t *l, int *wildcard, char *why, size_t why_len)
     int one = 1;
     l->listen_fd = socket(ss.ss_family, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     if (l->listen_fd < 0 || setsockopt(l->listen_fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
-        bind(l->listen_fd, (struct sockaddr *)&ss, len) != 0 || listen(l->listen_fd, 128) != 0) {
+        bind(l->listen_fd, (struct sockaddr *)&ss, len) != 0 || listen(l->listen_fd, GATE_BACKLOG) != 0) {
         snprintf(why, why_len, "cannot listen on %s port %u (%s)", d->bind, d->port, strerror(errno));
         return -1;
     }

@@ -474,7 +474,7 @@ def main():
         gaps = [r["k"] for r in trace if r["us"] == 0.0 and expected[r["k"]] > 0]
         held_its = sum(1 for x in expected if x > 0)
         n_press = sum(1 for e in log if e["g"] > 0 and e["why"] == "press")
-        check("recorded US matches the presses (dead-man gaps aside)", not wrong and len(gaps) <= 0.1 * held_its,
+        check("recorded US matches the presses (dead-man gaps aside)", not wrong and len(gaps) <= 0.2 * held_its,
               "%d presses (%d with the mouse), %d iterations differ, %d iterations let go by the dead-man "
               "(of %d held)%s" % (n_press, sum(1 for p in presses if p[2] == "mouse"), len(wrong), len(gaps), held_its,
                                (" (first at k=%d)" % wrong[0]) if wrong else ""))

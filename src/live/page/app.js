@@ -93,7 +93,7 @@
     inflight++;
     const t = performance.now();
     const ctl = new AbortController();
-    const timer = setTimeout(() => ctl.abort(), 3 * beatMs + 100);
+    const timer = setTimeout(() => ctl.abort(), 1000); // late is still useful: the beats go on meanwhile
     fetch('/grasp?tab=' + tab, { method: 'POST', body: String(g), signal: ctl.signal })
       .then((r) => (r.ok ? r.json() : Promise.reject(new Error('HTTP ' + r.status))))
       .then((j) => {
