@@ -161,8 +161,9 @@ static dp_run_t *run_one(protocol_t *p, long idx)
         return NULL;
     }
     if (p->d->live) {
-        if (dp_live_execute(p->d->live, r) != 0) { /* Ctrl-C or SIGTERM (taken by the live loop) */
-            atomic_store(&protocol_signal, SIGINT);
+        int sig = dp_live_execute(p->d->live, r);
+        if (sig != 0) { /* Ctrl-C or SIGTERM (taken by the live loop): its number */
+            atomic_store(&protocol_signal, sig);
             dp_run_destroy(r);
             return NULL;
         }
