@@ -5,6 +5,7 @@
 
 #include "cereb_bases.h"
 #include "dacpaint/assert.h"
+#include "dacpaint/crc32.h"
 
 #define SAVE_MAGIC0 'D'
 #define SAVE_MAGIC1 'P'
@@ -22,18 +23,6 @@ size_t dp_cereb_save_size(const dp_cereb_t *c)
 {
     unsigned n = c->cfg.n_replicas, D = c->cfg.delay;
     return DP_CEREB_SAVE_HEADER_BYTES + config_bytes(n) + 20u * DP_CEREB_N_CS * n + 5u * D + 16u + 4u;
-}
-
-/* Bitwise CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320): no table, so no RAM and little flash. */
-static uint32_t crc32_bytes(const uint8_t *p, size_t n)
-{
-    uint32_t crc = 0xFFFFFFFFu;
-    for (size_t i = 0; i < n; ++i) {
-        crc ^= p[i];
-        for (unsigned b = 0; b < 8; ++b)
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
 }
 
 typedef struct {
@@ -145,7 +134,7 @@ size_t dp_cereb_save(const dp_cereb_t *c, uint8_t *buf, size_t cap)
     put_u32(&w, c->stats.cr_low);
     put_u32(&w, c->stats.cr_high);
     put_u32(&w, c->stats.us_clamp);
-    put_u32(&w, crc32_bytes(buf, size - 4u));
+    put_u32(&w, dp_crc32(buf, size - 4u));
     return size;
 }
 
@@ -176,7 +165,7 @@ dp_status_t dp_cereb_load(dp_cereb_t *c, const uint8_t *buf, size_t len)
     if (len != dp_cereb_save_size(c))
         return DP_E_FORMAT;
     reader_t crc_r = {buf + len - 4u};
-    if (get_u32(&crc_r) != crc32_bytes(buf, len - 4u))
+    if (get_u32(&crc_r) != dp_crc32(buf, len - 4u))
         return DP_E_FORMAT;
     if ((D > 0 && ring_pos >= D) || (D == 0 && ring_pos != 0))
         return DP_E_FORMAT;

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "dacpaint/assert.h"
+#include "dacpaint/crc32.h"
 
 #define SAVE_VERSION 1u
 /* After the header: config (absence_iterations, n_basis, w_max), state (quiet, 4 flags), stats (4), LTM, onset, CRC. */
@@ -13,21 +14,6 @@ size_t dp_context_save_size(const dp_context_t *x)
 {
     DP_ASSERT(x != NULL);
     return FIXED_BYTES + 8u * (size_t)x->n_basis;
-}
-
-/*
- * Bitwise CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320), the cerebellum image's checksum:
- * no table, so no RAM and little flash.
- */
-static uint32_t crc32_bytes(const uint8_t *p, size_t n)
-{
-    uint32_t crc = 0xFFFFFFFFu;
-    for (size_t i = 0; i < n; ++i) {
-        crc ^= p[i];
-        for (unsigned b = 0; b < 8; ++b)
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
 }
 
 static uint8_t *put_u32(uint8_t *p, uint32_t v)
@@ -78,7 +64,7 @@ size_t dp_context_save(const dp_context_t *x, uint8_t *buf, size_t cap)
         p = put_u32(p, (uint32_t)x->mem.w[b]);
     for (uint32_t b = 0; b < x->n_basis; ++b)
         p = put_u32(p, (uint32_t)x->mem.onset[b]);
-    p = put_u32(p, crc32_bytes(buf, (size_t)(p - buf)));
+    p = put_u32(p, dp_crc32(buf, (size_t)(p - buf)));
     DP_ASSERT((size_t)(p - buf) == n);
     return n;
 }
@@ -93,7 +79,7 @@ dp_status_t dp_context_check(const dp_context_t *x, const uint8_t *buf, size_t l
     const size_t n = dp_context_save_size(x);
     if (get_u32(buf + 8) != len || len < FIXED_BYTES)
         return DP_E_FORMAT;
-    if (crc32_bytes(buf, len - 4u) != get_u32(buf + len - 4u))
+    if (dp_crc32(buf, len - 4u) != get_u32(buf + len - 4u))
         return DP_E_FORMAT;
     const uint8_t *p = buf + DP_CONTEXT_SAVE_HEADER_BYTES;
     if (get_u32(p) != x->cfg.absence_iterations || get_u32(p + 4) != x->n_basis || get_s32(p + 8) != x->w_max_q28 ||
