@@ -15,6 +15,7 @@
 #include "dacpaint/config.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/file_read.h"
+#include "dacpaint/hil.h"
 #include "dacpaint/live.h"
 #include "dacpaint/num.h"
 #include "dacpaint/render.h"
@@ -30,17 +31,21 @@ static const char usage[] =
     "                 [--save-weights FILE] [--load-weights FILE] [--jobs N] [--trace csv|none]\n"
     "                 [--no-render] [--quiet] [--help]\n"
     "                 [--serve PORT [--speed X] [--bind ADDR]]\n"
+    "                 [--hil qemu:m4|qemu:m0|qemu:rv32|DEVICE [--baud B]]\n"
     "Runs the paper's painting experiment; writes summary.csv, trace_<condition>_<run>.csv,\n"
     "paintings and figures (PNG) and config.yaml into DIR (default out/).\n"
     "--jobs N runs N runs at a time (default: the machine's cores); the outputs do not depend on N.\n"
     "--trace none writes no trace files.\n"
     "--save-weights FILE: '-' is stdout; a FIFO, device or symlink is written through, never replaced.\n"
+    "--hil: the controller runs on a board over its serial link, the runs one at a time; qemu:* starts the\n"
+    "project's board image under QEMU, a DEVICE (e.g. /dev/ttyACM0) is a real board at --baud (115200);\n"
+    "the outputs are the same as without --hil (docs/embedded.md, \"Hardware in the loop\").\n"
     "--serve: one run (adaptive unless --condition) paced in real time (x --speed), taught by a person\n"
     "in the browser at the address printed (docs/live.md).\n";
 
 typedef struct {
-    const char *config, *out, *save_weights, *load_weights, *condition;
-    long runs, iterations, jobs;
+    const char *config, *out, *save_weights, *load_weights, *condition, *hil;
+    long runs, iterations, jobs, baud;
     long long seed;
     int has_runs, has_iterations, has_seed, no_render, quiet, no_trace;
     dp_live_def_t live;
@@ -89,7 +94,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         } else if (!strcmp(a, "--config") || !strcmp(a, "--out") || !strcmp(a, "--save-weights") ||
                    !strcmp(a, "--load-weights") || !strcmp(a, "--condition") || !strcmp(a, "--runs") ||
                    !strcmp(a, "--seed") || !strcmp(a, "--iterations") || !strcmp(a, "--jobs") ||
-                   !strcmp(a, "--trace")) {
+                   !strcmp(a, "--trace") || !strcmp(a, "--hil") || !strcmp(a, "--baud")) {
             if (!v)
                 return bad_usage("%s: needs a value", a);
             ++i;
@@ -101,6 +106,13 @@ static int parse_options(int argc, char **argv, options_t *o)
                 o->save_weights = v;
             else if (!strcmp(a, "--load-weights"))
                 o->load_weights = v;
+            else if (!strcmp(a, "--hil"))
+                o->hil = v;
+            else if (!strcmp(a, "--baud")) {
+                if (parse_long(v, 300, 4000000, &n) != 0)
+                    return bad_usage("--baud: '%s' is not a whole number in 300..4000000", v);
+                o->baud = (long)n;
+            }
             else if (!strcmp(a, "--condition")) {
                 if (strcmp(v, "reactive") && strcmp(v, "adaptive") && strcmp(v, "both"))
                     return bad_usage("--condition: '%s' is not reactive, adaptive or both", v);
@@ -215,6 +227,7 @@ struct protocol {
     atomic_int jobs_left;  /* jobs still running */
     int keep_traces;       /* the pictures need every run's trace in memory */
     dp_live_t *live;       /* --serve: the one run is paced and taught from the browser */
+    const dp_ctrl_backend_t *backend; /* --hil: the board's controller; NULL: the in-process one */
     /* per run, written only by the job that ran it */
     dp_metrics_t *metrics;
     dp_trace_t *traces;
@@ -244,6 +257,7 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     snprintf(path, sizeof path, "%s/trace_%s_%ld.csv", p->o->out, dp_condition_name(c), run);
     dp_run_opts_t ro;
     dp_run_opts_default(&ro);
+    ro.backend = p->backend;
     ro.keep_trace = p->keep_traces;
     ro.trace_path = p->o->no_trace ? NULL : path;
     dp_run_t *r = dp_run_create_ex(cfg, c, seed, &ro, why, sizeof p->error[idx]);
@@ -273,6 +287,11 @@ static dp_run_t *run_one(protocol_t *p, long idx)
             }
         }
     atomic_fetch_add(&p->done_iter, k % 100);
+    if (dp_run_error(r)) { /* the board failed: the run stops here, its trace's temporary removed */
+        snprintf(why, sizeof p->error[idx], "%s", dp_run_error(r));
+        dp_run_destroy(r);
+        return NULL;
+    }
     return r;
 }
 
@@ -534,9 +553,34 @@ int main(int argc, char **argv)
         free(weights);
         return 2;
     }
+    if (o.hil && (o.live.serve || (cfg.context_enabled && cfg.run_adaptive))) {
+        fprintf(stderr, PROG ": --hil: %s\n",
+                o.live.serve ? "not with --serve" : "the board images have no contextual layer (context.enabled)");
+        free(weights);
+        return 2;
+    }
     if (prepare_out_dir(o.out) != 0) {
         free(weights);
         return 1;
+    }
+    /* --hil: the board first (an emulator started, or the device opened, and the handshake), before any run. */
+    dp_hil_t *hil = NULL;
+    dp_ctrl_backend_t backend;
+    if (o.hil) {
+        dp_hil_def_t hd;
+        dp_hil_def_default(&hd);
+        hd.target = o.hil;
+        if (o.baud)
+            hd.baud = o.baud;
+        hd.period = cfg.period;
+        hd.verbose = !o.quiet;
+        hil = dp_hil_open(&hd, why, sizeof why);
+        if (!hil) {
+            fprintf(stderr, PROG ": %s\n", why);
+            free(weights);
+            return 1;
+        }
+        dp_hil_backend(hil, &backend);
     }
     dp_live_t *live = NULL;
     if (o.live.serve) {
@@ -569,6 +613,7 @@ int main(int argc, char **argv)
     p.n_runs = (long)n_cond * cfg.runs;
     p.keep_traces = !o.no_render;
     p.live = live;
+    p.backend = hil ? &backend : NULL;
     p.metrics = calloc((size_t)p.n_runs, sizeof *p.metrics);
     p.traces = calloc((size_t)p.n_runs, sizeof *p.traces);
     p.error = calloc((size_t)p.n_runs, sizeof *p.error);
@@ -583,12 +628,18 @@ int main(int argc, char **argv)
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
-    long n_jobs = live ? 1 : o.jobs;
+    long n_jobs = live || hil ? 1 : o.jobs; /* one board: one run at a time */
     if (n_jobs <= 0) {
         long cores = sysconf(_SC_NPROCESSORS_ONLN);
         n_jobs = cores < 1 ? 1 : (cores > 256 ? 256 : cores);
     }
     int failed = run_protocol(&p, n_jobs, isatty(2) && !o.quiet) != 0;
+    if (hil) {
+        dp_hil_stats_t hs;
+        if (!o.quiet && !failed)
+            (void)dp_hil_report(hil, &hs);
+        dp_hil_close(hil); /* the emulator, if any, stopped and reaped */
+    }
     dp_metrics_t *metrics = p.metrics;
     dp_trace_t *traces = p.traces;
     const size_t n_weights = p.n_weights;

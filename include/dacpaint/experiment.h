@@ -74,13 +74,30 @@ int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len);
  * before; a long run can instead stream it to a CSV file and keep nothing, its memory then flat in
  * its length. Metrics are computed on the fly in every case (dp_run_metrics).
  */
+/*
+ * The controller's seam: where a run's controller steps. Without one (NULL, the default) it is the
+ * in-process dp_ctrl_step; with one, the run hands each period's inputs to it (a board over a serial
+ * link: hil.h) and uses the command it returns. Each call returns 0, or -1 with a one-line reason in err.
+ */
 typedef struct {
+    void *ctx;
+    /* Before the first step: the controller to mirror, its config and learned state as creation and any load left them. */
+    int (*start)(void *ctx, const dp_ctrl_t *ctrl, char *err, size_t err_len);
+    /* One period: the inputs, and a new home (NULL: unchanged) applied before the step, to the command. */
+    int (*step)(void *ctx, const dp_ctrl_in_t *in, const int32_t *home_q24, dp_ctrl_out_t *out, char *err,
+                size_t err_len);
+    /* After the last step: the remote controller's learned state copied into ctrl (for saving and the figures). */
+    int (*finish)(void *ctx, dp_ctrl_t *ctrl, char *err, size_t err_len);
+} dp_ctrl_backend_t;
+
+typedef struct {
+    const dp_ctrl_backend_t *backend; /* NULL: the in-process controller */
     int keep_trace;         /* 1: every row stays in memory for dp_run_trace (cfg->iterations rows); 0: none */
     const char *trace_path; /* not NULL: the trace CSV (trace.h) written there row by row, whole at dp_run_finish */
     int profile;            /* 1: each step clocks its parts (dp_run_profile), 7 clock readings per iteration */
 } dp_run_opts_t;
 
-void dp_run_opts_default(dp_run_opts_t *o); /* keep_trace 1, no file, no profile */
+void dp_run_opts_default(dp_run_opts_t *o); /* in-process controller, keep_trace 1, no file, no profile */
 
 /* The parts of an iteration, as the profile counts them. */
 typedef enum {
@@ -105,8 +122,13 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
                            char *err, size_t err_len);
 void dp_run_destroy(dp_run_t *r);
 
-/* One iteration in the order of model.md §2.5; records its row. Returns 0, or 1 when the run is over. */
+/*
+ * One iteration in the order of model.md §2.5; records its row. Returns 0, 1 when the run is over, or -1
+ * when the controller backend failed (dp_run_error says why; the run cannot go on).
+ */
 int dp_run_step(dp_run_t *r);
+/* The backend's failure as one line, or NULL while there is none. */
+const char *dp_run_error(const dp_run_t *r);
 /*
  * An external teacher: from the next dp_run_step on, the simulated person is off for good and US is us
  * (clipped to [0, 1]; NaN counts as 0) until the next call. A live run calls it before every step.

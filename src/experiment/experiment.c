@@ -38,6 +38,8 @@ struct dp_run {
     dp_trace_writer_t writer;    /* the streamed CSV with opts.trace_path */
     dp_metrics_acc_t *metrics;   /* on the fly, always */
     double profile[DP_RUN_N_PARTS], profile_t; /* s per part, and the clock at the last stamp */
+    bool backend_started;
+    char backend_error[400]; /* "" until the backend fails */
 };
 
 const char *dp_condition_name(dp_condition_t c)
@@ -80,6 +82,7 @@ static dp_run_t *fail(dp_run_t *r, char *err, size_t n, const char *what)
 
 void dp_run_opts_default(dp_run_opts_t *o)
 {
+    o->backend = NULL;
     o->keep_trace = 1;
     o->trace_path = NULL;
     o->profile = 0;
@@ -236,15 +239,32 @@ static void record(dp_run_t *r, const dp_trace_row_t *row)
     stamp(r, DP_RUN_PART_METRICS);
 }
 
+/* The backend's failure: the run stops where it is. */
+static int backend_failed(dp_run_t *r)
+{
+    if (!r->backend_error[0])
+        snprintf(r->backend_error, sizeof r->backend_error, "controller backend failed");
+    return -1;
+}
+
 int dp_run_step(dp_run_t *r)
 {
+    if (r->backend_error[0])
+        return -1;
     if (r->k >= r->cfg.iterations)
         return 1;
+    const dp_ctrl_backend_t *be = r->opts.backend;
+    if (be && !r->backend_started) {
+        if (be->start(be->ctx, &r->ctrl, r->backend_error, sizeof r->backend_error) != 0)
+            return backend_failed(r);
+        r->backend_started = true;
+    }
     const dp_config_t *cfg = &r->cfg;
     const int si = (cfg->has_switch && r->k >= cfg->switch_at) ? 1 : 0;
     const dp_shape_t *shape = &r->shape[si];
     const double *home = si == 1 && cfg->has_switch_home ? cfg->switch_home : cfg->home;
-    if (si == 1 && r->k == cfg->switch_at)
+    const bool new_home = si == 1 && r->k == cfg->switch_at;
+    if (new_home)
         (void)dp_reactive_set_home(&r->ctrl.reactive, r->switch_home_q24); /* checked at creation */
 
     /* 1. the table measures the pen where physics left it */
@@ -270,7 +290,11 @@ int dp_run_step(dp_run_t *r)
     in.d_q24 = dp_q24_from_double_sat(rd.d);
     in.us_q30 = dp_q30_from_double_sat(us);
     dp_ctrl_out_t out;
-    dp_ctrl_step(&r->ctrl, &in, &out);
+    if (!be)
+        dp_ctrl_step(&r->ctrl, &in, &out);
+    else if (be->step(be->ctx, &in, new_home ? r->switch_home_q24 : NULL, &out, r->backend_error,
+                      sizeof r->backend_error) != 0)
+        return backend_failed(r);
     const double target[2] = {dp_q24_to_double(out.target_q24[0]), dp_q24_to_double(out.target_q24[1])};
     if (out.new_target)
         (void)dp_mjc_set_target(&r->mjc, target); /* a target outside the area is clipped there */
@@ -303,7 +327,14 @@ int dp_run_step(dp_run_t *r)
     dp_arm2d_step(r->arm, mo.q_ref, mo.qdot_ref);
     stamp(r, DP_RUN_PART_PHYSICS);
     ++r->k;
+    if (be && r->k == cfg->iterations && be->finish(be->ctx, &r->ctrl, r->backend_error, sizeof r->backend_error) != 0)
+        return backend_failed(r);
     return 0;
+}
+
+const char *dp_run_error(const dp_run_t *r)
+{
+    return r->backend_error[0] ? r->backend_error : NULL;
 }
 
 void dp_run_set_external_us(dp_run_t *r, double us)
