@@ -35,3 +35,17 @@ $(foreach t,$(HIL_TARGETS),$(foreach o,$(XC_OPTS),$(eval $(call HIL_RULES,$(t),$
 
 .PHONY: hil-firmware
 hil-firmware: $(HIL_ELFS)
+
+# The fault proxy, built for the host from the same link code as both ends.
+$(XC)/host/obj/firmware/tools/hil_proxy.o: XC_HOST_CFLAGS += -D_POSIX_C_SOURCE=200809L
+$(XC)/tools/hil_proxy: $(XC)/host/obj/firmware/tools/hil_proxy.o $(XC)/host/obj/src/link/link.o \
+    $(XC)/host/obj/src/link/crc32.o $(XC)/host/obj/src/util/assert.o
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  LD    $@")
+	$(Q)$(CC) -o $@ $^
+
+# The HIL tests (scripts/hil_test.sh): each board against the host run, then each fault through the proxy.
+.PHONY: test-hil
+test-hil: $(foreach t,$(HIL_TARGETS),$(XC)/$(t)-O2/hil.elf) $(XC)/tools/hil_proxy $(BUILD)/bin/paint_sim
+	$(Q)BUILD=$(BUILD) XC=$(XC) sh scripts/hil_test.sh
+test-all: test-hil

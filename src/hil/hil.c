@@ -260,6 +260,9 @@ static int recover(dp_hil_t *h, const char *why, char *err, size_t n)
         return fail(err, n, "%s: the board is at step %u, the host at %u %s", h->target, (unsigned)b->last_seq,
                     (unsigned)h->seq, when);
     if (b->flags & DP_LINK_F_HELD) {
+        ++h->st.holds;
+        say(h, "the board's watchdog stopped its movements %s (host silent for more than %u ms)", when,
+            (unsigned)b->watchdog_ms);
         uint8_t p[2];
         dp_link_put_u16(p, b->last_seq);
         const int r = transact(h, DP_LINK_RESUME, ++h->ctl_seq, p, sizeof p);
@@ -362,7 +365,7 @@ static int be_step(void *ctx, const dp_ctrl_in_t *in, const int32_t *home_q24, d
             ++h->k;
             return 0;
         }
-        ++h->st.holds; /* the board's watchdog fired: it holds until the host has shaken hands again */
+        /* The board's watchdog fired: it holds until the host has shaken hands again. */
         if (recover(h, "the board's watchdog holds", err, n) != 0)
             return -1;
     }

@@ -9,11 +9,14 @@ size_t dp_cobs_encode(const uint8_t *in, size_t n, uint8_t *out, size_t cap)
 {
     DP_ASSERT(in || n == 0);
     DP_ASSERT(out);
-    if (cap < DP_COBS_MAX(n))
+    /* Capacity is checked byte by byte (no division: DP_COBS_MAX is for sizing buffers at compile time). */
+    if (cap == 0)
         return 0;
     size_t code_at = 0, o = 1;
     uint8_t code = 1;
     for (size_t i = 0; i < n; ++i) {
+        if (o >= cap)
+            return 0;
         if (in[i] == 0) {
             out[code_at] = code;
             code_at = o++;
@@ -21,6 +24,8 @@ size_t dp_cobs_encode(const uint8_t *in, size_t n, uint8_t *out, size_t cap)
         } else {
             out[o++] = in[i];
             if (++code == 0xFF) {
+                if (o >= cap)
+                    return 0;
                 out[code_at] = code;
                 code_at = o++;
                 code = 1;

@@ -1,0 +1,102 @@
+#!/bin/sh
+# The HIL tests (make test-hil): a short run on each QEMU board, byte for byte against the host's run, then each
+# fault of docs/embedded.md injected by firmware/tools/hil_proxy between paint_sim and the M0 board. Every
+# emulator and proxy is started here, on Unix sockets in a private folder, stopped by its pid, bounded in time.
+set -u
+BUILD=${BUILD:-build}
+XC=${XC:-build/cross}
+SIM=$BUILD/bin/paint_sim
+PROXY=$XC/tools/hil_proxy
+ITER=${DP_HIL_ITERATIONS:-300}
+ARGS="--config configs/default.yaml --runs 1 --condition adaptive --iterations $ITER --no-render"
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/dacpaint-hil-test.XXXXXX") || exit 1
+pids=""
+cleanup() {
+  for p in $pids; do kill "$p" 2>/dev/null; done
+  for p in $pids; do wait "$p" 2>/dev/null; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+trap 'exit 1' INT TERM
+fails=0
+pass() { echo "  ok    $1"; }
+bad() { echo "  FAIL  $1"; fails=$((fails + 1)); }
+
+# Every file of the host run, the same in DIR.
+same_files() {
+  for f in "$tmp/host"/*; do
+    cmp -s "$f" "$1/$(basename "$f")" || { echo "    $(basename "$f") differs from the host run's"; return 1; }
+  done
+  [ "$(ls "$tmp/host" | wc -l)" -eq "$(ls "$1" | wc -l)" ] || { echo "    not the host run's set of files"; return 1; }
+}
+
+echo "== HIL: $ITER iterations, 1 adaptive run, default config"
+$SIM $ARGS --quiet --out "$tmp/host" || { echo "hil_test: the host run failed"; exit 1; }
+
+for t in m4 m0 rv32; do
+  start=$(date +%s)
+  if timeout -k 5 90 $SIM --hil qemu:$t $ARGS --out "$tmp/$t" 2> "$tmp/$t.err" && same_files "$tmp/$t"; then
+    pass "qemu:$t: every file byte-identical to the host controller's ($(( $(date +%s) - start )) s)"
+  else
+    sed 's/^/    /' "$tmp/$t.err"; bad "qemu:$t"
+  fi
+done
+[ -z "$(pgrep -f "$tmp" 2>/dev/null)" ] || bad "an emulator outlived its paint_sim"
+
+# One fault: the M0 image under QEMU, the proxy in front of its UART, paint_sim talking to the proxy.
+# fault NAME FAULT EXPECT PATTERN...: EXPECT is "same" (recovered, files identical) or "error" (a clear stop, no
+# file); each PATTERN must appear in what paint_sim and the proxy printed.
+fault() {
+  name=$1 spec=$2 expect=$3
+  shift 3
+  d=$tmp/f_$name
+  mkdir -p "$d"
+  qemu-system-arm -M microbit -device loader,file="$XC/m0plus-O2/hil.elf" -nographic -monitor none -nic none \
+    -serial unix:"$d/board.sock",server=on,wait=on > "$d/qemu.log" 2>&1 &
+  qpid=$!
+  pids="$pids $qpid"
+  n=0; while [ ! -S "$d/board.sock" ] && [ $n -lt 500 ]; do sleep 0.02; n=$((n + 1)); done
+  $PROXY "$d/proxy.sock" "$d/board.sock" "$spec" 60 2> "$d/proxy.log" &
+  ppid=$!
+  pids="$pids $ppid"
+  n=0; while [ ! -S "$d/proxy.sock" ] && [ $n -lt 500 ]; do sleep 0.02; n=$((n + 1)); done
+  start=$(date +%s)
+  timeout -k 5 60 $SIM --hil "$d/proxy.sock" $ARGS --out "$d/out" 2> "$d/sim.err"
+  rc=$?
+  took=$(( $(date +%s) - start ))
+  kill "$qpid" "$ppid" 2>/dev/null; wait "$qpid" 2>/dev/null; wait "$ppid" 2>/dev/null
+  ok=1
+  if [ "$expect" = same ]; then
+    [ $rc -eq 0 ] || { echo "    paint_sim exited $rc"; ok=0; }
+    [ $ok -eq 1 ] && { same_files "$d/out" || ok=0; }
+  else
+    [ $rc -eq 1 ] || { echo "    paint_sim exited $rc, not 1"; ok=0; }
+    [ -z "$(ls "$d/out" 2>/dev/null)" ] || { echo "    files left: $(ls "$d/out")"; ok=0; }
+  fi
+  cat "$d/sim.err" "$d/proxy.log" > "$d/all.log"
+  for pattern in "$@"; do
+    grep -q -- "$pattern" "$d/all.log" || { echo "    no '$pattern' in what paint_sim and the proxy said"; ok=0; }
+  done
+  if [ $ok -eq 1 ]; then
+    pass "$name ($spec): $expect; $* [$took s]"
+  else
+    sed 's/^/    /' "$d/all.log"; bad "$name ($spec)"
+  fi
+}
+
+# Host-to-board frames: 1 HELLO, 2 CONFIG, 3-9 the learned state (LOAD), then one SENSOR per iteration.
+fault drop drop:100 same " [1-9][0-9]* retries"
+fault corrupt corrupt:100 same " [1-9][0-9]* retries"
+fault drop-reply drop-reply:100 same " [1-9][0-9]* retries"
+fault corrupt-reply corrupt-reply:100 same " [1-9][0-9]* bad frames"
+fault delay delay-reply:100:600 same " [1-9][0-9]* stale"
+fault watchdog stall:100:1800 same "answered HOLD" "watchdog stopped its movements" " [1-9][0-9]* holds"
+fault blackhole blackhole:100 error "the board is silent (no reply for"
+fault cut cut:100 error "the link closed at iteration"
+
+[ -z "$(pgrep -f "$tmp" 2>/dev/null)" ] || bad "an emulator or proxy outlived its test"
+if [ $fails -ne 0 ]; then
+  echo "hil_test: $fails failed"
+  exit 1
+fi
+echo "hil_test: all passed"
