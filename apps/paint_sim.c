@@ -112,8 +112,7 @@ static int parse_options(int argc, char **argv, options_t *o)
                 if (parse_long(v, 300, 4000000, &n) != 0)
                     return bad_usage("--baud: '%s' is not a whole number in 300..4000000", v);
                 o->baud = (long)n;
-            }
-            else if (!strcmp(a, "--condition")) {
+            } else if (!strcmp(a, "--condition")) {
                 if (strcmp(v, "reactive") && strcmp(v, "adaptive") && strcmp(v, "both"))
                     return bad_usage("--condition: '%s' is not reactive, adaptive or both", v);
                 o->condition = v;

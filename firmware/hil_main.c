@@ -16,7 +16,7 @@
 #define MAX_BASES (DP_CEREB_N_CS * DP_HIL_MAX_REPLICAS)
 #define MAX_DELAY DP_CEREB_MAX_DELAY
 /* dp_cereb_save_size at the capacities (cereb_save.c: header, config, bases, history, stats, CRC). */
-#define MAX_IMAGE                                                                                                    \
+#define MAX_IMAGE                                                                                                      \
     (DP_CEREB_SAVE_HEADER_BYTES + 4u * DP_CEREB_N_CS + 4u * DP_HIL_MAX_REPLICAS + 12u + 20u * MAX_BASES +              \
      5u * MAX_DELAY + 16u + 4u)
 /* Host silence after which a running board holds: no movement until the host says RESUME. */
@@ -123,20 +123,17 @@ static void on_config(const dp_link_frame_t *f)
     uint8_t adaptive;
     uint16_t image_bytes;
     board.configured = board.running = board.held = 0;
-    if (dp_link_get_config(f->payload, f->len, &cc, &rc, &adaptive, &image_bytes) != DP_OK)
-        {
+    if (dp_link_get_config(f->payload, f->len, &cc, &rc, &adaptive, &image_bytes) != DP_OK) {
         error(f, DP_LINK_ERR_LENGTH, 0);
         return;
     }
-    if (cc.n_replicas > DP_HIL_MAX_REPLICAS || cc.delay > MAX_DELAY || image_bytes > MAX_IMAGE)
-        {
+    if (cc.n_replicas > DP_HIL_MAX_REPLICAS || cc.delay > MAX_DELAY || image_bytes > MAX_IMAGE) {
         error(f, DP_LINK_ERR_CAPACITY, 0);
         return;
     }
     const dp_cereb_mem_t mem = {board.basis, MAX_BASES, board.cs_ring, board.cr_ring, MAX_DELAY};
     const dp_status_t st = dp_ctrl_init(&board.ctrl, &cc, mem, &rc, adaptive);
-    if (st != DP_OK)
-        {
+    if (st != DP_OK) {
         error(f, DP_LINK_ERR_CONFIG, st);
         return;
     }
@@ -155,13 +152,11 @@ static void on_load(const dp_link_frame_t *f)
     uint16_t off, total;
     const uint8_t *data;
     size_t n;
-    if (dp_link_get_chunk(f->payload, f->len, &off, &total, &data, &n) != DP_OK || total != board.image_total)
-        {
+    if (dp_link_get_chunk(f->payload, f->len, &off, &total, &data, &n) != DP_OK || total != board.image_total) {
         error(f, DP_LINK_ERR_LENGTH, 0);
         return;
     }
-    if (board.image_total == 0 || off > board.image_got)
-        {
+    if (board.image_total == 0 || off > board.image_got) {
         error(f, DP_LINK_ERR_STATE, 0);
         return;
     }
@@ -174,9 +169,9 @@ static void on_load(const dp_link_frame_t *f)
             if (st != DP_OK) {
                 board.image_got = 0;
                 {
-        error(f, DP_LINK_ERR_IMAGE, st);
-        return;
-    }
+                    error(f, DP_LINK_ERR_IMAGE, st);
+                    return;
+                }
             }
             board.configured = 1;
         }
@@ -188,13 +183,11 @@ static void on_load(const dp_link_frame_t *f)
 static void on_sensor(const dp_link_frame_t *f, uint32_t t0)
 {
     dp_link_sensor_t s;
-    if (dp_link_get_sensor(f->payload, f->len, &s) != DP_OK)
-        {
+    if (dp_link_get_sensor(f->payload, f->len, &s) != DP_OK) {
         error(f, DP_LINK_ERR_LENGTH, 0);
         return;
     }
-    if (!board.configured)
-        {
+    if (!board.configured) {
         error(f, DP_LINK_ERR_STATE, 0);
         return;
     }
@@ -215,9 +208,9 @@ static void on_sensor(const dp_link_frame_t *f, uint32_t t0)
         board.running = 1;
     } else if (!(board.running && f->seq == board.last_seq)) {
         {
-        error(f, DP_LINK_ERR_SEQ, 0);
-        return;
-    }
+            error(f, DP_LINK_ERR_SEQ, 0);
+            return;
+        }
     }
     reply(f, dp_link_put_command(&board.last_cmd, board.payload));
     if (f->seq == next) {
@@ -231,21 +224,18 @@ static void on_sensor(const dp_link_frame_t *f, uint32_t t0)
 
 static void on_save(const dp_link_frame_t *f)
 {
-    if (f->len != 2)
-        {
+    if (f->len != 2) {
         error(f, DP_LINK_ERR_LENGTH, 0);
         return;
     }
-    if (!board.configured)
-        {
+    if (!board.configured) {
         error(f, DP_LINK_ERR_STATE, 0);
         return;
     }
     const uint16_t off = dp_link_get_u16(f->payload);
     if (off == 0) /* the image is taken once, at the first chunk: no step runs while the host reads it */
         board.save_len = (uint16_t)dp_cereb_save(&board.ctrl.cereb, board.image, sizeof board.image);
-    if (off > board.save_len)
-        {
+    if (off > board.save_len) {
         error(f, DP_LINK_ERR_STATE, 0);
         return;
     }
@@ -256,13 +246,11 @@ static void on_save(const dp_link_frame_t *f)
 
 static void on_resume(const dp_link_frame_t *f)
 {
-    if (f->len != 2)
-        {
+    if (f->len != 2) {
         error(f, DP_LINK_ERR_LENGTH, 0);
         return;
     }
-    if (dp_link_get_u16(f->payload) != board.last_seq || !board.configured)
-        {
+    if (dp_link_get_u16(f->payload) != board.last_seq || !board.configured) {
         error(f, DP_LINK_ERR_SEQ, 0);
         return;
     }
@@ -303,8 +291,7 @@ static void serve(const dp_link_frame_t *f, uint32_t t0)
     case DP_LINK_STATS:
         on_stats(f);
         return;
-    default:
-        {
+    default: {
         error(f, DP_LINK_ERR_TYPE, 0);
         return;
     }
@@ -317,7 +304,7 @@ int main(void)
     dp_hil_board_init();
     dp_link_rx_init(&board.rx);
     const uint32_t watchdog_ticks = WATCHDOG_MS * dp_hil_ticks_per_ms;
-    uint32_t last_rx = dp_hil_ticks(), frame_start = last_rx;
+    uint32_t last_rx = dp_hil_ticks();
     for (;;) {
         const uint32_t now = dp_hil_ticks();
         const int c = dp_hil_uart_get();
@@ -328,11 +315,9 @@ int main(void)
             }
             continue;
         }
-        if (board.rx.n == 0 && c != 0)
-            frame_start = now;
         if (dp_link_rx_byte(&board.rx, (uint8_t)c, &board.frame)) {
             last_rx = now;
-            serve(&board.frame, frame_start);
+            serve(&board.frame, now);
         }
     }
 }

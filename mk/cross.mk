@@ -62,7 +62,9 @@ xc_objs = $(patsubst %.c,$(XC)/$(1)-$(2)/obj/%.o,$(3))
 XC_DSP_TUNED := src/cereb/cereb_bases.c:src/cereb/arm/cereb_bases_dsp.c
 XC_M0_TUNED := src/cereb/cereb_bases.c:src/cereb/armv6m/cereb_bases_m0.c
 xc_tuned = $(if $(filter m4 m7,$(1)),$(XC_DSP_TUNED),$(if $(filter m0plus,$(1)),$(XC_M0_TUNED)))
-xc_core_srcs = $(filter-out $(foreach p,$(call xc_tuned,$(1)),$(word 1,$(subst :, ,$(p)))),$(CORE_SRCS)) \
+# The link's framing (src/link) is core code too, but only the HIL images link it (mk/hil.mk): the core's figures
+# stay the controller's.
+xc_core_srcs = $(filter-out $(foreach p,$(call xc_tuned,$(1)),$(word 1,$(subst :, ,$(p)))) src/link/%,$(CORE_SRCS)) \
                $(foreach p,$(call xc_tuned,$(1)),$(word 2,$(subst :, ,$(p))))
 
 define XC_RULES

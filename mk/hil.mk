@@ -20,12 +20,14 @@ HIL_LD_rv32 := --crt0=minimal -Wl,--gc-sections \
             -Wl,--defsym=__ram=0x80200000 -Wl,--defsym=__ram_size=0x4000 -Wl,--defsym=__stack_size=0x1000
 hil_ld = $(if $(filter rv32,$(1)),$(HIL_LD_rv32),$(XC_LD_arm))
 HIL_BAUD ?= 115200
+HIL_LINK_SRCS := $(wildcard src/link/*.c)
 
 define HIL_RULES
 $(XC)/$(1)-$(2)/obj/firmware/hil_main.o: XC_CFLAGS_FW += -DDP_CORE_ID=$(DP_CORE_ID) -DDP_HIL_BAUD=$(HIL_BAUD) $(HIL_DEFS_$(1))
 $(XC)/$(1)-$(2)/obj/firmware/hil_main.o: $(DP_CORE_ID_FILES)
 $(XC)/$(1)-$(2)/obj/firmware/hil_cmsdk.o $(XC)/$(1)-$(2)/obj/firmware/hil_nrf51.o: XC_CFLAGS_FW += -DDP_HIL_BAUD=$(HIL_BAUD)
-$(XC)/$(1)-$(2)/hil.elf: $$(call xc_objs,$(1),$(2),firmware/hil_main.c $$(HIL_BOARD_$(1))) $$(XC_CORE_OBJS_$(1)_$(2)) \
+$(XC)/$(1)-$(2)/hil.elf: $$(call xc_objs,$(1),$(2),firmware/hil_main.c $$(HIL_BOARD_$(1)) $$(HIL_LINK_SRCS)) \
+    $$(XC_CORE_OBJS_$(1)_$(2)) \
     firmware/cortexm.ld
 	@$$(if $$(Q),echo "  XLD   $$@")
 	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call hil_ld,$(1)) -Wl,-Map=$$(@:.elf=.map) -o $$@ $$(filter %.o,$$^)
@@ -39,13 +41,25 @@ hil-firmware: $(HIL_ELFS)
 # The fault proxy, built for the host from the same link code as both ends.
 $(XC)/host/obj/firmware/tools/hil_proxy.o: XC_HOST_CFLAGS += -D_POSIX_C_SOURCE=200809L
 $(XC)/tools/hil_proxy: $(XC)/host/obj/firmware/tools/hil_proxy.o $(XC)/host/obj/src/link/link.o \
-    $(XC)/host/obj/src/link/crc32.o $(XC)/host/obj/src/util/assert.o
+    $(XC)/host/obj/src/cereb/crc32.o $(XC)/host/obj/src/util/assert.o
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  LD    $@")
 	$(Q)$(CC) -o $@ $^
 
+# The link's objects on every cross target and level: no floating point, heap, stdio or division (as the core's).
+HIL_LINK_XOBJS := $(foreach d,$(XC_DIRS),$(patsubst %.c,$(XC)/$(d)/obj/%.o,$(HIL_LINK_SRCS)))
+.PHONY: hil-forbid
+hil-forbid: $(HIL_LINK_XOBJS)
+	$(Q)fail=0; for d in $(XC_DIRS); do sh scripts/cross_forbid.sh $${d%-*} $(patsubst %.c,$(XC)/$$d/obj/%.o,$(HIL_LINK_SRCS)) \
+	  || fail=1; done; [ $$fail -eq 0 ] || { echo "hil: src/link failed the core's checks" >&2; exit 1; }
+
 # The HIL tests (scripts/hil_test.sh): each board against the host run, then each fault through the proxy.
 .PHONY: test-hil
-test-hil: $(foreach t,$(HIL_TARGETS),$(XC)/$(t)-O2/hil.elf) $(XC)/tools/hil_proxy $(BUILD)/bin/paint_sim
+test-hil: $(foreach t,$(HIL_TARGETS),$(XC)/$(t)-O2/hil.elf) $(XC)/tools/hil_proxy $(BUILD)/bin/paint_sim hil-forbid
 	$(Q)BUILD=$(BUILD) XC=$(XC) sh scripts/hil_test.sh
 test-all: test-hil
+
+# The real-time table of docs/embedded.md (not part of make test: a few minutes under -icount).
+.PHONY: hil-rt
+hil-rt: $(HIL_ELFS) $(BUILD)/bin/paint_sim
+	$(Q)BUILD=$(BUILD) XC=$(XC) sh scripts/hil_rt.sh

@@ -8,7 +8,9 @@ XC=${XC:-build/cross}
 SIM=$BUILD/bin/paint_sim
 PROXY=$XC/tools/hil_proxy
 ITER=${DP_HIL_ITERATIONS:-300}
+FITER=150 # the faults hit frame 100 (iteration 91): 150 iterations see the run go on after it
 ARGS="--config configs/default.yaml --runs 1 --condition adaptive --iterations $ITER --no-render"
+FARGS="--config configs/default.yaml --runs 1 --condition adaptive --iterations $FITER --no-render"
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/dacpaint-hil-test.XXXXXX") || exit 1
 pids=""
 cleanup() {
@@ -22,16 +24,18 @@ fails=0
 pass() { echo "  ok    $1"; }
 bad() { echo "  FAIL  $1"; fails=$((fails + 1)); }
 
-# Every file of the host run, the same in DIR.
+# Every file of the host run REF, the same in DIR: same_files DIR [REF].
 same_files() {
-  for f in "$tmp/host"/*; do
+  ref=${2:-$tmp/host}
+  for f in "$ref"/*; do
     cmp -s "$f" "$1/$(basename "$f")" || { echo "    $(basename "$f") differs from the host run's"; return 1; }
   done
-  [ "$(ls "$tmp/host" | wc -l)" -eq "$(ls "$1" | wc -l)" ] || { echo "    not the host run's set of files"; return 1; }
+  [ "$(ls "$ref" | wc -l)" -eq "$(ls "$1" | wc -l)" ] || { echo "    not the host run's set of files"; return 1; }
 }
 
-echo "== HIL: $ITER iterations, 1 adaptive run, default config"
-$SIM $ARGS --quiet --out "$tmp/host" || { echo "hil_test: the host run failed"; exit 1; }
+echo "== HIL: 1 adaptive run, default config, $ITER iterations on each board, $FITER under each fault"
+$SIM $ARGS --quiet --out "$tmp/host" && $SIM $FARGS --quiet --out "$tmp/host_f" ||
+  { echo "hil_test: the host run failed"; exit 1; }
 
 for t in m4 m0 rv32; do
   start=$(date +%s)
@@ -61,14 +65,14 @@ fault() {
   pids="$pids $ppid"
   n=0; while [ ! -S "$d/proxy.sock" ] && [ $n -lt 500 ]; do sleep 0.02; n=$((n + 1)); done
   start=$(date +%s)
-  timeout -k 5 60 $SIM --hil "$d/proxy.sock" $ARGS --out "$d/out" 2> "$d/sim.err"
+  timeout -k 5 60 $SIM --hil "$d/proxy.sock" $FARGS --out "$d/out" 2> "$d/sim.err"
   rc=$?
   took=$(( $(date +%s) - start ))
   kill "$qpid" "$ppid" 2>/dev/null; wait "$qpid" 2>/dev/null; wait "$ppid" 2>/dev/null
   ok=1
   if [ "$expect" = same ]; then
     [ $rc -eq 0 ] || { echo "    paint_sim exited $rc"; ok=0; }
-    [ $ok -eq 1 ] && { same_files "$d/out" || ok=0; }
+    [ $ok -eq 1 ] && { same_files "$d/out" "$tmp/host_f" || ok=0; }
   else
     [ $rc -eq 1 ] || { echo "    paint_sim exited $rc, not 1"; ok=0; }
     [ -z "$(ls "$d/out" 2>/dev/null)" ] || { echo "    files left: $(ls "$d/out")"; ok=0; }

@@ -1,4 +1,5 @@
-/* The HIL tests' fault injector: a Unix-socket proxy between paint_sim and a board that drops, corrupts, delays or cuts frames. */
+/* The HIL tests' fault injector: a Unix-socket proxy between paint_sim and a board that drops, corrupts, delays or cuts
+ * frames. */
 #include <errno.h>
 #include <poll.h>
 #include <signal.h>

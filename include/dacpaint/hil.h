@@ -13,13 +13,13 @@ typedef struct {
      * a path: a serial device (termios, raw 8N1 at baud) or a Unix socket a board's UART is on.
      */
     const char *target;
-    long baud;               /* serial devices only */
-    const char *images;      /* folder of <target>-O2/hil.elf (NULL: build/cross beside the program) */
-    double period;           /* s, the control period Ts */
-    double margin;           /* s, added to the period: the longest a reply may take (0.25) */
-    int tries;               /* sends of one request before the board counts as silent (3) */
-    double recover;          /* s, how long re-handshakes are tried after that before giving up (5) */
-    int verbose;             /* 1: faults and recoveries reported on stderr */
+    long baud;          /* serial devices only */
+    const char *images; /* folder of <target>-O2/hil.elf (NULL: build/cross beside the program) */
+    double period;      /* s, the control period Ts */
+    double margin;      /* s, added to the period: the longest a reply may take (0.25) */
+    int tries;          /* sends of one request before the board counts as silent (3) */
+    double recover;     /* s, how long re-handshakes are tried after that before giving up (5) */
+    int verbose;        /* 1: faults and recoveries reported on stderr */
 } dp_hil_def_t;
 
 void dp_hil_def_default(dp_hil_def_t *d);

@@ -48,13 +48,13 @@ typedef enum {
 } dp_link_type_t;
 
 typedef enum {
-    DP_LINK_ERR_TYPE = 1,       /* unknown request type */
-    DP_LINK_ERR_LENGTH = 2,     /* payload of the wrong length */
-    DP_LINK_ERR_STATE = 3,      /* request not valid in the board's state (e.g. SENSOR before CONFIG) */
-    DP_LINK_ERR_SEQ = 4,        /* SENSOR sequence number neither the next nor the last one */
-    DP_LINK_ERR_CONFIG = 5,     /* config refused by the core (detail: the dp_status_t) */
-    DP_LINK_ERR_CAPACITY = 6,   /* config larger than the board's memory */
-    DP_LINK_ERR_IMAGE = 7       /* learned-state image refused (detail: the dp_status_t) */
+    DP_LINK_ERR_TYPE = 1,     /* unknown request type */
+    DP_LINK_ERR_LENGTH = 2,   /* payload of the wrong length */
+    DP_LINK_ERR_STATE = 3,    /* request not valid in the board's state (e.g. SENSOR before CONFIG) */
+    DP_LINK_ERR_SEQ = 4,      /* SENSOR sequence number neither the next nor the last one */
+    DP_LINK_ERR_CONFIG = 5,   /* config refused by the core (detail: the dp_status_t) */
+    DP_LINK_ERR_CAPACITY = 6, /* config larger than the board's memory */
+    DP_LINK_ERR_IMAGE = 7     /* learned-state image refused (detail: the dp_status_t) */
 } dp_link_err_t;
 
 typedef struct {
@@ -65,7 +65,8 @@ typedef struct {
     uint8_t payload[DP_LINK_MAX_PAYLOAD];
 } dp_link_frame_t;
 
-/* Encodes a frame with its CRC and delimiter into out (DP_LINK_MAX_WIRE bytes suffice); the byte count, 0 if len is too long. */
+/* Encodes a frame with its CRC and delimiter into out (DP_LINK_MAX_WIRE bytes suffice); the byte count, 0 if len is too
+ * long. */
 size_t dp_link_encode(uint8_t type, uint16_t seq, const uint8_t *payload, size_t len, uint8_t *out, size_t cap);
 
 /* The receiver: bytes in, whole checked frames out. Errors are counted, the bytes up to the next 0x00 dropped. */
@@ -91,10 +92,10 @@ typedef struct {
     uint32_t config_hash;  /* CRC-32 of the config it runs (0: none) */
     uint16_t max_replicas; /* its capacities */
     uint16_t max_delay;
-    uint16_t max_image;    /* bytes of learned-state image it can hold */
-    uint16_t watchdog_ms;  /* silence after which it holds */
-    uint16_t stack_used;   /* stack high-water mark, bytes (painted stack) */
-    uint16_t holds;        /* watchdog holds since reset */
+    uint16_t max_image;   /* bytes of learned-state image it can hold */
+    uint16_t watchdog_ms; /* silence after which it holds */
+    uint16_t stack_used;  /* stack high-water mark, bytes (painted stack) */
+    uint16_t holds;       /* watchdog holds since reset */
 } dp_link_hello_t;
 
 #define DP_LINK_F_CONFIGURED 0x01u /* CONFIG accepted (and the image, if any, loaded) */
@@ -144,7 +145,10 @@ size_t dp_link_put_chunk(uint16_t offset, uint16_t total, const uint8_t *data, s
 dp_status_t dp_link_get_chunk(const uint8_t *p, size_t len, uint16_t *offset, uint16_t *total, const uint8_t **data,
                               size_t *n);
 
-/* STATS' reply: the board's own timing of its control steps, in its ticks (first byte of SENSOR to last of reply). */
+/*
+ * STATS' reply: the board's own timing of its control steps, in its ticks, from the SENSOR frame's delimiter to the
+ * reply's last byte written (decode, checks, step, encode, send; the per-byte receive before it is not included).
+ */
 typedef struct {
     uint32_t steps;        /* SENSOR frames stepped since reset */
     uint32_t ticks_sum;    /* their ticks, summed (saturating) */

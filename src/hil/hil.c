@@ -99,7 +99,8 @@ static int send_frame(dp_hil_t *h, uint8_t type, uint16_t seq, const uint8_t *p,
 {
     const size_t n = dp_link_encode(type, seq, p, len, h->tx, sizeof h->tx);
     for (size_t off = 0; off < n;) {
-        const ssize_t w = h->is_socket ? send(h->fd, h->tx + off, n - off, MSG_NOSIGNAL) : write(h->fd, h->tx + off, n - off);
+        const ssize_t w =
+            h->is_socket ? send(h->fd, h->tx + off, n - off, MSG_NOSIGNAL) : write(h->fd, h->tx + off, n - off);
         if (w > 0) {
             off += (size_t)w;
         } else if (w < 0 && (errno == EAGAIN || errno == EINTR)) {
@@ -339,8 +340,7 @@ static int be_start(void *ctx, const dp_ctrl_t *ctrl, char *err, size_t n)
     return 0;
 }
 
-static int be_step(void *ctx, const dp_ctrl_in_t *in, const int32_t *home_q24, dp_ctrl_out_t *out, char *err,
-                   size_t n)
+static int be_step(void *ctx, const dp_ctrl_in_t *in, const int32_t *home_q24, dp_ctrl_out_t *out, char *err, size_t n)
 {
     dp_hil_t *h = ctx;
     dp_link_sensor_t s;
@@ -421,11 +421,12 @@ int dp_hil_report(dp_hil_t *h, dp_hil_stats_t *st)
     h->st.ram_static = s.ram_static;
     *st = h->st;
     const double us = s.ticks_per_ms ? 1000.0 / (double)s.ticks_per_ms : 0.0;
-    say(h, "%lu steps, %.1f us mean, %.1f us worst per step (board clock); stack %u B, static RAM %u B; "
-           "link: %lu requests, %lu retries, %lu bad frames, %lu stale, %lu holds, %lu re-handshakes",
-        (unsigned long)s.steps, s.steps ? us * (double)s.ticks_sum / (double)s.steps : 0.0,
-        us * (double)s.ticks_max, (unsigned)s.stack_used, (unsigned)s.ram_static, h->st.requests, h->st.retries,
-        h->st.bad_frames, h->st.stale_frames, h->st.holds, h->st.rehandshakes);
+    say(h,
+        "%lu steps, %.3f us mean, %.3f us worst per step (board clock); stack %u B, static RAM %u B; "
+        "link: %lu requests, %lu retries, %lu bad frames, %lu stale, %lu holds, %lu re-handshakes",
+        (unsigned long)s.steps, s.steps ? us * (double)s.ticks_sum / (double)s.steps : 0.0, us * (double)s.ticks_max,
+        (unsigned)s.stack_used, (unsigned)s.ram_static, h->st.requests, h->st.retries, h->st.bad_frames,
+        h->st.stale_frames, h->st.holds, h->st.rehandshakes);
     return 0;
 }
 
@@ -604,8 +605,7 @@ static int start_qemu(dp_hil_t *h, const char *board, char *err, size_t n)
         if (h->fd >= 0)
             break;
         if (now_s() - t0 > QEMU_START_S)
-            return fail(err, n, "--hil %s: the emulator did not open its UART within %.0f s", h->target,
-                        QEMU_START_S);
+            return fail(err, n, "--hil %s: the emulator did not open its UART within %.0f s", h->target, QEMU_START_S);
         nanosleep(&(struct timespec){0, 10 * 1000 * 1000}, NULL);
     }
     h->is_socket = 1;
