@@ -558,11 +558,7 @@ int main(int argc, char **argv)
         free(weights);
         return 2;
     }
-    if (prepare_out_dir(o.out) != 0) {
-        free(weights);
-        return 1;
-    }
-    /* --hil: the board first (an emulator started, or the device opened, and the handshake), before any run. */
+    /* --hil: the board first (an emulator started, or the device opened, and the handshake), before any file. */
     dp_hil_t *hil = NULL;
     dp_ctrl_backend_t backend;
     if (o.hil) {
@@ -580,6 +576,11 @@ int main(int argc, char **argv)
             return 1;
         }
         dp_hil_backend(hil, &backend);
+    }
+    if (prepare_out_dir(o.out) != 0) {
+        dp_hil_close(hil);
+        free(weights);
+        return 1;
     }
     dp_live_t *live = NULL;
     if (o.live.serve) {
@@ -619,6 +620,7 @@ int main(int argc, char **argv)
     p.finishers = calloc((size_t)p.n_runs, sizeof *p.finishers);
     if (!p.traces || !p.metrics || !p.error || !p.finishers) {
         fprintf(stderr, PROG ": out of memory\n");
+        dp_hil_close(hil);
         return 1;
     }
     struct sigaction sa;

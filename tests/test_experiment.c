@@ -466,6 +466,139 @@ static void test_streamed_run_equals_kept(void)
     }
 }
 
+/* A controller backend in the same process, built as a board builds its controller: config and state image in, state back. */
+typedef struct {
+    dp_ctrl_t ctrl;
+    dp_cereb_storage_t mem;
+    uint8_t image[4096];
+    long steps, fail_at; /* fail_at >= 0: the step with that index fails */
+    int homes;
+} loop_backend_t;
+
+static int loop_start(void *ctx, const dp_ctrl_t *c, char *err, size_t n)
+{
+    loop_backend_t *b = ctx;
+    const size_t len = dp_cereb_save(&c->cereb, b->image, sizeof b->image);
+    if (dp_ctrl_init(&b->ctrl, &c->cereb.cfg, dp_cereb_storage_mem(&b->mem), &c->reactive.cfg, c->adaptive) != DP_OK ||
+        dp_cereb_load(&b->ctrl.cereb, b->image, len) != DP_OK) {
+        snprintf(err, n, "loop: start refused");
+        return -1;
+    }
+    return 0;
+}
+
+static int loop_step(void *ctx, const dp_ctrl_in_t *in, const int32_t *home, dp_ctrl_out_t *out, char *err, size_t n)
+{
+    loop_backend_t *b = ctx;
+    if (b->steps == b->fail_at) {
+        snprintf(err, n, "loop: step %ld failed on purpose", b->steps);
+        return -1;
+    }
+    if (home) {
+        (void)dp_reactive_set_home(&b->ctrl.reactive, home);
+        ++b->homes;
+    }
+    dp_ctrl_step(&b->ctrl, in, out);
+    ++b->steps;
+    return 0;
+}
+
+static int loop_finish(void *ctx, dp_ctrl_t *c, char *err, size_t n)
+{
+    loop_backend_t *b = ctx;
+    const size_t len = dp_cereb_save(&b->ctrl.cereb, b->image, sizeof b->image);
+    if (dp_cereb_load(&c->cereb, b->image, len) != DP_OK) {
+        snprintf(err, n, "loop: finish refused");
+        return -1;
+    }
+    return 0;
+}
+
+/* The experiment's controller seam: a backend's commands make the same run; its failure stops the run cleanly. */
+static void test_backend_seam(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.iterations = 700;
+    cfg.has_switch = true; /* the home moves: the backend is told */
+    cfg.switch_at = 300;
+    cfg.switch_shape = cfg.shape;
+    static loop_backend_t lb;
+    memset(&lb, 0, sizeof lb);
+    lb.fail_at = -1;
+    const dp_ctrl_backend_t be = {&lb, loop_start, loop_step, loop_finish};
+    dp_run_opts_t o;
+    dp_run_opts_default(&o);
+    char err[256];
+    dp_run_t *a = dp_run_create(&cfg, DP_COND_ADAPTIVE, 5, err, sizeof err);
+    o.backend = &be;
+    dp_run_t *b = dp_run_create_ex(&cfg, DP_COND_ADAPTIVE, 5, &o, err, sizeof err);
+    CU_ASSERT_FATAL(a && b);
+    dp_run_execute(a, NULL, NULL);
+    dp_run_execute(b, NULL, NULL);
+    CU_ASSERT_PTR_NULL(dp_run_error(b));
+    CU_ASSERT_EQUAL(lb.steps, 700);
+    CU_ASSERT_EQUAL(lb.homes, 1);
+    const dp_trace_t *ta = dp_run_trace(a), *tb = dp_run_trace(b);
+    CU_ASSERT_EQUAL_FATAL(ta->n, tb->n);
+    CU_ASSERT_EQUAL(memcmp(ta->rows, tb->rows, ta->n * sizeof *ta->rows), 0);
+    /* The learned state the run keeps is the backend's: the same bytes as the in-process run's. */
+    uint8_t sa[4096], sb[4096];
+    const size_t na = dp_run_save_cereb(a, sa, sizeof sa), nb = dp_run_save_cereb(b, sb, sizeof sb);
+    CU_ASSERT(na > 0 && na == nb && memcmp(sa, sb, na) == 0);
+    dp_run_destroy(a);
+    dp_run_destroy(b);
+
+    memset(&lb, 0, sizeof lb);
+    lb.fail_at = 50;
+    b = dp_run_create_ex(&cfg, DP_COND_ADAPTIVE, 5, &o, err, sizeof err);
+    CU_ASSERT_FATAL(b != NULL);
+    int rc = 0;
+    long k = 0;
+    while ((rc = dp_run_step(b)) == 0)
+        ++k;
+    CU_ASSERT_EQUAL(rc, -1);
+    CU_ASSERT_EQUAL(k, 50);
+    CU_ASSERT_EQUAL(dp_run_step(b), -1); /* it stays stopped */
+    CU_ASSERT_PTR_NOT_NULL_FATAL(dp_run_error(b));
+    CU_ASSERT_STRING_EQUAL(dp_run_error(b), "loop: step 50 failed on purpose");
+    dp_metrics_t m;
+    CU_ASSERT_EQUAL(dp_run_metrics(b, &m), -1);
+    dp_run_destroy(b);
+}
+
+/* paint_sim --hil: a target that is none of the three kinds, and a config the boards cannot run. */
+static void test_paint_sim_hil_refusals(void)
+{
+    char cmd[4096], line[512], never[1100];
+    dp_test_tmppath(never, sizeof never, "never_hil");
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out %s --hil qemu:z80", dp_test_bin(), never);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 1);
+    CU_ASSERT(strstr(line, "qemu:z80: not one of qemu:m4, qemu:m0, qemu:rv32") != NULL);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out %s --hil /nonexistent/tty", dp_test_bin(), never);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 1);
+    CU_ASSERT(strncmp(line, "paint_sim: --hil /nonexistent/tty: ", 35) == 0);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out %s --hil /dev/null", dp_test_bin(), never);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 1);
+    CU_ASSERT(strstr(line, "not a serial port") != NULL);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out %s --hil qemu:m4 --baud x", dp_test_bin(), never);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
+    char ctx[1100];
+    dp_test_tmppath(ctx, sizeof ctx, "context.yaml");
+    FILE *f = fopen(ctx, "w");
+    CU_ASSERT_FATAL(f != NULL);
+    fputs("context:\n  enabled: true\n", f);
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out %s --hil qemu:m4 --config %s", dp_test_bin(), never,
+             ctx);
+    CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
+    CU_ASSERT(strstr(line, "no contextual layer") != NULL);
+    printf("\n    %s", line);
+    struct stat st;
+    CU_ASSERT(stat(never, &st) != 0); /* nothing was created */
+    remove(ctx);
+}
+
 /* --jobs 1, 2 and 3 write the same bytes; --trace none writes no trace and the same summary. */
 static void test_paint_sim_jobs(void)
 {
@@ -532,6 +665,8 @@ int main(void)
     CU_add_test(s, "metrics: feedback, thirds, anticipations", test_metrics_feedback);
     CU_add_test(s, "metrics: coverage and spill", test_metrics_coverage);
     CU_add_test(s, "closed loop: golden hash, identical runs", test_closed_loop_determinism);
+    CU_add_test(s, "controller backend seam: same run, clean stop on failure", test_backend_seam);
+    CU_add_test(s, "paint_sim --hil: bad targets refused with one line", test_paint_sim_hil_refusals);
     CU_add_test(s, "reactive and adaptive share the seed", test_conditions_share_seed);
     CU_add_test(s, "adaptive runs learn (3 runs)", test_adaptive_learns);
     CU_add_test(s, "configs that cannot run are refused", test_bad_configs);

@@ -17,6 +17,9 @@
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <termios.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 #include <time.h>
 #include <unistd.h>
 
@@ -63,6 +66,10 @@ void dp_hil_def_default(dp_hil_def_t *d)
     d->margin = 0.25;
     d->tries = 3;
     d->recover = 5.0;
+    /* An emulator slowed down on purpose (instruction tracing) needs a longer reply window: seconds. */
+    const char *m = getenv("DP_HIL_MARGIN");
+    if (m && atof(m) > 0)
+        d->margin = atof(m);
 }
 
 static double now_s(void)
@@ -575,6 +582,9 @@ static int start_qemu(dp_hil_t *h, const char *board, char *err, size_t n)
     if (h->qemu < 0)
         return fail(err, n, "--hil %s: fork: %s", h->target, strerror(errno));
     if (h->qemu == 0) {
+#ifdef __linux__
+        (void)prctl(PR_SET_PDEATHSIG, SIGKILL); /* a host killed outright leaves no emulator behind */
+#endif
         const int in = open("/dev/null", O_RDONLY), lg = open(h->log, O_WRONLY | O_CREAT | O_TRUNC, 0600);
         if (in >= 0)
             dup2(in, 0);
