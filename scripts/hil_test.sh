@@ -47,6 +47,27 @@ for t in m4 m0 rv32; do
 done
 [ -z "$(pgrep -f "$tmp" 2>/dev/null)" ] || bad "an emulator outlived its paint_sim"
 
+# A serial port: the M0 image's UART on a pseudo-terminal (QEMU's pty backend), opened by paint_sim with termios as
+# a real board's /dev/ttyACM0 would be. QEMU's pty is slow (tens of ms a frame): a short run.
+PITER=40
+$SIM --config configs/default.yaml --runs 1 --condition adaptive --iterations $PITER --no-render --quiet \
+  --out "$tmp/host_p" || { echo "hil_test: the host run failed"; exit 1; }
+qemu-system-arm -M microbit -device loader,file="$XC/m0plus-O2/hil.elf" -nographic -monitor none -nic none \
+  -serial pty > "$tmp/pty.log" 2>&1 &
+qpid=$!
+pids="$pids $qpid"
+n=0; while ! grep -q 'redirected to /dev/pts/' "$tmp/pty.log" && [ $n -lt 500 ]; do sleep 0.02; n=$((n + 1)); done
+pts=$(sed -n 's|.*redirected to \(/dev/pts/[0-9]*\).*|\1|p' "$tmp/pty.log")
+start=$(date +%s)
+if [ -n "$pts" ] && timeout -k 5 60 $SIM --hil "$pts" --baud 115200 --config configs/default.yaml --runs 1 \
+     --condition adaptive --iterations $PITER --no-render --out "$tmp/pty" 2> "$tmp/pty.err" &&
+   same_files "$tmp/pty" "$tmp/host_p"; then
+  pass "serial port $pts (termios, 115200): $PITER iterations byte-identical ($(( $(date +%s) - start )) s)"
+else
+  sed 's/^/    /' "$tmp/pty.log" "$tmp/pty.err" 2>/dev/null; bad "serial port (pty)"
+fi
+kill "$qpid" 2>/dev/null; wait "$qpid" 2>/dev/null
+
 # One fault: the M0 image under QEMU, the proxy in front of its UART, paint_sim talking to the proxy.
 # fault NAME FAULT EXPECT PATTERN...: EXPECT is "same" (recovered, files identical) or "error" (a clear stop, no
 # file); each PATTERN must appear in what paint_sim and the proxy printed.

@@ -105,7 +105,10 @@ static int fail(char *err, size_t n, const char *fmt, ...)
 static int send_frame(dp_hil_t *h, uint8_t type, uint16_t seq, const uint8_t *p, size_t len)
 {
     const size_t n = dp_link_encode(type, seq, p, len, h->tx, sizeof h->tx);
+    const double deadline = now_s() + h->def.period + h->def.margin; /* a port that never drains is a dead link */
     for (size_t off = 0; off < n;) {
+        if (now_s() > deadline)
+            return -1;
         const ssize_t w =
             h->is_socket ? send(h->fd, h->tx + off, n - off, MSG_NOSIGNAL) : write(h->fd, h->tx + off, n - off);
         if (w > 0) {
