@@ -34,6 +34,11 @@
 #define IMAGE_CAP 4096u
 /* How long the emulator may take to open its UART socket. */
 #define QEMU_START_S 10.0
+/*
+ * The reply window of the requests outside the control loop (CONFIG, LOAD, SAVE, RESUME, STATS): their frames are
+ * up to 7 times a sensor frame, and an emulated UART moves a byte in 0.1-1 ms, more on a loaded machine.
+ */
+#define BULK_WINDOW_S 2.0
 /* How long a stopped emulator may take to exit before SIGKILL. */
 #define QEMU_STOP_S 2.0
 
@@ -105,7 +110,7 @@ static int fail(char *err, size_t n, const char *fmt, ...)
 static int send_frame(dp_hil_t *h, uint8_t type, uint16_t seq, const uint8_t *p, size_t len)
 {
     const size_t n = dp_link_encode(type, seq, p, len, h->tx, sizeof h->tx);
-    const double deadline = now_s() + h->def.period + h->def.margin; /* a port that never drains is a dead link */
+    const double deadline = now_s() + BULK_WINDOW_S; /* a port that never drains is a dead link */
     for (size_t off = 0; off < n;) {
         if (now_s() > deadline)
             return -1;
@@ -161,18 +166,22 @@ static int recv_frame(dp_hil_t *h, double deadline)
 }
 
 /*
- * One request and its reply (or the board's ERROR about it), each try waiting one period plus the margin;
+ * One request and its reply (or the board's ERROR about it), each try waiting one period plus the margin (the
+ * control loop's requests) or BULK_WINDOW_S (the others);
  * replies to other requests (late, repeated) are skipped. 0 (reply in h->frame), -1 silent after every
  * try, -2 the link closed.
  */
 static int transact(dp_hil_t *h, uint8_t type, uint16_t seq, const uint8_t *p, size_t len)
 {
+    const double loop = h->def.period + h->def.margin;
+    const double window =
+        type == DP_LINK_SENSOR || type == DP_LINK_HELLO ? loop : (loop > BULK_WINDOW_S ? loop : BULK_WINDOW_S);
     for (int t = 0; t < h->def.tries; ++t) {
         if (t > 0)
             ++h->st.retries;
         if (send_frame(h, type, seq, p, len) != 0)
             return -2;
-        const double deadline = now_s() + h->def.period + h->def.margin;
+        const double deadline = now_s() + window;
         for (;;) {
             const int r = recv_frame(h, deadline);
             if (r == -1)
