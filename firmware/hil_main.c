@@ -2,6 +2,7 @@
 #include <string.h>
 
 #include "dacpaint/assert.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/link.h"
 #include "dacpaint/reactive.h"
 #include "hil_board.h"

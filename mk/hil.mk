@@ -3,7 +3,7 @@
 
 # The core's build identity: a CRC of its sources and headers, compiled into the host's HIL client and each image.
 DP_CORE_ID_FILES := $(sort $(foreach d,$(CORE_DIRS),$(shell find $(d) -name '*.[ch]')) \
-  $(wildcard include/dacpaint/assert.h include/dacpaint/cereb.h include/dacpaint/context.h include/dacpaint/crc32.h \
+  $(wildcard include/dacpaint/assert.h include/dacpaint/cereb.h include/dacpaint/context.h include/dacpaint/core_math.h include/dacpaint/crc32.h include/dacpaint/ctrl.h \
              include/dacpaint/fixed.h include/dacpaint/link.h include/dacpaint/reactive.h include/dacpaint/status.h))
 DP_CORE_ID := $(shell cat $(DP_CORE_ID_FILES) | cksum | cut -d' ' -f1)u
 $(BUILD)/obj/src/hil/hil.o: HOST_CFLAGS += -DDP_CORE_ID=$(DP_CORE_ID)

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dacpaint/coeffs.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/config.h"
 #include "dacpaint/link.h"
 #include "support/cu_run.h"
@@ -141,8 +141,8 @@ static void test_config(void)
     dp_cereb_config_t cc, cc2;
     dp_reactive_config_t rc, rc2;
     const char *why = NULL;
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_cereb(&cfg, &cc, &why), DP_OK);
-    CU_ASSERT_EQUAL_FATAL(dp_coeffs_reactive(&cfg, 4242u, &rc, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(&cfg, &cc, &why), DP_OK);
+    CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(&cfg, 4242u, &rc, &why), DP_OK);
     rc.home_q24[0] = -123456; /* negative values through the two's complement packing */
     uint8_t p[DP_LINK_CONFIG_MAX_BYTES];
     const size_t n = dp_link_put_config(&cc, &rc, 1, 1183, p);

@@ -6,21 +6,16 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "dacpaint/error.h"
+#include "dacpaint/shape.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Capacities of the host config (the core has its own, in cereb.h). */
-#define DP_CONFIG_MAX_VERTICES 64 /* polygon vertices */
 #define DP_CONFIG_MAX_REPLICAS 32 /* equals DP_CEREB_MAX_REPLICAS */
 #define DP_CONFIG_N_THRESHOLDS 5  /* the five CS thresholds */
-
-typedef enum { DP_SHAPE_SQUARE = 0, DP_SHAPE_CIRCLE = 1, DP_SHAPE_POLYGON = 2 } dp_shape_type_t;
-
-/* A shape on the table, in workspace coordinates (m). */
-typedef struct {
-    dp_shape_type_t type;                       /* default square */
-    double center[2];                           /* m, default [0, 0]; square and circle */
-    double size;                                /* m, square: side, circle: diameter; default 0.10; (0, 1] */
-    size_t n_vertices;                          /* polygon: 3..DP_CONFIG_MAX_VERTICES */
-    double vertices[DP_CONFIG_MAX_VERTICES][2]; /* m, polygon: simple, either orientation */
-} dp_shape_config_t;
 
 /* teacher.model: which simulated person (docs/teacher.md). */
 typedef enum { DP_CONFIG_TEACHER_STEP = 0, DP_CONFIG_TEACHER_PERSON = 1 } dp_config_teacher_model_t;
@@ -35,7 +30,7 @@ typedef struct {
     double period;   /* s, Ts; default 0.02; [0.001, 0.1] */
     bool has_switch; /* experiment.switch present */
     long switch_at;  /* iteration from which switch_shape is shown; 0..iterations */
-    dp_shape_config_t switch_shape;
+    dp_shape_def_t switch_shape;
     bool has_switch_home;  /* experiment.switch.home present */
     double switch_home[2]; /* workspace coordinates; home from switch_at on; default workspace.home */
 
@@ -44,7 +39,7 @@ typedef struct {
     double ws_size[2];   /* depth, width; default [0.15, 0.30]; each (0, 0.5] */
     double home[2];      /* workspace coordinates; default [0, 0]; inside the area and inside the shape */
 
-    dp_shape_config_t shape;
+    dp_shape_def_t shape;
 
     /* cerebellum */
     double thresholds[DP_CONFIG_N_THRESHOLDS]; /* m; default 0.005..0.025; each [0, 0.5] */
@@ -95,14 +90,6 @@ typedef struct {
     int render_size[2]; /* px; default [1200, 600]; each 64..4096 */
 } dp_config_t;
 
-/* Error from loading or checking a config: where and what. line and column are 1-based, 0 when unknown. */
-typedef struct {
-    char file[256];
-    unsigned long line;
-    unsigned long column;
-    char message[256];
-} dp_config_error_t;
-
 /* The built-in default (the same values as configs/default.yaml). */
 void dp_config_default(dp_config_t *cfg);
 
@@ -110,11 +97,11 @@ void dp_config_default(dp_config_t *cfg);
  * Loads YAML text on top of the values already in *cfg (start from dp_config_default).
  * name is used in error messages. Returns 0, or -1 with *err filled.
  */
-int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_config_error_t *err);
-int dp_config_load_file(dp_config_t *cfg, const char *path, dp_config_error_t *err);
+int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_error_t *err);
+int dp_config_load_file(dp_config_t *cfg, const char *path, dp_error_t *err);
 
 /* Cross-field checks (switch_at <= iterations, home inside the area, ...). Returns 0 or -1 with *err. */
-int dp_config_check(const dp_config_t *cfg, dp_config_error_t *err);
+int dp_config_check(const dp_config_t *cfg, dp_error_t *err);
 
 /*
  * One override: a value for a dotted key, as YAML text, and where that text came from. Any key of the
@@ -136,9 +123,13 @@ typedef struct {
  * with the line and column in it. Returns 0, or -1 with *err filled and *cfg unchanged.
  */
 int dp_config_override(dp_config_t *cfg, const dp_config_override_t *ov, size_t n, const char *file,
-                       dp_config_error_t *err);
+                       dp_error_t *err);
 
 /* Writes the effective configuration as YAML that dp_config_load_* reads back to the same values. */
 int dp_config_write(const dp_config_t *cfg, FILE *f);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

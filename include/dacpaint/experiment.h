@@ -6,7 +6,10 @@
 #include <stdint.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/ctrl.h"
+#include "dacpaint/error.h"
 #include "dacpaint/reactive.h"
+#include "dacpaint/shape.h"
 #include "dacpaint/status.h"
 #include "dacpaint/teacher.h"
 #include "dacpaint/trace.h"
@@ -35,6 +38,13 @@ typedef struct {
     long first_anticipation; /* iteration of the first; -1 when none */
 } dp_metrics_t;
 
+/* What the metrics need to know of a run (dp_config_map_metrics fills it from a config). */
+typedef struct {
+    double area_size[2];      /* m, depth and width of the working area */
+    size_t n_shapes;          /* 1, or 2 when the shape switches */
+    dp_shape_def_t shapes[2]; /* rows with shape_index i are judged against shapes[i] */
+} dp_metrics_def_t;
+
 /*
  * The metrics of a trace, the one function the programs and the tests use.
  * Coverage and spill rasterise the stroke (DP_STROKE_WIDTH_M wide, round
@@ -42,10 +52,8 @@ typedef struct {
  * was shown are judged against shape s. Returns 0, -1 on a bad shape or no
  * memory. The same as pushing every row through a dp_metrics_acc_t.
  */
-int dp_metrics_compute(const dp_trace_t *t, const dp_config_t *cfg, dp_metrics_t *m);
+int dp_metrics_compute(const dp_trace_t *t, const dp_metrics_def_t *def, dp_metrics_t *m);
 
-/* The one mapping of the config's teacher section (and experiment.period) to the teacher's definition. */
-void dp_experiment_teacher_params(const dp_config_t *cfg, dp_teacher_params_t *p);
 /*
  * The same metrics row by row, for runs that keep no trace: create with the number of rows the
  * run will have (the thirds depend on it), push each row in order, then read the result (-1 when
@@ -54,7 +62,7 @@ void dp_experiment_teacher_params(const dp_config_t *cfg, dp_teacher_params_t *p
  * run's length; each push costs the cells of one stroke segment. NULL on a bad shape or no memory.
  */
 typedef struct dp_metrics_acc dp_metrics_acc_t;
-dp_metrics_acc_t *dp_metrics_acc_create(const dp_config_t *cfg, long n_rows);
+dp_metrics_acc_t *dp_metrics_acc_create(const dp_metrics_def_t *def, long n_rows);
 void dp_metrics_acc_push(dp_metrics_acc_t *a, const dp_trace_row_t *r);
 int dp_metrics_acc_result(const dp_metrics_acc_t *a, dp_metrics_t *m);
 void dp_metrics_acc_destroy(dp_metrics_acc_t *a);
@@ -65,29 +73,29 @@ typedef struct dp_run dp_run_t;
 /*
  * Configuration-time check of what a run needs beyond dp_config_check: the working area reachable
  * by the arm with a DP_KIN_AREA_MARGIN margin (a sampled check, about 35 ms), and everything
- * dp_run_create checks. 0, or -1 with a one-line reason in err. Call it once per config.
+ * dp_run_create checks. 0, or -1 with a one-line reason in err (no position: dp_error_t's message only). Call it once
+ * per config.
  */
-int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len);
+int dp_run_check(const dp_config_t *cfg, dp_error_t *err);
 
 /*
- * What a run does with its rows. dp_run_create keeps the whole trace in memory (dp_run_trace), as
- * before; a long run can instead stream it to a CSV file and keep nothing, its memory then flat in
- * its length. Metrics are computed on the fly in every case (dp_run_metrics).
+ * What a run does with its rows. dp_run_create keeps the whole trace in memory (dp_run_trace); a long run can instead
+ * stream it to a CSV file and keep nothing, its memory then flat in its length. Metrics are computed on the fly in
+ * every case (dp_run_metrics).
  */
 /*
  * The controller's seam: where a run's controller steps. Without one (NULL, the default) it is the
  * in-process dp_ctrl_step; with one, the run hands each period's inputs to it (a board over a serial
- * link: hil.h) and uses the command it returns. Each call returns 0, or -1 with a one-line reason in err.
+ * link: hil.h) and uses the command it returns. Each call returns 0, or -1 with the reason in err.
  */
 typedef struct {
     void *ctx;
     /* Before the first step: the controller to mirror, its config and learned state as creation and any load left them. */
-    int (*start)(void *ctx, const dp_ctrl_t *ctrl, char *err, size_t err_len);
+    int (*start)(void *ctx, const dp_ctrl_t *ctrl, dp_error_t *err);
     /* One period: the inputs, and a new home (NULL: unchanged) applied before the step, to the command. */
-    int (*step)(void *ctx, const dp_ctrl_in_t *in, const int32_t *home_q24, dp_ctrl_out_t *out, char *err,
-                size_t err_len);
+    int (*step)(void *ctx, const dp_ctrl_in_t *in, const int32_t *home_q24, dp_ctrl_out_t *out, dp_error_t *err);
     /* After the last step: the remote controller's learned state copied into ctrl (for saving and the figures). */
-    int (*finish)(void *ctx, dp_ctrl_t *ctrl, char *err, size_t err_len);
+    int (*finish)(void *ctx, dp_ctrl_t *ctrl, dp_error_t *err);
 } dp_ctrl_backend_t;
 
 typedef struct {
@@ -110,16 +118,15 @@ typedef enum {
 } dp_run_part_t;
 
 /*
- * NULL with a one-line reason in err when the config cannot run (bad shape, home unreachable,
- * controller config refused, ...). It does not repeat dp_run_check's area check: an area that is
- * not reachable everywhere is still safe (the IK reaches the nearest point), only inexact.
- * dp_run_create is dp_run_create_ex with dp_run_opts_default. With a trace_path the file's
- * temporary is opened here (a failure is reported like the others); destroying the run before
- * dp_run_finish removes it.
+ * NULL with a one-line reason in err (no position: dp_error_t's message only) when the config cannot run (bad shape,
+ * home unreachable, controller config refused, ...). It does not repeat dp_run_check's area check: an area that is not
+ * reachable everywhere is still safe (the IK reaches the nearest point), only inexact. dp_run_create is
+ * dp_run_create_ex with dp_run_opts_default. With a trace_path the file's temporary is opened here (a failure is
+ * reported like the others); destroying the run before dp_run_finish removes it.
  */
-dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, char *err, size_t err_len);
+dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, dp_error_t *err);
 dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, const dp_run_opts_t *opts,
-                           char *err, size_t err_len);
+                           dp_error_t *err);
 void dp_run_destroy(dp_run_t *r);
 
 /*
@@ -127,8 +134,8 @@ void dp_run_destroy(dp_run_t *r);
  * when the controller backend failed (dp_run_error says why; the run cannot go on).
  */
 int dp_run_step(dp_run_t *r);
-/* The backend's failure as one line, or NULL while there is none. */
-const char *dp_run_error(const dp_run_t *r);
+/* The backend's failure, or NULL while there is none. */
+const dp_error_t *dp_run_error(const dp_run_t *r);
 /*
  * An external teacher: from the next dp_run_step on, the simulated person is off for good and US is us
  * (clipped to [0, 1]; NaN counts as 0) until the next call. A live run calls it before every step.
@@ -163,9 +170,9 @@ dp_status_t dp_run_load_cereb(dp_run_t *r, const uint8_t *buf, size_t len);
 /*
  * The comparison fig_context draws: n adaptive runs of cfg without the contextual layer, with the seeds paint_sim
  * gives its runs (seed + i), into out[0..n) (free each with dp_trace_free, also after a failure). 0, or -1 with
- * a one-line reason in err.
+ * a one-line reason in err (no position: dp_error_t's message only).
  */
-int dp_run_without_context(const dp_config_t *cfg, dp_trace_t *out, size_t n, char *err, size_t err_len);
+int dp_run_without_context(const dp_config_t *cfg, dp_trace_t *out, size_t n, dp_error_t *err);
 
 /*
  * The run's whole learned state: the cerebellum's image alone without the contextual layer, a "DPRS"

@@ -4,7 +4,12 @@
 
 #include <stddef.h>
 
+#include "dacpaint/error.h"
 #include "dacpaint/experiment.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* What to connect to and how long to wait (host wall time; docs/embedded.md, "Timeouts"). */
 typedef struct {
@@ -28,9 +33,9 @@ typedef struct dp_hil dp_hil_t;
 
 /*
  * Starts the emulator (qemu:*) or opens the device, and shakes hands: the board's core id must be the
- * host's (the same core sources), its protocol version this one. NULL with a one-line reason in err.
+ * host's (the same core sources), its protocol version this one. NULL with the reason in err (no position).
  */
-dp_hil_t *dp_hil_open(const dp_hil_def_t *def, char *err, size_t err_len);
+dp_hil_t *dp_hil_open(const dp_hil_def_t *def, dp_error_t *err);
 /* Closes the link; an emulator started by dp_hil_open is stopped (SIGTERM, then SIGKILL after 2 s) and reaped. */
 void dp_hil_close(dp_hil_t *h);
 
@@ -46,5 +51,9 @@ typedef struct {
 
 /* Reads the board's figures into the stats and prints one line on stderr when verbose. 0, or -1 when it is silent. */
 int dp_hil_report(dp_hil_t *h, dp_hil_stats_t *st);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -5,9 +5,15 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "dacpaint/cereb.h"
 #include "dacpaint/crc32.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /*
  * Freestanding, integers only, caller-owned buffers: the same code frames
@@ -166,5 +172,9 @@ void dp_link_put_u16(uint8_t *p, uint16_t v);
 void dp_link_put_u32(uint8_t *p, uint32_t v);
 uint16_t dp_link_get_u16(const uint8_t *p);
 uint32_t dp_link_get_u32(const uint8_t *p);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

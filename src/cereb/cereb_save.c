@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cereb_bases.h"
+#include "image_bytes.h"
 #include "dacpaint/assert.h"
 #include "dacpaint/crc32.h"
 
@@ -35,13 +36,11 @@ static void put_u8(writer_t *w, uint32_t v)
 }
 static void put_u16(writer_t *w, uint32_t v)
 {
-    put_u8(w, v & 0xFFu);
-    put_u8(w, (v >> 8) & 0xFFu);
+    w->p = dp_le_put_u16(w->p, v);
 }
 static void put_u32(writer_t *w, uint32_t v)
 {
-    put_u16(w, v & 0xFFFFu);
-    put_u16(w, v >> 16);
+    w->p = dp_le_put_u32(w->p, v);
 }
 /* Two's complement bytes of a signed value: the conversion to uint32_t is defined for every int32_t. */
 static void put_s32(writer_t *w, int32_t v)
@@ -59,19 +58,21 @@ static uint32_t get_u8(reader_t *r)
 }
 static uint32_t get_u16(reader_t *r)
 {
-    uint32_t lo = get_u8(r);
-    return lo | (get_u8(r) << 8);
+    uint32_t v = dp_le_get_u16(r->p);
+    r->p += 2;
+    return v;
 }
 static uint32_t get_u32(reader_t *r)
 {
-    uint32_t lo = get_u16(r);
-    return lo | (get_u16(r) << 16);
+    uint32_t v = dp_le_get_u32(r->p);
+    r->p += 4;
+    return v;
 }
-/* From two's complement bytes without an implementation-defined conversion. */
 static int32_t get_s32(reader_t *r)
 {
-    uint32_t u = get_u32(r);
-    return u <= (uint32_t)INT32_MAX ? (int32_t)u : (int32_t)(u - 0x80000000u) + INT32_MIN;
+    int32_t v = dp_le_get_s32(r->p);
+    r->p += 4;
+    return v;
 }
 
 /* One basis; 0 when a value is outside its range (cereb.h: Q30 below 2^30, Q29 below 2^29, |w| <= w_max). */

@@ -96,13 +96,15 @@ static void say(const dp_hil_t *h, const char *fmt, ...)
     va_end(ap);
 }
 
-static int fail(char *err, size_t n, const char *fmt, ...)
+/* The reason into *err (no file position: the link has none); returns -1. */
+static int fail(dp_error_t *err, const char *fmt, ...)
 {
+    char m[sizeof err->message];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(err, n, fmt, ap);
+    vsnprintf(m, sizeof m, fmt, ap);
     va_end(ap);
-    return -1;
+    return dp_error_set(err, "%s", m);
 }
 
 /* ---- bytes ---- */
@@ -223,7 +225,7 @@ static const char *err_name(uint8_t code)
 
 /* ---- handshake ---- */
 
-static int hello(dp_hil_t *h, char *err, size_t n)
+static int hello(dp_hil_t *h, dp_error_t *err)
 {
     uint8_t p[4];
     dp_link_put_u32(p, DP_CORE_ID);
@@ -232,32 +234,35 @@ static int hello(dp_hil_t *h, char *err, size_t n)
     if (r != 0)
         return r;
     if (h->frame.type != (DP_LINK_HELLO | DP_LINK_REPLY) ||
-        dp_link_get_hello(h->frame.payload, h->frame.len, &h->hello) != DP_OK)
-        return fail(err, n, "%s: the board's HELLO reply is malformed", h->target), -3;
-    if (h->hello.core_id != DP_CORE_ID)
-        return fail(err, n,
-                    "%s: the board runs another core build (core id %08x, this host %08x): rebuild and flash its "
-                    "image (make hil-firmware)",
-                    h->target, (unsigned)h->hello.core_id, (unsigned)DP_CORE_ID),
-               -3;
+        dp_link_get_hello(h->frame.payload, h->frame.len, &h->hello) != DP_OK) {
+        fail(err, "%s: the board's HELLO reply is malformed", h->target);
+        return -3;
+    }
+    if (h->hello.core_id != DP_CORE_ID) {
+        fail(err,
+             "%s: the board runs another core build (core id %08x, this host %08x): rebuild and flash its image "
+             "(make hil-firmware)",
+             h->target, (unsigned)h->hello.core_id, (unsigned)DP_CORE_ID);
+        return -3;
+    }
     return 0;
 }
 
 /* HELLO until it is answered or the recovery time is over: 0, or -1 with the reason. */
-static int hello_within(dp_hil_t *h, double seconds, const char *when, char *err, size_t n)
+static int hello_within(dp_hil_t *h, double seconds, const char *when, dp_error_t *err)
 {
     const double t0 = now_s();
     for (;;) {
-        const int r = hello(h, err, n);
+        const int r = hello(h, err);
         if (r == 0)
             return 0;
         if (r == -3)
             return -1;
         if (r == -2)
-            return fail(err, n, "%s: the link closed %s", h->target, when);
+            return fail(err, "%s: the link closed %s", h->target, when);
         if (now_s() - t0 > seconds)
-            return fail(err, n, "%s: the board is silent (no reply for %.1f s %s): link cut or board stopped",
-                        h->target, now_s() - t0, when);
+            return fail(err, "%s: the board is silent (no reply for %.1f s %s): link cut or board stopped", h->target,
+                        now_s() - t0, when);
     }
 }
 
@@ -265,19 +270,19 @@ static int hello_within(dp_hil_t *h, double seconds, const char *when, char *err
  * After a silent board or a watchdog hold: the plant waits (the run does not advance) while the host shakes
  * hands again; the board must still hold this run's controller at the last step sent or the one before.
  */
-static int recover(dp_hil_t *h, const char *why, char *err, size_t n)
+static int recover(dp_hil_t *h, const char *why, dp_error_t *err)
 {
     char when[96];
     snprintf(when, sizeof when, "at iteration %ld", h->k);
     say(h, "%s %s: safe hold, re-handshake", why, when);
-    if (hello_within(h, h->def.recover, when, err, n) != 0)
+    if (hello_within(h, h->def.recover, when, err) != 0)
         return -1;
     const dp_link_hello_t *b = &h->hello;
     if (!(b->flags & DP_LINK_F_CONFIGURED) || b->config_hash != h->config_hash)
-        return fail(err, n, "%s: the board lost the run's controller %s (reset?): the run cannot continue exactly",
+        return fail(err, "%s: the board lost the run's controller %s (reset?): the run cannot continue exactly",
                     h->target, when);
     if (b->last_seq != h->seq && b->last_seq != (uint16_t)(h->seq - 1u))
-        return fail(err, n, "%s: the board is at step %u, the host at %u %s", h->target, (unsigned)b->last_seq,
+        return fail(err, "%s: the board is at step %u, the host at %u %s", h->target, (unsigned)b->last_seq,
                     (unsigned)h->seq, when);
     if (b->flags & DP_LINK_F_HELD) {
         ++h->st.holds;
@@ -287,7 +292,7 @@ static int recover(dp_hil_t *h, const char *why, char *err, size_t n)
         dp_link_put_u16(p, b->last_seq);
         const int r = transact(h, DP_LINK_RESUME, ++h->ctl_seq, p, sizeof p);
         if (r != 0 || h->frame.type != (DP_LINK_RESUME | DP_LINK_REPLY))
-            return fail(err, n, "%s: the board did not resume %s", h->target, when);
+            return fail(err, "%s: the board did not resume %s", h->target, when);
     }
     ++h->st.rehandshakes;
     say(h, "resumed %s", when);
@@ -295,39 +300,39 @@ static int recover(dp_hil_t *h, const char *why, char *err, size_t n)
 }
 
 /* A request that must be answered; a silent board is recovered (once per failure) before trying again. */
-static int must(dp_hil_t *h, uint8_t type, uint16_t seq, const uint8_t *p, size_t len, const char *what, char *err,
-                size_t n)
+static int must(dp_hil_t *h, uint8_t type, uint16_t seq, const uint8_t *p, size_t len, const char *what,
+                dp_error_t *err)
 {
     for (;;) {
         const int r = transact(h, type, seq, p, len);
         if (r == 0) {
             if (h->frame.type == DP_LINK_ERROR)
-                return fail(err, n, "%s: the board refused %s at iteration %ld: %s (%u)", h->target, what, h->k,
+                return fail(err, "%s: the board refused %s at iteration %ld: %s (%u)", h->target, what, h->k,
                             err_name(h->frame.payload[0]), (unsigned)h->frame.payload[1]);
             return 0;
         }
         if (r == -2)
-            return fail(err, n, "%s: the link closed at iteration %ld", h->target, h->k);
-        if (recover(h, "the board is silent", err, n) != 0)
+            return fail(err, "%s: the link closed at iteration %ld", h->target, h->k);
+        if (recover(h, "the board is silent", err) != 0)
             return -1;
     }
 }
 
 /* ---- the controller backend ---- */
 
-static int be_start(void *ctx, const dp_ctrl_t *ctrl, char *err, size_t n)
+static int be_start(void *ctx, const dp_ctrl_t *ctrl, dp_error_t *err)
 {
     dp_hil_t *h = ctx;
     const dp_cereb_config_t *cc = &ctrl->cereb.cfg;
     if (ctrl->context)
-        return fail(err, n, "%s: the board image has no contextual layer (context.enabled: false)", h->target);
+        return fail(err, "%s: the board image has no contextual layer (context.enabled: false)", h->target);
     if (cc->n_replicas > h->hello.max_replicas || cc->delay > h->hello.max_delay)
-        return fail(err, n, "%s: cerebellum.replicas %u and delay %u iterations exceed the board's %u and %u",
-                    h->target, (unsigned)cc->n_replicas, (unsigned)cc->delay, (unsigned)h->hello.max_replicas,
+        return fail(err, "%s: cerebellum.replicas %u and delay %u iterations exceed the board's %u and %u", h->target,
+                    (unsigned)cc->n_replicas, (unsigned)cc->delay, (unsigned)h->hello.max_replicas,
                     (unsigned)h->hello.max_delay);
     const size_t image_len = dp_cereb_save(&ctrl->cereb, h->image, sizeof h->image);
     if (image_len == 0 || image_len > h->hello.max_image)
-        return fail(err, n, "%s: the learned state (%zu bytes) exceeds the board's %u", h->target,
+        return fail(err, "%s: the learned state (%zu bytes) exceeds the board's %u", h->target,
                     dp_cereb_save_size(&ctrl->cereb), (unsigned)h->hello.max_image);
     h->k = 0;
     h->seq = 0;
@@ -337,29 +342,29 @@ static int be_start(void *ctx, const dp_ctrl_t *ctrl, char *err, size_t n)
     memcpy(cfg, h->payload, len);
     const int r = transact(h, DP_LINK_CONFIG, ++h->ctl_seq, cfg, len);
     if (r != 0)
-        return fail(err, n, "%s: the board did not answer CONFIG", h->target);
+        return fail(err, "%s: the board did not answer CONFIG", h->target);
     if (h->frame.type == DP_LINK_ERROR)
-        return fail(err, n, "%s: the board refused the config: %s (%u)", h->target, err_name(h->frame.payload[0]),
+        return fail(err, "%s: the board refused the config: %s (%u)", h->target, err_name(h->frame.payload[0]),
                     (unsigned)h->frame.payload[1]);
     if (h->frame.len != 4 || dp_link_get_u32(h->frame.payload) != h->config_hash)
-        return fail(err, n, "%s: the board's config hash %08x is not the host's %08x", h->target,
+        return fail(err, "%s: the board's config hash %08x is not the host's %08x", h->target,
                     h->frame.len == 4 ? (unsigned)dp_link_get_u32(h->frame.payload) : 0u, (unsigned)h->config_hash);
     for (size_t off = 0; off < image_len; off += DP_LINK_CHUNK) {
         const size_t c = image_len - off < DP_LINK_CHUNK ? image_len - off : DP_LINK_CHUNK;
         uint8_t chunk[4 + DP_LINK_CHUNK];
         const size_t cl = dp_link_put_chunk((uint16_t)off, (uint16_t)image_len, h->image + off, c, chunk);
         if (transact(h, DP_LINK_LOAD, ++h->ctl_seq, chunk, cl) != 0)
-            return fail(err, n, "%s: the board did not answer LOAD", h->target);
+            return fail(err, "%s: the board did not answer LOAD", h->target);
         if (h->frame.type == DP_LINK_ERROR)
-            return fail(err, n, "%s: the board refused the learned state: %s (%u)", h->target,
+            return fail(err, "%s: the board refused the learned state: %s (%u)", h->target,
                         err_name(h->frame.payload[0]), (unsigned)h->frame.payload[1]);
         if (h->frame.len != 2 || dp_link_get_u16(h->frame.payload) != off + c)
-            return fail(err, n, "%s: the board acknowledged the wrong LOAD chunk", h->target);
+            return fail(err, "%s: the board acknowledged the wrong LOAD chunk", h->target);
     }
     return 0;
 }
 
-static int be_step(void *ctx, const dp_ctrl_in_t *in, const int32_t *home_q24, dp_ctrl_out_t *out, char *err, size_t n)
+static int be_step(void *ctx, const dp_ctrl_in_t *in, const int32_t *home_q24, dp_ctrl_out_t *out, dp_error_t *err)
 {
     dp_hil_t *h = ctx;
     dp_link_sensor_t s;
@@ -374,44 +379,44 @@ static int be_step(void *ctx, const dp_ctrl_in_t *in, const int32_t *home_q24, d
     const size_t len = dp_link_put_sensor(&s, p);
     ++h->seq;
     for (;;) {
-        if (must(h, DP_LINK_SENSOR, h->seq, p, len, "a sensor frame", err, n) != 0)
+        if (must(h, DP_LINK_SENSOR, h->seq, p, len, "a sensor frame", err) != 0)
             return -1;
         dp_link_command_t c;
         if (dp_link_get_command(h->frame.payload, h->frame.len, &c) != DP_OK)
-            return fail(err, n, "%s: malformed command at iteration %ld", h->target, h->k);
+            return fail(err, "%s: malformed command at iteration %ld", h->target, h->k);
         if (c.status == DP_LINK_CMD_STEP) {
             *out = c.out;
             ++h->k;
             return 0;
         }
         /* The board's watchdog fired: it holds until the host has shaken hands again. */
-        if (recover(h, "the board's watchdog holds", err, n) != 0)
+        if (recover(h, "the board's watchdog holds", err) != 0)
             return -1;
     }
 }
 
-static int be_finish(void *ctx, dp_ctrl_t *ctrl, char *err, size_t n)
+static int be_finish(void *ctx, dp_ctrl_t *ctrl, dp_error_t *err)
 {
     dp_hil_t *h = ctx;
     size_t total = 0, got = 0;
     do {
         uint8_t p[2];
         dp_link_put_u16(p, (uint16_t)got);
-        if (must(h, DP_LINK_SAVE, ++h->ctl_seq, p, sizeof p, "SAVE", err, n) != 0)
+        if (must(h, DP_LINK_SAVE, ++h->ctl_seq, p, sizeof p, "SAVE", err) != 0)
             return -1;
         uint16_t off, tot;
         const uint8_t *data;
         size_t c;
         if (dp_link_get_chunk(h->frame.payload, h->frame.len, &off, &tot, &data, &c) != DP_OK || off != got ||
             tot > sizeof h->image || (c == 0 && got < tot))
-            return fail(err, n, "%s: malformed SAVE chunk", h->target);
+            return fail(err, "%s: malformed SAVE chunk", h->target);
         total = tot;
         memcpy(h->image + got, data, c);
         got += c;
     } while (got < total);
     const dp_status_t st = dp_cereb_load(&ctrl->cereb, h->image, total);
     if (st != DP_OK)
-        return fail(err, n, "%s: the board's learned state does not load on the host (status %d)", h->target, (int)st);
+        return fail(err, "%s: the board's learned state does not load on the host (status %d)", h->target, (int)st);
     return 0;
 }
 
@@ -514,17 +519,17 @@ static int baud_speed(long baud, speed_t *sp)
 }
 
 /* A serial device, raw 8N1 at the rate asked, non-blocking reads (poll does the waiting). */
-static int open_tty(dp_hil_t *h, char *err, size_t n)
+static int open_tty(dp_hil_t *h, dp_error_t *err)
 {
     speed_t sp;
     if (baud_speed(h->def.baud, &sp) != 0)
-        return fail(err, n, "--baud %ld: not one of 9600 19200 38400 57600 115200 230400", h->def.baud);
+        return fail(err, "--baud %ld: not one of 9600 19200 38400 57600 115200 230400", h->def.baud);
     h->fd = open(h->target, O_RDWR | O_NOCTTY | O_NONBLOCK);
     if (h->fd < 0)
-        return fail(err, n, "%s: %s", h->target, strerror(errno));
+        return fail(err, "%s: %s", h->target, strerror(errno));
     struct termios t;
     if (tcgetattr(h->fd, &t) != 0)
-        return fail(err, n, "%s: not a serial port (%s)", h->target, strerror(errno));
+        return fail(err, "%s: not a serial port (%s)", h->target, strerror(errno));
     t.c_iflag &= ~(tcflag_t)(IGNBRK | BRKINT | PARMRK | ISTRIP | INLCR | IGNCR | ICRNL | IXON | IXOFF);
     t.c_oflag &= ~(tcflag_t)OPOST;
     t.c_lflag &= ~(tcflag_t)(ECHO | ECHONL | ICANON | ISIG | IEXTEN);
@@ -533,13 +538,13 @@ static int open_tty(dp_hil_t *h, char *err, size_t n)
     t.c_cc[VMIN] = 0;
     t.c_cc[VTIME] = 0;
     if (cfsetispeed(&t, sp) != 0 || cfsetospeed(&t, sp) != 0 || tcsetattr(h->fd, TCSANOW, &t) != 0)
-        return fail(err, n, "%s: cannot set raw %ld baud (%s)", h->target, h->def.baud, strerror(errno));
+        return fail(err, "%s: cannot set raw %ld baud (%s)", h->target, h->def.baud, strerror(errno));
     (void)tcflush(h->fd, TCIOFLUSH);
     return 0;
 }
 
 /* The project's board image on its emulated board, the UART on a Unix socket in a private folder. */
-static int start_qemu(dp_hil_t *h, const char *board, char *err, size_t n)
+static int start_qemu(dp_hil_t *h, const char *board, dp_error_t *err)
 {
     const char *dir, *machine;
     if (!strcmp(board, "m4"))
@@ -549,15 +554,15 @@ static int start_qemu(dp_hil_t *h, const char *board, char *err, size_t n)
     else if (!strcmp(board, "rv32"))
         dir = "rv32-O2", machine = "virt";
     else
-        return fail(err, n, "--hil qemu:%s: not one of qemu:m4, qemu:m0, qemu:rv32", board);
+        return fail(err, "--hil qemu:%s: not one of qemu:m4, qemu:m0, qemu:rv32", board);
     char elf[PATH_MAX + 64];
     if (image_path(&h->def, dir, elf, sizeof elf) != 0)
-        return fail(err, n, "--hil %s: no board image %s/hil.elf (make hil-firmware)", h->target, dir);
+        return fail(err, "--hil %s: no board image %s/hil.elf (make hil-firmware)", h->target, dir);
     const char *tmp = getenv("TMPDIR");
     snprintf(h->dir, sizeof h->dir, "%s/dacpaint-hil-XXXXXX", tmp && *tmp && strlen(tmp) < 64 ? tmp : "/tmp");
     if (!mkdtemp(h->dir)) {
         h->dir[0] = '\0';
-        return fail(err, n, "--hil %s: no temporary folder (%s)", h->target, strerror(errno));
+        return fail(err, "--hil %s: no temporary folder (%s)", h->target, strerror(errno));
     }
     snprintf(h->sock, sizeof h->sock, "%s/uart.sock", h->dir);
     snprintf(h->log, sizeof h->log, "%s/qemu.log", h->dir);
@@ -592,7 +597,7 @@ static int start_qemu(dp_hil_t *h, const char *board, char *err, size_t n)
     argv[a] = NULL;
     h->qemu = fork();
     if (h->qemu < 0)
-        return fail(err, n, "--hil %s: fork: %s", h->target, strerror(errno));
+        return fail(err, "--hil %s: fork: %s", h->target, strerror(errno));
     if (h->qemu == 0) {
 #ifdef __linux__
         (void)prctl(PR_SET_PDEATHSIG, SIGKILL); /* a host killed outright leaves no emulator behind */
@@ -620,25 +625,25 @@ static int start_qemu(dp_hil_t *h, const char *board, char *err, size_t n)
                     if (*c == '\n')
                         *c = ' ';
             }
-            return fail(err, n, "--hil %s: %s exited at start (%s)", h->target, argv[0],
+            return fail(err, "--hil %s: %s exited at start (%s)", h->target, argv[0],
                         WIFEXITED(status) && WEXITSTATUS(status) == 127 ? "not installed" : tail);
         }
         h->fd = connect_unix(h->sock);
         if (h->fd >= 0)
             break;
         if (now_s() - t0 > QEMU_START_S)
-            return fail(err, n, "--hil %s: the emulator did not open its UART within %.0f s", h->target, QEMU_START_S);
+            return fail(err, "--hil %s: the emulator did not open its UART within %.0f s", h->target, QEMU_START_S);
         nanosleep(&(struct timespec){0, 10 * 1000 * 1000}, NULL);
     }
     h->is_socket = 1;
     return 0;
 }
 
-dp_hil_t *dp_hil_open(const dp_hil_def_t *def, char *err, size_t n)
+dp_hil_t *dp_hil_open(const dp_hil_def_t *def, dp_error_t *err)
 {
     dp_hil_t *h = calloc(1, sizeof *h);
     if (!h) {
-        fail(err, n, "out of memory");
+        dp_error_set(err, "out of memory");
         return NULL;
     }
     h->def = *def;
@@ -650,22 +655,22 @@ dp_hil_t *dp_hil_open(const dp_hil_def_t *def, char *err, size_t n)
     dp_link_rx_init(&h->rx);
     int r;
     if (!strncmp(def->target, "qemu:", 5)) {
-        r = start_qemu(h, def->target + 5, err, n);
+        r = start_qemu(h, def->target + 5, err);
     } else {
         struct stat s;
         if (stat(def->target, &s) != 0)
-            r = fail(err, n, "--hil %s: %s", def->target, strerror(errno));
+            r = fail(err, "--hil %s: %s", def->target, strerror(errno));
         else if (S_ISSOCK(s.st_mode)) {
             h->fd = connect_unix(def->target);
             h->is_socket = 1;
-            r = h->fd < 0 ? fail(err, n, "--hil %s: %s", def->target, strerror(errno)) : 0;
+            r = h->fd < 0 ? fail(err, "--hil %s: %s", def->target, strerror(errno)) : 0;
         } else if (S_ISCHR(s.st_mode))
-            r = open_tty(h, err, n);
+            r = open_tty(h, err);
         else
-            r = fail(err, n, "--hil %s: neither qemu:m4|m0|rv32, a serial device nor a socket", def->target);
+            r = fail(err, "--hil %s: neither qemu:m4|m0|rv32, a serial device nor a socket", def->target);
     }
     if (r == 0)
-        r = hello_within(h, h->def.recover, "at the handshake", err, n);
+        r = hello_within(h, h->def.recover, "at the handshake", err);
     if (r != 0) {
         dp_hil_close(h);
         return NULL;
