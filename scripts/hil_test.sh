@@ -56,7 +56,7 @@ qemu-system-arm -M microbit -device loader,file="$XC/m0plus-O2/hil.elf" -nograph
   -serial pty > "$tmp/pty.log" 2>&1 &
 qpid=$!
 pids="$pids $qpid"
-n=0; while ! grep -q 'redirected to /dev/pts/' "$tmp/pty.log" && [ $n -lt 500 ]; do sleep 0.02; n=$((n + 1)); done
+n=0; while ! grep -qs 'redirected to /dev/pts/' "$tmp/pty.log" && [ $n -lt 500 ]; do sleep 0.02; n=$((n + 1)); done
 pts=$(sed -n 's|.*redirected to \(/dev/pts/[0-9]*\).*|\1|p' "$tmp/pty.log")
 start=$(date +%s)
 if [ -n "$pts" ] && timeout -k 5 60 $SIM --hil "$pts" --baud 115200 --config configs/default.yaml --runs 1 \
