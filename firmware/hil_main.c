@@ -39,7 +39,7 @@ typedef struct {
     int32_t cr_ring[MAX_DELAY];
     uint8_t image[MAX_IMAGE]; /* the learned state, loaded before a run and saved after it */
     uint16_t image_total, image_got, save_len;
-    uint8_t configured, running, held, adaptive;
+    uint8_t configured, running, held;
     uint16_t last_seq, holds;
     uint32_t config_hash;
     dp_link_command_t last_cmd; /* resent, unchanged, when the host repeats a sequence number */
@@ -138,7 +138,6 @@ static void on_config(const dp_link_frame_t *f)
         error(f, DP_LINK_ERR_CONFIG, st);
         return;
     }
-    board.adaptive = adaptive;
     board.config_hash = dp_link_config_hash(&cc, &rc, adaptive, image_bytes);
     board.image_total = image_bytes;
     board.image_got = 0;

@@ -24,6 +24,11 @@
 #define PIN_TX 24u
 #define PIN_RX 25u
 
+/* The BAUDRATE register takes a code per rate (reference manual's table), not a divider: 115200 only here. */
+#if DP_HIL_BAUD != 115200
+#error "hil_nrf51.c: add the BAUDRATE code of DP_HIL_BAUD"
+#endif
+
 const uint8_t dp_hil_target = DP_LINK_T_M0;
 const uint32_t dp_hil_ticks_per_ms = 16000u; /* 16 MHz HFCLK */
 

@@ -23,7 +23,7 @@ HIL_BAUD ?= 115200
 HIL_LINK_SRCS := $(wildcard src/link/*.c)
 
 define HIL_RULES
-$(XC)/$(1)-$(2)/obj/firmware/hil_main.o: XC_CFLAGS_FW += -DDP_CORE_ID=$(DP_CORE_ID) -DDP_HIL_BAUD=$(HIL_BAUD) $(HIL_DEFS_$(1))
+$(XC)/$(1)-$(2)/obj/firmware/hil_main.o: XC_CFLAGS_FW += -DDP_CORE_ID=$(DP_CORE_ID) $(HIL_DEFS_$(1))
 $(XC)/$(1)-$(2)/obj/firmware/hil_main.o: $(DP_CORE_ID_FILES)
 $(XC)/$(1)-$(2)/obj/firmware/hil_cmsdk.o $(XC)/$(1)-$(2)/obj/firmware/hil_nrf51.o: XC_CFLAGS_FW += -DDP_HIL_BAUD=$(HIL_BAUD)
 $(XC)/$(1)-$(2)/hil.elf: $$(call xc_objs,$(1),$(2),firmware/hil_main.c $$(HIL_BOARD_$(1)) $$(HIL_LINK_SRCS)) \
