@@ -6,6 +6,7 @@
 #include "cereb_bases.h"
 #include "image_bytes.h"
 #include "dacpaint/assert.h"
+#include "dacpaint/crc32.h"
 
 #define SAVE_MAGIC0 'D'
 #define SAVE_MAGIC1 'P'
@@ -134,7 +135,7 @@ size_t dp_cereb_save(const dp_cereb_t *c, uint8_t *buf, size_t cap)
     put_u32(&w, c->stats.cr_low);
     put_u32(&w, c->stats.cr_high);
     put_u32(&w, c->stats.us_clamp);
-    put_u32(&w, dp_image_crc32(buf, size - 4u));
+    put_u32(&w, dp_crc32(buf, size - 4u));
     return size;
 }
 
@@ -165,7 +166,7 @@ dp_status_t dp_cereb_load(dp_cereb_t *c, const uint8_t *buf, size_t len)
     if (len != dp_cereb_save_size(c))
         return DP_E_FORMAT;
     reader_t crc_r = {buf + len - 4u};
-    if (get_u32(&crc_r) != dp_image_crc32(buf, len - 4u))
+    if (get_u32(&crc_r) != dp_crc32(buf, len - 4u))
         return DP_E_FORMAT;
     if ((D > 0 && ring_pos >= D) || (D == 0 && ring_pos != 0))
         return DP_E_FORMAT;

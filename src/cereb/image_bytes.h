@@ -1,21 +1,9 @@
-/* Private to the core: little-endian byte helpers and CRC-32 of the saved images (cereb_save.c, context_save.c). */
+/* Private to the core: little-endian byte helpers of the saved images (cereb_save.c, context_save.c); their CRC is crc32.h's. */
 #ifndef DACPAINT_IMAGE_BYTES_H
 #define DACPAINT_IMAGE_BYTES_H
 
 #include <stddef.h>
 #include <stdint.h>
-
-/* Bitwise CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320): no table, so no RAM and little flash. */
-static inline uint32_t dp_image_crc32(const uint8_t *p, size_t n)
-{
-    uint32_t crc = 0xFFFFFFFFu;
-    for (size_t i = 0; i < n; ++i) {
-        crc ^= p[i];
-        for (unsigned b = 0; b < 8; ++b)
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return ~crc;
-}
 
 /* The low 16 bits of v at p, least significant byte first; returns the byte after them. */
 static inline uint8_t *dp_le_put_u16(uint8_t *p, uint32_t v)

@@ -5,6 +5,7 @@
 
 #include "../cereb/image_bytes.h"
 #include "dacpaint/assert.h"
+#include "dacpaint/crc32.h"
 
 #define SAVE_VERSION 1u
 /* After the header: config (absence_iterations, n_basis, w_max), state (quiet, 4 flags), stats (4), LTM, onset, CRC. */
@@ -43,7 +44,7 @@ size_t dp_context_save(const dp_context_t *x, uint8_t *buf, size_t cap)
         p = dp_le_put_u32(p, (uint32_t)x->mem.w[b]);
     for (uint32_t b = 0; b < x->n_basis; ++b)
         p = dp_le_put_u32(p, (uint32_t)x->mem.onset[b]);
-    p = dp_le_put_u32(p, dp_image_crc32(buf, (size_t)(p - buf)));
+    p = dp_le_put_u32(p, dp_crc32(buf, (size_t)(p - buf)));
     DP_ASSERT((size_t)(p - buf) == n);
     return n;
 }
@@ -58,7 +59,7 @@ dp_status_t dp_context_check(const dp_context_t *x, const uint8_t *buf, size_t l
     const size_t n = dp_context_save_size(x);
     if (dp_le_get_u32(buf + 8) != len || len < FIXED_BYTES)
         return DP_E_FORMAT;
-    if (dp_image_crc32(buf, len - 4u) != dp_le_get_u32(buf + len - 4u))
+    if (dp_crc32(buf, len - 4u) != dp_le_get_u32(buf + len - 4u))
         return DP_E_FORMAT;
     const uint8_t *p = buf + DP_CONTEXT_SAVE_HEADER_BYTES;
     if (dp_le_get_u32(p) != x->cfg.absence_iterations || dp_le_get_u32(p + 4) != x->n_basis || dp_le_get_s32(p + 8) != x->w_max_q28 ||
