@@ -56,8 +56,9 @@ hil-forbid: $(HIL_LINK_XOBJS)
 # The HIL tests (scripts/hil_test.sh): each board against the host run, then each fault through the proxy.
 .PHONY: test-hil
 test-hil: $(foreach t,$(HIL_TARGETS),$(XC)/$(t)-O2/hil.elf) $(XC)/tools/hil_proxy $(BUILD)/bin/paint_sim hil-forbid
-	$(Q)BUILD=$(BUILD) XC=$(XC) sh scripts/hil_test.sh
+	$(Q)BUILD=$(BUILD) XC=$(XC) sh scripts/test_suite.sh run $(DP_TEST_LOGS)/scripts hil sh scripts/hil_test.sh
 test-all: test-hil
+SCRIPT_CHECKS += hil
 
 # The real-time table of docs/embedded.md (not part of make test: a few minutes under -icount).
 .PHONY: hil-rt

@@ -20,9 +20,9 @@ cleanup() {
 }
 trap cleanup EXIT
 trap 'exit 1' INT TERM
-fails=0
-pass() { echo "  ok    $1"; }
-bad() { echo "  FAIL  $1"; fails=$((fails + 1)); }
+fails=0 checks=0
+pass() { echo "  ok    $1"; checks=$((checks + 1)); }
+bad() { echo "  FAIL  $1"; fails=$((fails + 1)); checks=$((checks + 1)); }
 
 # Every file of the host run REF, the same in DIR: same_files DIR [REF].
 same_files() {
@@ -99,11 +99,13 @@ fault() {
     [ -z "$(ls "$d/out" 2>/dev/null)" ] || { echo "    files left: $(ls "$d/out")"; ok=0; }
   fi
   cat "$d/sim.err" "$d/proxy.log" > "$d/all.log"
+  seen=""
   for pattern in "$@"; do
-    grep -q -- "$pattern" "$d/all.log" || { echo "    no '$pattern' in what paint_sim and the proxy said"; ok=0; }
+    m=$(grep -o -- "$pattern[^,;)]*" "$d/all.log" | head -1)
+    if [ -n "$m" ]; then seen="$seen${seen:+; }${m# }"; else echo "    no '$pattern' in what paint_sim and the proxy said"; ok=0; fi
   done
   if [ $ok -eq 1 ]; then
-    pass "$name ($spec): $expect; $* [$took s]"
+    pass "$name ($spec): $expect; $seen [$took s]"
   else
     sed 's/^/    /' "$d/all.log"; bad "$name ($spec)"
   fi
@@ -120,6 +122,8 @@ fault blackhole blackhole:100 error "the board is silent (no reply for"
 fault cut cut:100 error "the link closed at iteration"
 
 [ -z "$(pgrep -f "$tmp" 2>/dev/null)" ] || bad "an emulator or proxy outlived its test"
+# The CUnit-style row make test's closing line counts (scripts/test_suite.sh).
+echo "               tests  $checks  $checks  $((checks - fails))  $fails  0"
 if [ $fails -ne 0 ]; then
   echo "hil_test: $fails failed"
   exit 1
