@@ -9,9 +9,9 @@ void dp_f32_cereb_init(dp_f32_cereb_t *c, const dp_cereb_config_t *cfg)
     c->n = cfg->n_replicas;
     c->delay = cfg->delay;
     for (unsigned j = 0; j < c->n; ++j) {
-        c->c_rise[j] = (float)cfg->c_rise_u16[j] / 65536.0f;
+        c->c_rise[j] = (float)cfg->c_rise_q31[j] / 2147483648.0f;
         c->a_rise[j] = 1.0f - c->c_rise[j];
-        c->c_decay[j] = (float)cfg->c_decay_u16[j] / 65536.0f;
+        c->c_decay[j] = (float)cfg->c_decay_q31[j] / 2147483648.0f;
         c->a_decay[j] = 1.0f - c->c_decay[j];
     }
     c->eta = (float)cfg->eta_q31 / 2147483648.0f;

@@ -41,7 +41,7 @@ static uint32_t pick(uint32_t *rng, uint32_t limit)
 
 int main(void)
 {
-    /* w_max from 1 LSB to INT32_MAX - 1 (the largest dp_cereb_init takes), gains over all of 1..65535. */
+    /* w_max from 1 LSB to INT32_MAX - 1 (the largest dp_cereb_init takes), gains over all of 1..INT32_MAX. */
     static const int32_t w_maxes[] = {1, 2684355, 1 << 28, INT32_MAX - (1 << 27) - 1, 2144799293, INT32_MAX - 1};
     static const int32_t gains[] = {0, 1, -1, 1 << 30, -(1 << 30), 2093796557, -2093796557, INT32_MAX, INT32_MIN};
     uint32_t rng = 0x2545F491u, mismatches = 0, saturations = 0;
@@ -49,8 +49,8 @@ int main(void)
         dp_cereb_config_t cfg = dp_golden_cereb_config;
         cfg.n_replicas = (uint8_t)(1u + pick(&rng, DP_CEREB_MAX_REPLICAS));
         for (unsigned j = 0; j < cfg.n_replicas; ++j) {
-            cfg.c_rise_u16[j] = (uint16_t)(1u + pick(&rng, 65535u));
-            cfg.c_decay_u16[j] = (uint16_t)(1u + pick(&rng, 65535u));
+            cfg.c_rise_q31[j] = (int32_t)(1u + pick(&rng, (uint32_t)INT32_MAX));
+            cfg.c_decay_q31[j] = (int32_t)(1u + pick(&rng, (uint32_t)INT32_MAX));
         }
         cfg.w_max_q28 = w_maxes[xorshift32(&rng) % (sizeof w_maxes / sizeof w_maxes[0])];
         if (dp_cereb_init(&cereb, &cfg, dp_cereb_storage_mem(&storage)) != DP_OK)

@@ -204,7 +204,7 @@ static void test_basis_closed_form(void)
             dp_cereb_out_t out;
             dp_cereb_step(&b.c, cs, 0, &out);
             for (int j = 0; j < 3; ++j) {
-                double a = 1.0 - b.c.cfg.c_rise_u16[j] / 65536.0, bb = 1.0 - b.c.cfg.c_decay_u16[j] / 65536.0;
+                double a = 1.0 - ldexp(b.c.cfg.c_rise_q31[j], -31), bb = 1.0 - ldexp(b.c.cfg.c_decay_q31[j], -31);
                 double ae = exp(-cfg.period / cfg.tau_rise[j]), be = exp(-cfg.period / cfg.tau_decay[j]);
                 double ref, ref_exact;
                 if (impulse) {
@@ -417,7 +417,7 @@ static void test_init_rejects(void)
     fc.delay = DP_CEREB_MAX_DELAY + 1;
     CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_RANGE);
     fc = b.c.cfg;
-    fc.c_decay_u16[3] = 0;
+    fc.c_decay_q31[3] = 0;
     CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_RANGE);
     fc = b.c.cfg;
     fc.k_noi_q30 = DP_CEREB_K_NOI_MAX_Q30 + 1;
@@ -439,7 +439,7 @@ static void test_init_rejects(void)
     CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_E_RANGE);
     CU_ASSERT_PTR_NOT_NULL(why);
     dp_config_default(&cfg);
-    cfg.tau_rise[0] = 1e-6; /* gain rounds to 2^16 */
+    cfg.tau_rise[0] = 1e-6; /* gain rounds to 2^31 */
     CU_ASSERT_EQUAL(dp_coeffs_cereb(&cfg, &out, &why), DP_E_RANGE);
     /* k_noi: up to 1.95 (partial avoidance above 1), not beyond. */
     dp_config_default(&cfg);
@@ -491,11 +491,13 @@ static void test_save_load(void)
         memcpy(bad, img, m);
         bad[m / 2] ^= 0x40;
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_FORMAT);
-        /* Another version, and version 1 (Q30 second stages): refused as such, whatever the rest holds. */
+        /* Another version, version 1 (Q30 second stages) and 2 (U16 gains): refused as such, whatever the rest holds. */
         memcpy(bad, img, m);
-        bad[4] = 3;
+        bad[4] = 4;
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_VERSION);
         bad[4] = 1;
+        CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_VERSION);
+        bad[4] = 2;
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_VERSION);
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, img, m - 1), DP_E_FORMAT);
         bad[0] = 'X';
@@ -524,9 +526,9 @@ static void test_save_layout(void)
         dp_cereb_step(&a.c, (uint8_t)(k % 7), 0, &o);
     static uint8_t img[4096];
     size_t n = dp_cereb_save(&a.c, img, sizeof img);
-    CU_ASSERT_EQUAL(n, 16u + 20u + 40u + 12u + 1000u + 75u + 16u + 4u);
+    CU_ASSERT_EQUAL(n, 16u + 20u + 80u + 12u + 1000u + 75u + 16u + 4u);
     CU_ASSERT(memcmp(img, "DPCB", 4) == 0);
-    CU_ASSERT_EQUAL(img[4] | img[5] << 8, 2);
+    CU_ASSERT_EQUAL(img[4] | img[5] << 8, 3);
     CU_ASSERT_EQUAL(img[6], 10);
     CU_ASSERT_EQUAL(img[8] | img[9] << 8, 15);
     CU_ASSERT_EQUAL(img[10] | img[11] << 8, 300 % 15);

@@ -98,14 +98,15 @@ static void test_dsp_products(void)
                           INT32_MIN + 1,
                           0x7FFFFFFE,
                           -0x7FFFFFFE};
-    const int32_t cs[] = {0, 1, 2, 0x7FFF, 0x8000, 0xFFFE, 0xFFFF}; /* U16 gains, as b = 2^15 c */
-    const int32_t bs[] = {0, 1, 2, 0xFFFF, 0x10000, 0x10001, (1 << 29) - 1, 1 << 29, (1 << 30) - 1};
+    /* Q31 gains (the stages) and the update's b, both anywhere in [0, 2^31). */
+    const int32_t cs[] = {0, 1, 2, 0x7FFF, 0x8000, 0xFFFF, 0x10000, 0x10001, 0x3FFF8000, 1 << 30, 0x7FFFFFFE, 0x7FFFFFFF};
+    const int32_t bs[] = {0, 1, 2, 0xFFFF, 0x10000, 0x10001, (1 << 29) - 1, 1 << 29, (1 << 30) - 1, 0x7FFFFFFF};
     for (unsigned i = 0; i < sizeof as / sizeof as[0]; ++i) {
         for (unsigned j = 0; j < sizeof cs / sizeof cs[0]; ++j) {
-            int32_t ref = (int32_t)floor128((__int128)as[i] * (cs[j] << 15), 32);
-            CU_ASSERT_EQUAL(dp_smmul_s32_wide(as[i], cs[j] << 15), ref);
-            CU_ASSERT_EQUAL(dp_smmul_s32_split(as[i], cs[j] << 15), ref);
-            CU_ASSERT_EQUAL(dp_smmul_s32(as[i], cs[j] << 15), ref);
+            int32_t ref = (int32_t)floor128((__int128)as[i] * cs[j], 32);
+            CU_ASSERT_EQUAL(dp_smmul_s32_wide(as[i], cs[j]), ref);
+            CU_ASSERT_EQUAL(dp_smmul_s32_split(as[i], cs[j]), ref);
+            CU_ASSERT_EQUAL(dp_smmul_s32(as[i], cs[j]), ref);
         }
         for (unsigned j = 0; j < sizeof bs / sizeof bs[0]; ++j) {
             int32_t ref = (int32_t)floor128((__int128)as[i] * bs[j] + ((__int128)1 << 31), 32);
@@ -125,8 +126,8 @@ static void test_dsp_products(void)
     uint64_t st = 2;
     for (int n = 0; n < 500000; ++n) {
         int32_t a = (int32_t)(uint32_t)(lcg(&st) >> 32);
-        int32_t c = (int32_t)(lcg(&st) >> 48) << 15;
-        int32_t b = (int32_t)(lcg(&st) >> 34); /* [0, 2^30) */
+        int32_t c = (int32_t)(lcg(&st) >> 33); /* [0, 2^31) */
+        int32_t b = (int32_t)(lcg(&st) >> 33);
         int32_t r1 = (int32_t)floor128((__int128)a * c, 32);
         int32_t r2 = (int32_t)floor128((__int128)a * b + ((__int128)1 << 31), 32);
         CU_ASSERT_EQUAL_FATAL(dp_smmul_s32_wide(a, c), r1);
@@ -177,13 +178,14 @@ static void test_boundary(void)
     CU_ASSERT_EQUAL(dp_q30_from_double_sat(1e300), INT32_MAX);
     CU_ASSERT_EQUAL(dp_q30_from_double_sat(-1e300), INT32_MIN);
     CU_ASSERT_EQUAL(dp_q24_from_double_sat(-INFINITY), INT32_MIN);
-    uint16_t g = 0;
-    CU_ASSERT_EQUAL(dp_u16_gain_from_tau(0.02, 1.0, &g), DP_OK);
-    CU_ASSERT_EQUAL(g, 1298);
-    CU_ASSERT_EQUAL(dp_u16_gain_from_tau(0.02, 1e-5, &g), DP_E_RANGE); /* rounds to 2^16 */
-    CU_ASSERT_EQUAL(dp_u16_gain_from_tau(0.02, 1e6, &g), DP_E_RANGE);  /* rounds to 0 */
-    CU_ASSERT_EQUAL(dp_u16_gain_from_tau(NAN, 1.0, &g), DP_E_NOTFINITE);
-    CU_ASSERT_EQUAL(dp_u16_gain_from_tau(0.02, -1.0, &g), DP_E_RANGE);
+    int32_t g = 0;
+    CU_ASSERT_EQUAL(dp_q31_gain_from_tau(0.02, 1.0, &g), DP_OK);
+    CU_ASSERT_EQUAL(g, 42523025); /* round(2^31 (1 - exp(-0.02))) */
+    CU_ASSERT(fabs(ldexp(g, -31) / -expm1(-0.02) - 1.0) < 2e-8);
+    CU_ASSERT_EQUAL(dp_q31_gain_from_tau(0.02, 1e-5, &g), DP_E_RANGE); /* rounds to 2^31 */
+    CU_ASSERT_EQUAL(dp_q31_gain_from_tau(0.02, 1e11, &g), DP_E_RANGE); /* rounds to 0 */
+    CU_ASSERT_EQUAL(dp_q31_gain_from_tau(NAN, 1.0, &g), DP_E_NOTFINITE);
+    CU_ASSERT_EQUAL(dp_q31_gain_from_tau(0.02, -1.0, &g), DP_E_RANGE);
 }
 
 int main(void)

@@ -61,10 +61,10 @@ OUTSIDE(outside_core_code, static int outside_core(FILE *out) {
     cc.n_replicas = 2;
     for (int i = 0; i < DP_CEREB_N_CS; ++i)
         cc.threshold_q24[i] = (i + 1) * (DP_Q24_ONE / 200);
-    cc.c_rise_u16[0] = 20000;
-    cc.c_decay_u16[0] = 5000;
-    cc.c_rise_u16[1] = 8000;
-    cc.c_decay_u16[1] = 1500;
+    cc.c_rise_q31[0] = 20000 << 15;
+    cc.c_decay_q31[0] = 5000 << 15;
+    cc.c_rise_q31[1] = 8000 << 15;
+    cc.c_decay_q31[1] = 1500 << 15;
     cc.delay = 5;
     cc.eta_q31 = 1 << 24;
     cc.k_noi_q30 = DP_Q30_ONE / 4;

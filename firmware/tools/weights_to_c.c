@@ -42,14 +42,14 @@ static const char *check_image(const uint8_t *b, size_t len, dp_cereb_config_t *
     cfg->n_replicas = b[6];
     cfg->delay = (uint16_t)le16(b + 8);
     size_t off = DP_CEREB_SAVE_HEADER_BYTES;
-    size_t cfg_end = off + 4u * DP_CEREB_N_CS + 4u * cfg->n_replicas + 12u;
+    size_t cfg_end = off + 4u * DP_CEREB_N_CS + 8u * cfg->n_replicas + 12u;
     if (cfg->n_replicas < 1 || cfg->n_replicas > DP_CEREB_MAX_REPLICAS || len < cfg_end)
         return "replica count out of range or image truncated";
     for (unsigned i = 0; i < DP_CEREB_N_CS; ++i, off += 4)
         cfg->threshold_q24[i] = le_s32(b + off);
-    for (unsigned j = 0; j < cfg->n_replicas; ++j, off += 4) {
-        cfg->c_rise_u16[j] = (uint16_t)le16(b + off);
-        cfg->c_decay_u16[j] = (uint16_t)le16(b + off + 2);
+    for (unsigned j = 0; j < cfg->n_replicas; ++j, off += 8) {
+        cfg->c_rise_q31[j] = le_s32(b + off);
+        cfg->c_decay_q31[j] = le_s32(b + off + 4);
     }
     cfg->eta_q31 = le_s32(b + off);
     cfg->k_noi_q30 = le_s32(b + off + 4);
@@ -123,11 +123,11 @@ static void write_config(FILE *out, const char *name, const dp_cereb_config_t *c
     write_list(out, "threshold_q24", v, DP_CEREB_N_CS);
     fprintf(out, "    .n_replicas = %u,\n", (unsigned)cfg->n_replicas);
     for (unsigned j = 0; j < cfg->n_replicas; ++j)
-        v[j] = cfg->c_rise_u16[j];
-    write_list(out, "c_rise_u16", v, cfg->n_replicas);
+        v[j] = cfg->c_rise_q31[j];
+    write_list(out, "c_rise_q31", v, cfg->n_replicas);
     for (unsigned j = 0; j < cfg->n_replicas; ++j)
-        v[j] = cfg->c_decay_u16[j];
-    write_list(out, "c_decay_u16", v, cfg->n_replicas);
+        v[j] = cfg->c_decay_q31[j];
+    write_list(out, "c_decay_q31", v, cfg->n_replicas);
     fprintf(out, "    .delay = %u,\n    .eta_q31 = %ld,\n    .k_noi_q30 = %ld,\n    .w_max_q28 = %ld,\n};\n\n",
             (unsigned)cfg->delay, (long)cfg->eta_q31, (long)cfg->k_noi_q30, (long)cfg->w_max_q28);
 }

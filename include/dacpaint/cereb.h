@@ -25,8 +25,8 @@
 typedef struct {
     int32_t threshold_q24[DP_CEREB_N_CS];        /* θ_i, m, Q24; each >= 0 */
     uint8_t n_replicas;                          /* n, 1..DP_CEREB_MAX_REPLICAS */
-    uint16_t c_rise_u16[DP_CEREB_MAX_REPLICAS];  /* 1 - a_j = 1 - exp(-Ts/τr_j), U16, 1..65535 */
-    uint16_t c_decay_u16[DP_CEREB_MAX_REPLICAS]; /* 1 - b_j = 1 - exp(-Ts/τd_j), U16, 1..65535 */
+    int32_t c_rise_q31[DP_CEREB_MAX_REPLICAS];   /* 1 - a_j = 1 - exp(-Ts/τr_j), Q31, 1..INT32_MAX */
+    int32_t c_decay_q31[DP_CEREB_MAX_REPLICAS];  /* 1 - b_j = 1 - exp(-Ts/τd_j), Q31, 1..INT32_MAX */
     uint16_t delay;                              /* D = round(δ/Ts), 0..DP_CEREB_MAX_DELAY */
     int32_t eta_q31;                             /* η, Q31, 0..2^30 (η <= 0.5) */
     int32_t k_noi_q30;                           /* k_noi, Q30, 0..DP_CEREB_K_NOI_MAX_Q30 (1.95) */
@@ -81,8 +81,8 @@ typedef struct {
 typedef struct {
     dp_cereb_config_t cfg;
     /*
-     * Per replica, the rise and decay gains as the stages' multiplier: c_u16 2^15 (Q31, 15 low bits 0);
-     * row n_replicas is 0, which no gain is: it ends the tuned loop's walk over the replicas.
+     * Per replica, the rise and decay gains (the config's Q31 values) side by side, as the tuned loop walks
+     * them; row n_replicas is 0, which no gain is: it ends the tuned loop's walk over the replicas.
      */
     int32_t gain_q31[DP_CEREB_MAX_REPLICAS + 1][2];
     dp_cereb_mem_t mem;
@@ -114,16 +114,16 @@ uint8_t dp_cereb_cs_from_distance(const dp_cereb_config_t *cfg, int32_t d_q24);
 void dp_cereb_step(dp_cereb_t *c, uint8_t cs, int32_t us_q30, dp_cereb_out_t *out);
 
 /*
- * Learned state as bytes: version 2, little-endian, independent of the host
+ * Learned state as bytes: version 3, little-endian, independent of the host
  * (docs/model.md, "Saved state"). Holds the fixed-point config (a load into
  * another config is refused), k, the weights, the filter states and the
  * history, and a CRC-32: a loaded controller continues exactly. An image of
- * version 1 (the formats before the Q15 gains and the Q29 second stage) is
- * refused with DP_E_VERSION: its states and gains cannot be converted
- * without changing what the controller does next (docs/model.md).
+ * version 1 (Q30 second stages) or 2 (U16 gains, issue #22) is refused with
+ * DP_E_VERSION: its states and gains cannot be converted without changing
+ * what the controller does next (docs/model.md).
  */
 #define DP_CEREB_SAVE_HEADER_BYTES 16u
-#define DP_CEREB_SAVE_VERSION 2u
+#define DP_CEREB_SAVE_VERSION 3u
 /* The version field of a saved image (for an error message), 0 when buf does not start like one. */
 unsigned dp_cereb_image_version(const uint8_t *buf, size_t len);
 size_t dp_cereb_save_size(const dp_cereb_t *c);

@@ -18,8 +18,8 @@ dp_status_t dp_q30_from_double(double v, int32_t *out);
 dp_status_t dp_q24_from_double(double v, int32_t *out);
 dp_status_t dp_q28_from_double(double v, int32_t *out);
 dp_status_t dp_q31_from_double(double v, int32_t *out);
-/* A filter gain 1 - exp(-Ts/tau) as U16; DP_E_RANGE when it rounds to 0 or to 2^16. */
-dp_status_t dp_u16_gain_from_tau(double period, double tau, uint16_t *out);
+/* A filter gain 1 - exp(-Ts/tau) in Q31; DP_E_RANGE when it rounds to 0 or to 2^31 (1). */
+dp_status_t dp_q31_gain_from_tau(double period, double tau, int32_t *out);
 
 /* Clamping conversions for measured signals (US, distances): NaN gives 0, values clamp to the format. */
 int32_t dp_q30_from_double_sat(double v);

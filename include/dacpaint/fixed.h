@@ -10,7 +10,7 @@
  *   _q28  int32_t, value = raw / 2^28, range [-8, 8), LSB 3.7e-9. Weights.
  *   _q31  int32_t, value = raw / 2^31, range [-1, 1), LSB 4.7e-10. Learning gains (eta, eta*e).
  *   _q29  int32_t, value = raw / 2^29, range [-4, 4), LSB 1.9e-9. The bases' second filter stage.
- *   _u16  uint16_t coefficient, value = raw / 2^16, range [0, 1). Filter gains (1 - a).
+ *   The filter gains (1 - a) are Q31 too (issue #22: U16 gains were the model's largest error).
  *   _q24  int32_t length, value = raw / 2^24 m, range [-128, 128) m, LSB 0.06 um. Positions, distances.
  *
  * Rounding: every helper that drops bits says whether it truncates (floor) or
@@ -112,15 +112,25 @@ static inline int32_t dp_smmul_s32_wide(int32_t a, int32_t b)
 }
 
 /*
- * The split form for b = 2^15 c with 0 <= c < 2^16 (a U16 filter gain): floor(a b / 2^32) = floor(a c /
- * 2^17); with a = 2^16 ah + al, a c = 2^16 ah c + al c, so it is floor((ah c + floor(al c / 2^16)) / 2),
- * where |ah c| < 2^31 - 2^16 and al c < 2^32: no 32-bit overflow.
+ * floor((a b + r) / 2^32) from four 16 x 16 products, for 0 <= b < 2^31 and r 0 or 2^31 (the split forms
+ * below). With a = 2^16 ah + al, b = 2^16 bh + bl: a b + r = 2^32 ah bh + 2^16 (ah bl + al bh + floor(al bl /
+ * 2^16) + r / 2^16) + (al bl mod 2^16), so the result is ah bh + floor(M / 2^16) with M = S + U, S = ah bl
+ * (|S| < 2^31) and U = al bh + floor(al bl / 2^16) + r / 2^16 (0 <= U < 2^31 + 2^16): floor(M / 2^16) =
+ * floor(S / 2^16) + floor((U + S mod 2^16) / 2^16), where U + S mod 2^16 < 2^31 + 2^17 fits a uint32.
  */
+static inline int32_t dp_mulhi_s32_split(int32_t a, int32_t b, uint32_t r_shr16)
+{
+    const int32_t ah = dp_floor16_s32(a), bh = (int32_t)((uint32_t)b >> 16);
+    const uint32_t al = (uint32_t)a & 0xFFFFu, bl = (uint32_t)b & 0xFFFFu;
+    const int32_t s = ah * (int32_t)bl;
+    const uint32_t u = al * (uint32_t)bh + ((al * bl) >> 16) + r_shr16 + ((uint32_t)s & 0xFFFFu);
+    return ah * bh + dp_floor16_s32(s) + (int32_t)(u >> 16);
+}
+
+/* The split form of floor(a b / 2^32) for 0 <= b < 2^31 (a Q31 filter gain). */
 static inline int32_t dp_smmul_s32_split(int32_t a, int32_t b)
 {
-    const int32_t c = (int32_t)((uint32_t)b >> 15);
-    const int32_t m = dp_floor16_s32(a) * c + (int32_t)((((uint32_t)a & 0xFFFFu) * (uint32_t)c) >> 16);
-    return (m - (int32_t)((uint32_t)m & 1u)) / 2;
+    return dp_mulhi_s32_split(a, b, 0u);
 }
 
 static inline int32_t dp_smmulr_s32_wide(int32_t a, int32_t b)
@@ -129,28 +139,19 @@ static inline int32_t dp_smmulr_s32_wide(int32_t a, int32_t b)
     return (int32_t)((x - (x & 0xFFFFFFFF)) / ((int64_t)1 << 32));
 }
 
-/*
- * The split form for 0 <= b < 2^30 (the bases' p values), a = 2^16 ah + al, b = 2^16 bh + bl:
- * a b + 2^31 = 2^32 ah bh + 2^16 (ah bl + al bh + floor(al bl / 2^16) + 2^15) + (al bl mod 2^16), so the
- * result is ah bh + floor(M / 2^16) with M = S + U, S = ah bl (|S| < 2^31) and U = al bh + floor(al bl /
- * 2^16) + 2^15 (0 <= U < 2^30 + 2^17): floor(M / 2^16) = floor(S / 2^16) + floor((U + S mod 2^16) / 2^16).
- */
+/* The split form of floor(a b / 2^32 + 1/2) for 0 <= b < 2^31 (the bases' p values are below 2^30). */
 static inline int32_t dp_smmulr_s32_split(int32_t a, int32_t b)
 {
-    const int32_t ah = dp_floor16_s32(a), bh = (int32_t)((uint32_t)b >> 16);
-    const uint32_t al = (uint32_t)a & 0xFFFFu, bl = (uint32_t)b & 0xFFFFu;
-    const int32_t s = ah * (int32_t)bl;
-    const uint32_t u = al * (uint32_t)bh + ((al * bl) >> 16) + 0x8000u + ((uint32_t)s & 0xFFFFu);
-    return ah * bh + dp_floor16_s32(s) + (int32_t)(u >> 16);
+    return dp_mulhi_s32_split(a, b, 0x8000u);
 }
 
-/* Exact for every a; the split form needs b = 2^15 c, 0 <= c < 2^16. */
+/* Exact for every a; the split form needs 0 <= b < 2^31. */
 static inline int32_t dp_smmul_s32(int32_t a, int32_t b)
 {
     return DP_MUL64_IS_CALL ? dp_smmul_s32_split(a, b) : dp_smmul_s32_wide(a, b);
 }
 
-/* Exact for every a; the split form needs 0 <= b < 2^30. */
+/* Exact for every a; the split form needs 0 <= b < 2^31. */
 static inline int32_t dp_smmulr_s32(int32_t a, int32_t b)
 {
     return DP_MUL64_IS_CALL ? dp_smmulr_s32_split(a, b) : dp_smmulr_s32_wide(a, b);

@@ -23,7 +23,7 @@ dp_status_t dp_cereb_init(dp_cereb_t *c, const dp_cereb_config_t *cfg, dp_cereb_
         if (cfg->threshold_q24[i] < 0)
             return DP_E_RANGE;
     for (unsigned j = 0; j < cfg->n_replicas; ++j)
-        if (cfg->c_rise_u16[j] == 0 || cfg->c_decay_u16[j] == 0)
+        if (cfg->c_rise_q31[j] < 1 || cfg->c_decay_q31[j] < 1)
             return DP_E_RANGE;
     size_t n_basis = (size_t)DP_CEREB_N_CS * cfg->n_replicas;
     if (mem.basis == NULL || mem.n_basis < n_basis)
@@ -36,8 +36,8 @@ dp_status_t dp_cereb_init(dp_cereb_t *c, const dp_cereb_config_t *cfg, dp_cereb_
     c->mem = mem;
     c->learning = 1;
     for (unsigned j = 0; j < cfg->n_replicas; ++j) {
-        c->gain_q31[j][0] = (int32_t)cfg->c_rise_u16[j] << 15;
-        c->gain_q31[j][1] = (int32_t)cfg->c_decay_u16[j] << 15;
+        c->gain_q31[j][0] = cfg->c_rise_q31[j];
+        c->gain_q31[j][1] = cfg->c_decay_q31[j];
     }
     dp_cereb_reset(c, 0);
     return DP_OK;
@@ -88,18 +88,18 @@ static int32_t learning_gain_q31(int32_t eta_q31, int32_t e_q30)
     return mul_round_q30(eta_q31, e_q30);
 }
 
-/* CR = clamp(Σ w q, 0, 1) from the Q44 sum, rounded half up to Q30; the clamp is the model's, counted apart. */
-static int32_t cr_from_acc_q44(int64_t acc, dp_cereb_stats_t *st)
+/* CR = clamp(Σ w q, 0, 1) from the Q52 sum, rounded half up to Q30; the clamp is the model's, counted apart. */
+static int32_t cr_from_acc_q52(int64_t acc, dp_cereb_stats_t *st)
 {
     if (acc <= 0) {
         st->cr_low += acc < 0;
         return 0;
     }
-    if (acc >= ((int64_t)1 << 44)) {
-        st->cr_high += acc > ((int64_t)1 << 44);
+    if (acc >= ((int64_t)1 << 52)) {
+        st->cr_high += acc > ((int64_t)1 << 52);
         return DP_Q30_ONE;
     }
-    int64_t cr = dp_asr_round_s64(acc, 14);
+    int64_t cr = dp_asr_round_s64(acc, 22);
     return cr > DP_Q30_ONE ? DP_Q30_ONE : (int32_t)cr;
 }
 
@@ -146,7 +146,7 @@ void dp_cereb_step(dp_cereb_t *c, uint8_t cs, int32_t us_q30, dp_cereb_out_t *ou
     const int learn = c->learning != 0;
     int32_t e_q30 = error_q30(us_q30, cfg->k_noi_q30, cr_delayed);
     const int32_t g_fused = learn && D > 0 ? learning_gain_q31(cfg->eta_q31, e_q30) : 0;
-    const int32_t cr = cr_from_acc_q44(dp_cereb_bases_step(c, cs, cs_delayed, g_fused), st);
+    const int32_t cr = cr_from_acc_q52(dp_cereb_bases_step(c, cs, cs_delayed, g_fused), st);
 
     if (D == 0) {
         e_q30 = error_q30(us_q30, cfg->k_noi_q30, cr);

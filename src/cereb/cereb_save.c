@@ -10,12 +10,12 @@
 #define SAVE_MAGIC1 'P'
 #define SAVE_MAGIC2 'C'
 #define SAVE_MAGIC3 'B'
-#define SAVE_VERSION DP_CEREB_SAVE_VERSION /* 1: both filter stages' states in Q30 (refused, DP_E_VERSION) */
+#define SAVE_VERSION DP_CEREB_SAVE_VERSION /* 1: Q30 second stages, 2: U16 gains (refused, DP_E_VERSION) */
 
 /* Bytes per part: config (thresholds, 2 coefficients per replica, eta, k_noi, w_max), bases, history, stats, CRC. */
 static size_t config_bytes(unsigned n)
 {
-    return 4u * DP_CEREB_N_CS + 4u * n + 12u;
+    return 4u * DP_CEREB_N_CS + 8u * n + 12u;
 }
 
 size_t dp_cereb_save_size(const dp_cereb_t *c)
@@ -102,8 +102,8 @@ static void put_config(writer_t *w, const dp_cereb_config_t *cfg)
     for (unsigned i = 0; i < DP_CEREB_N_CS; ++i)
         put_s32(w, cfg->threshold_q24[i]);
     for (unsigned j = 0; j < cfg->n_replicas; ++j) {
-        put_u16(w, cfg->c_rise_u16[j]);
-        put_u16(w, cfg->c_decay_u16[j]);
+        put_s32(w, cfg->c_rise_q31[j]);
+        put_s32(w, cfg->c_decay_q31[j]);
     }
     put_s32(w, cfg->eta_q31);
     put_s32(w, cfg->k_noi_q30);
@@ -182,7 +182,7 @@ dp_status_t dp_cereb_load(dp_cereb_t *c, const uint8_t *buf, size_t len)
         return DP_E_FORMAT;
 
     /* The config must be the one c was initialised with: compare its image byte for byte. */
-    uint8_t expect[4u * DP_CEREB_N_CS + 4u * DP_CEREB_MAX_REPLICAS + 12u];
+    uint8_t expect[4u * DP_CEREB_N_CS + 8u * DP_CEREB_MAX_REPLICAS + 12u];
     writer_t w = {expect};
     put_config(&w, &c->cfg);
     size_t cb = config_bytes(n);

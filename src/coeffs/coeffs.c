@@ -54,16 +54,17 @@ int32_t dp_q24_from_double_sat(double v)
     return to_fixed_sat(v, 24);
 }
 
-dp_status_t dp_u16_gain_from_tau(double period, double tau, uint16_t *out)
+/* 1 - exp(-Ts/tau) from expm1 (no cancellation for tau >> Ts), rounded to Q31: relative error <= 2^-32 / gain. */
+dp_status_t dp_q31_gain_from_tau(double period, double tau, int32_t *out)
 {
     if (!isfinite(period) || !isfinite(tau))
         return DP_E_NOTFINITE;
     if (period <= 0.0 || tau <= 0.0)
         return DP_E_RANGE;
-    double r = floor(-expm1(-period / tau) * 65536.0 + 0.5);
-    if (r < 1.0 || r > 65535.0)
+    double r = floor(ldexp(-expm1(-period / tau), 31) + 0.5);
+    if (r < 1.0 || r > (double)INT32_MAX)
         return DP_E_RANGE;
-    *out = (uint16_t)r;
+    *out = (int32_t)r;
     return DP_OK;
 }
 
@@ -77,7 +78,7 @@ dp_status_t dp_coeffs_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, cons
     static const char *const reasons[] = {
         "cerebellum.thresholds: not a distance the core can hold",
         "cerebellum.replicas: outside 1..32",
-        "cerebellum.tau_rise/tau_decay: a gain 1 - exp(-Ts/tau) does not fit 16 bits (tau too small or too large)",
+        "cerebellum.tau_rise/tau_decay: a gain 1 - exp(-Ts/tau) rounds to 0 or to 1 in Q31 (tau too large or too small)",
         "cerebellum.delta: more than 100 periods, or negative",
         "cerebellum.eta: outside [0, 0.5]",
         "cerebellum.k_noi: outside [0, 1.95]",
@@ -102,9 +103,9 @@ dp_status_t dp_coeffs_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, cons
     }
     c.n_replicas = (uint8_t)cfg->replicas;
     for (int j = 0; j < cfg->replicas; ++j) {
-        st = dp_u16_gain_from_tau(cfg->period, cfg->tau_rise[j], &c.c_rise_u16[j]);
+        st = dp_q31_gain_from_tau(cfg->period, cfg->tau_rise[j], &c.c_rise_q31[j]);
         if (st == DP_OK)
-            st = dp_u16_gain_from_tau(cfg->period, cfg->tau_decay[j], &c.c_decay_u16[j]);
+            st = dp_q31_gain_from_tau(cfg->period, cfg->tau_decay[j], &c.c_decay_q31[j]);
         if (st != DP_OK) {
             *why = reasons[2];
             return st;

@@ -54,8 +54,8 @@ extern "C" dp_ref_cereb_t *dp_ref_cereb_create_fixed(const dp_cereb_config_t *fc
 {
     double ar[DP_CEREB_MAX_REPLICAS], bd[DP_CEREB_MAX_REPLICAS];
     for (int j = 0; j < fc->n_replicas; ++j) {
-        ar[j] = 1.0 - fc->c_rise_u16[j] / 65536.0;
-        bd[j] = 1.0 - fc->c_decay_u16[j] / 65536.0;
+        ar[j] = 1.0 - fc->c_rise_q31[j] / 2147483648.0;
+        bd[j] = 1.0 - fc->c_decay_q31[j] / 2147483648.0;
     }
     return make(fc->n_replicas, fc->delay, ar, bd, fc->eta_q31 / 2147483648.0, fc->k_noi_q30 / 1073741824.0,
                 fc->w_max_q28 / 268435456.0);

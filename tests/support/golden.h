@@ -56,7 +56,7 @@ uint32_t dp_golden_edge_hash(void);
 #define DP_GOLDEN_DELAY 15
 /* Bytes dp_cereb_save writes for the default config. */
 #define DP_GOLDEN_SAVE_BYTES                                                                                           \
-    (DP_CEREB_SAVE_HEADER_BYTES + 4u * DP_CEREB_N_CS + 4u * (DP_GOLDEN_N_BASIS / DP_CEREB_N_CS) + 12u +                \
+    (DP_CEREB_SAVE_HEADER_BYTES + 4u * DP_CEREB_N_CS + 8u * (DP_GOLDEN_N_BASIS / DP_CEREB_N_CS) + 12u +                \
      20u * DP_GOLDEN_N_BASIS + 5u * DP_GOLDEN_DELAY + 16u + 4u)
 
 /* The default reactive config (model.md §2.4, seed 1) in the core's formats, as a firmware image holds it. */

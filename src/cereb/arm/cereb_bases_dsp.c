@@ -20,8 +20,8 @@
  *   sub    t, ud, pd, lsl #1         pd = dp_cereb_stage(pd, ud, c_d)
  *   smmla  pd, t, c, pd
  *   ldr    w, [s], #4                w (s now points at the next basis)
- *   add    t, p, #4096               q = dp_cereb_cr_factor(p) = (p + 2^12) >> 13
- *   asr    t, t, #13
+ *   add    t, p, #16                 q = dp_cereb_cr_factor(p) = (p + 2^4) >> 5
+ *   asr    t, t, #5
  *   smlal  lo, hi, w, t              acc += (int64_t)w q
  *   smmulr t, g, pd                  Δw = dp_smmulr_s32(g, pd)
  *   qadd   w, w, t                   w + Δw, saturated to int32 (clamped the same as the exact sum,
@@ -60,8 +60,8 @@ int64_t dp_cereb_bases_step(dp_cereb_t *c, unsigned cs, unsigned cs_delayed, int
                          "sub.w   r9, r6, r7, lsl #1\n\t"
                          "smmla   r7, r9, %[c], r7\n\t"
                          "ldr     %[c], [%[s]], #4\n\t"
-                         "add.w   r9, r5, #4096\n\t"
-                         "asrs    r9, r9, #13\n\t"
+                         "add.w   r9, r5, #16\n\t"
+                         "asrs    r9, r9, #5\n\t"
                          "smlal   %[lo], %[hi], %[c], r9\n\t"
                          "smmulr  r9, %[g], r7\n\t"
                          "qadd    %[c], %[c], r9\n\t"
