@@ -187,6 +187,52 @@ static void test_reference_structured(void)
     check_against_reference(1);
 }
 
+/*
+ * Issue #22's sweep: where the model amplifies relative errors most (k_noi > 1, many replicas, a long delay).
+ * Ts 10 ms, τ_decay log-spaced over [0.03, 0.8] s, τ_rise = 0.2 τ_decay, η = 0.002, 12 000 steps of the random
+ * input above, against the exact-gain double reference. The double model alone moves its CR by 2.4e-3 for a
+ * relative change of 1e-5 in η on the issue's config (k_noi 1.5, n 12, δ 0.4): docs/fixed-point.md, "Sensitivity".
+ */
+static double sweep_max_err(double k_noi, int n, double delta)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.period = 0.01;
+    set_log_taus(&cfg, n, 0.03, 0.8, 0.2);
+    cfg.eta = 0.002;
+    cfg.k_noi = k_noi;
+    cfg.delta = delta;
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    dp_ref_cereb_t *r = dp_ref_cereb_create(&cfg);
+    uint32_t s = 12345u;
+    uint8_t cs = 0;
+    double us = 0, max_err = 0;
+    for (long k = 0; k < 12000; ++k) {
+        input_random(&s, &cs, &us);
+        dp_cereb_out_t out;
+        dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &out);
+        double cr_ref, e_ref;
+        dp_ref_cereb_step(r, cs, us, &cr_ref, &e_ref);
+        max_err = fmax(max_err, fabs(dp_q30_to_double(out.cr_q30) - cr_ref));
+    }
+    dp_ref_cereb_destroy(r);
+    return max_err;
+}
+
+static void test_sensitive_sweep(void)
+{
+    static const double k_nois[] = {0.5, 1.0, 1.5, 1.9}, deltas[] = {0.1, 0.4};
+    static const int ns[] = {5, 12, 20};
+    for (unsigned a = 0; a < 4; ++a)
+        for (unsigned b = 0; b < 3; ++b)
+            for (unsigned d = 0; d < 2; ++d) {
+                double err = sweep_max_err(k_nois[a], ns[b], deltas[d]);
+                printf("\n    k_noi %.1f, n %2d, delta %.1f s: max|dCR| %.3g", k_nois[a], ns[b], deltas[d], err);
+                CU_ASSERT(err <= 2e-3);
+            }
+}
+
 /* One replica, one CS: the basis step and impulse responses against the closed form of the cascade. */
 static void test_basis_closed_form(void)
 {
@@ -557,6 +603,7 @@ int main(void)
     CU_pSuite s = CU_add_suite("cereb", NULL, NULL);
     CU_add_test(s, "against the double reference, random input", test_reference_random);
     CU_add_test(s, "against the double reference, structured input", test_reference_structured);
+    CU_add_test(s, "issue #22 sweep: k_noi, replicas, delta where the model amplifies", test_sensitive_sweep);
     CU_add_test(s, "basis step and impulse responses", test_basis_closed_form);
     CU_add_test(s, "delayed bank equals stored history", test_delayed_bank_equals_history);
     CU_add_test(s, "conditioning leads the US by about delta", test_conditioning);

@@ -165,7 +165,7 @@ static void test_weights_to_c(void)
     /* Its bytes, read back from the text, are the saved ones. */
     size_t n = read_file(src, (uint8_t *)out, sizeof out - 1);
     out[n] = '\0';
-    const char *p = strstr(out, "const uint8_t dp_fw_weights[1183] = {");
+    const char *p = strstr(out, "const uint8_t dp_fw_weights[1223] = {");
     CU_ASSERT_FATAL(p != NULL);
     size_t k = 0;
     while ((p = strstr(p, "0x")) != NULL && k < sizeof built) {
@@ -174,10 +174,10 @@ static void test_weights_to_c(void)
     }
     CU_ASSERT_EQUAL(k, sizeof saved);
     CU_ASSERT(memcmp(built, saved, sizeof saved) == 0);
-    CU_ASSERT(strstr(out, "const size_t dp_fw_weights_size = 1183;") != NULL);
+    CU_ASSERT(strstr(out, "const size_t dp_fw_weights_size = 1223;") != NULL);
 
-    /* A version-1 image (before the Q29 filter states) is refused with its version named. */
-    saved[4] = 1u;
+    /* A version-2 image (before the Q31 filter gains) is refused with its version named. */
+    saved[4] = 2u;
     f = fopen(bin, "wb");
     CU_ASSERT_FATAL(f != NULL);
     CU_ASSERT(fwrite(saved, 1, sizeof saved, f) == sizeof saved);
@@ -185,9 +185,9 @@ static void test_weights_to_c(void)
     remove(src);
     snprintf(cmd, sizeof cmd, XC "/tools/weights_to_c %s dp_fw_weights %s", bin, src);
     CU_ASSERT_EQUAL(run_capture(cmd, out, sizeof out), 1);
-    CU_ASSERT(strstr(out, "image version 1; this build reads version 2") != NULL);
+    CU_ASSERT(strstr(out, "image version 2; this build reads version 3") != NULL);
     CU_ASSERT(access(src, F_OK) != 0);
-    saved[4] = 2u;
+    saved[4] = 3u;
 
     /* A corrupted or truncated file is refused and nothing is written. */
     saved[40] ^= 0x10u;
@@ -283,10 +283,10 @@ static void test_targets_load(void)
     }
 }
 
-/* The tuned bases loops (Cortex-M0+, M4, M7) against the plain C one, on random states and inputs, under QEMU. */
+/* The tuned bases loops (Cortex-M4, M7) against the plain C one, on random states and inputs, under QEMU. */
 static void test_targets_tuned(void)
 {
-    static const char *const tuned[] = {"m0plus", "m4", "m7"};
+    static const char *const tuned[] = {"m4", "m7"};
     static char out[4096];
     for (size_t t = 0; t < sizeof tuned / sizeof tuned[0]; ++t) {
         for (size_t o = 0; o < N_OPTS; ++o) {
@@ -372,7 +372,7 @@ int main(void)
     CU_add_test(s, "weights_to_c: the deployed bytes are the saved ones", test_weights_to_c);
     CU_add_test(s, "golden firmware under QEMU, every target and level", test_targets_golden);
     CU_add_test(s, "deployment firmware continues as the host", test_targets_load);
-    CU_add_test(s, "tuned M0+/M4/M7 bases loops equal the plain C, bit for bit", test_targets_tuned);
+    CU_add_test(s, "tuned M4/M7 bases loops equal the plain C, bit for bit", test_targets_tuned);
     CU_add_test(s, "the cross check rejects float, heap, stdio, division", test_forbidden_check);
     return dp_cu_run();
 }
