@@ -15,7 +15,7 @@
 #include "support/tmpdir.h"
 
 /* The trace golden hash of the short closed-loop run below; update it only for an intended change of behaviour. */
-#define GOLDEN_TRACE_HASH 0x04743eebu
+#define GOLDEN_TRACE_HASH 0xd1c5d95eu
 
 static uint32_t fnv1a(uint32_t h, const void *p, size_t n)
 {

@@ -103,10 +103,9 @@ static void test_dsp_products(void)
     const int32_t bs[] = {0, 1, 2, 0xFFFF, 0x10000, 0x10001, (1 << 29) - 1, 1 << 29, (1 << 30) - 1, 0x7FFFFFFF};
     for (unsigned i = 0; i < sizeof as / sizeof as[0]; ++i) {
         for (unsigned j = 0; j < sizeof cs / sizeof cs[0]; ++j) {
-            int32_t ref = (int32_t)floor128((__int128)as[i] * cs[j], 32);
-            CU_ASSERT_EQUAL(dp_smmul_s32_wide(as[i], cs[j]), ref);
-            CU_ASSERT_EQUAL(dp_smmul_s32_split(as[i], cs[j]), ref);
-            CU_ASSERT_EQUAL(dp_smmul_s32(as[i], cs[j]), ref);
+            int32_t ref = (int32_t)floor128((__int128)as[i] * cs[j] + ((__int128)1 << 31), 32);
+            CU_ASSERT_EQUAL(dp_smmulr_s32_wide(as[i], cs[j]), ref);
+            CU_ASSERT_EQUAL(dp_smmulr_s32_split(as[i], cs[j]), ref);
         }
         for (unsigned j = 0; j < sizeof bs / sizeof bs[0]; ++j) {
             int32_t ref = (int32_t)floor128((__int128)as[i] * bs[j] + ((__int128)1 << 31), 32);
@@ -128,10 +127,10 @@ static void test_dsp_products(void)
         int32_t a = (int32_t)(uint32_t)(lcg(&st) >> 32);
         int32_t c = (int32_t)(lcg(&st) >> 33); /* [0, 2^31) */
         int32_t b = (int32_t)(lcg(&st) >> 33);
-        int32_t r1 = (int32_t)floor128((__int128)a * c, 32);
+        int32_t r1 = (int32_t)floor128((__int128)a * c + ((__int128)1 << 31), 32);
         int32_t r2 = (int32_t)floor128((__int128)a * b + ((__int128)1 << 31), 32);
-        CU_ASSERT_EQUAL_FATAL(dp_smmul_s32_wide(a, c), r1);
-        CU_ASSERT_EQUAL_FATAL(dp_smmul_s32_split(a, c), r1);
+        CU_ASSERT_EQUAL_FATAL(dp_smmulr_s32_wide(a, c), r1);
+        CU_ASSERT_EQUAL_FATAL(dp_smmulr_s32_split(a, c), r1);
         CU_ASSERT_EQUAL_FATAL(dp_smmulr_s32_wide(a, b), r2);
         CU_ASSERT_EQUAL_FATAL(dp_smmulr_s32_split(a, b), r2);
     }

@@ -86,16 +86,16 @@ static DP_ALWAYS_INLINE int64_t dp_asr_round_s64(int64_t x, unsigned s)
 #endif
 
 /*
- * The products of the cerebellum's bases loop, named after the Cortex-M4/M7
- * DSP instruction each one is (src/cereb/arm/cereb_bases_dsp.c uses the
+ * The product of the cerebellum's bases loop, named after the Cortex-M4/M7
+ * DSP instruction it is (src/cereb/arm/cereb_bases_dsp.c uses the
  * instruction, every other build this C, bit for bit the same):
  *
- *   dp_smmul_s32(a, b)  = floor(a b / 2^32)              (SMMUL, SMMLA: a filter stage)
- *   dp_smmulr_s32(a, b) = floor(a b / 2^32 + 1/2)        (SMMULR: the weight update, rounded half up)
+ *   dp_smmulr_s32(a, b) = floor(a b / 2^32 + 1/2)   (SMMULR, SMMLAR: the filter stages and the weight update,
+ *                                                    both rounded half up)
  *
  * Floors are exact divisions of a multiple of the divisor, (x - (x mod 2^s)) / 2^s:
  * defined C (no shift of a negative number), which compilers turn into one arithmetic
- * shift. Each has a wide form (one 64-bit product: Cortex-M3, RV32IM, x86-64) and a
+ * shift. It has a wide form (one 64-bit product: Cortex-M3, RV32IM, x86-64) and a
  * split form from 32-bit products for cores whose 64-bit multiply is a library call
  * (Cortex-M0/M0+, DP_MUL64_IS_CALL), exact over the operands the loop gives it;
  * tests/test_fixed.c holds both to a 128-bit reference.
@@ -105,50 +105,26 @@ static inline int32_t dp_floor16_s32(int32_t v)
     return (v - (int32_t)((uint32_t)v & 0xFFFFu)) / 65536;
 }
 
-static inline int32_t dp_smmul_s32_wide(int32_t a, int32_t b)
-{
-    const int64_t x = (int64_t)a * b;
-    return (int32_t)((x - (x & 0xFFFFFFFF)) / ((int64_t)1 << 32));
-}
-
-/*
- * floor((a b + r) / 2^32) from four 16 x 16 products, for 0 <= b < 2^31 and r 0 or 2^31 (the split forms
- * below). With a = 2^16 ah + al, b = 2^16 bh + bl: a b + r = 2^32 ah bh + 2^16 (ah bl + al bh + floor(al bl /
- * 2^16) + r / 2^16) + (al bl mod 2^16), so the result is ah bh + floor(M / 2^16) with M = S + U, S = ah bl
- * (|S| < 2^31) and U = al bh + floor(al bl / 2^16) + r / 2^16 (0 <= U < 2^31 + 2^16): floor(M / 2^16) =
- * floor(S / 2^16) + floor((U + S mod 2^16) / 2^16), where U + S mod 2^16 < 2^31 + 2^17 fits a uint32.
- */
-static inline int32_t dp_mulhi_s32_split(int32_t a, int32_t b, uint32_t r_shr16)
-{
-    const int32_t ah = dp_floor16_s32(a), bh = (int32_t)((uint32_t)b >> 16);
-    const uint32_t al = (uint32_t)a & 0xFFFFu, bl = (uint32_t)b & 0xFFFFu;
-    const int32_t s = ah * (int32_t)bl;
-    const uint32_t u = al * (uint32_t)bh + ((al * bl) >> 16) + r_shr16 + ((uint32_t)s & 0xFFFFu);
-    return ah * bh + dp_floor16_s32(s) + (int32_t)(u >> 16);
-}
-
-/* The split form of floor(a b / 2^32) for 0 <= b < 2^31 (a Q31 filter gain). */
-static inline int32_t dp_smmul_s32_split(int32_t a, int32_t b)
-{
-    return dp_mulhi_s32_split(a, b, 0u);
-}
-
 static inline int32_t dp_smmulr_s32_wide(int32_t a, int32_t b)
 {
     const int64_t x = (int64_t)a * b + ((int64_t)1 << 31); /* |a b| <= 2^62: no overflow */
     return (int32_t)((x - (x & 0xFFFFFFFF)) / ((int64_t)1 << 32));
 }
 
-/* The split form of floor(a b / 2^32 + 1/2) for 0 <= b < 2^31 (the bases' p values are below 2^30). */
+/*
+ * The split form for 0 <= b < 2^31 (a Q31 filter gain, or p_{k-D} < 2^29), a = 2^16 ah + al, b = 2^16 bh + bl:
+ * a b + 2^31 = 2^32 ah bh + 2^16 (ah bl + al bh + floor(al bl / 2^16) + 2^15) + (al bl mod 2^16), so the
+ * result is ah bh + floor(M / 2^16) with M = S + U, S = ah bl (|S| < 2^31) and U = al bh + floor(al bl /
+ * 2^16) + 2^15 (0 <= U < 2^31 + 2^16): floor(M / 2^16) = floor(S / 2^16) + floor((U + S mod 2^16) / 2^16),
+ * where U + S mod 2^16 < 2^31 + 2^17 fits a uint32. Four 16 x 16 products.
+ */
 static inline int32_t dp_smmulr_s32_split(int32_t a, int32_t b)
 {
-    return dp_mulhi_s32_split(a, b, 0x8000u);
-}
-
-/* Exact for every a; the split form needs 0 <= b < 2^31. */
-static inline int32_t dp_smmul_s32(int32_t a, int32_t b)
-{
-    return DP_MUL64_IS_CALL ? dp_smmul_s32_split(a, b) : dp_smmul_s32_wide(a, b);
+    const int32_t ah = dp_floor16_s32(a), bh = (int32_t)((uint32_t)b >> 16);
+    const uint32_t al = (uint32_t)a & 0xFFFFu, bl = (uint32_t)b & 0xFFFFu;
+    const int32_t s = ah * (int32_t)bl;
+    const uint32_t u = al * (uint32_t)bh + ((al * bl) >> 16) + 0x8000u + ((uint32_t)s & 0xFFFFu);
+    return ah * bh + dp_floor16_s32(s) + (int32_t)(u >> 16);
 }
 
 /* Exact for every a; the split form needs 0 <= b < 2^31. */

@@ -16,16 +16,20 @@
 /*
  * One unit-gain low-pass stage x <- x + c (in - x) whose state has half the
  * input's scale: in in Q(f+1), x in Qf, 0 <= 2x, in < 2^31. d = in - 2x is
- * the difference in Q(f+1) (|d| < 2^31) and the step floor(d c / 2^32),
- * with c the gain in Q31 (gain_q31, the config's c_rise_q31, c_decay_q31), is Qf. That is
- * one SMMLA. The floor falls short of the exact step by < 1 LSB (9e-10 in
- * Q30, 1.9e-9 in Q29) per stage per step, far below every tolerance, and the
- * step never takes x past in / 2: stage 1 (in = 0 or 2^31 - 1) keeps u in
- * [0, 2^30), stage 2 (in = u) p in [0, 2^29).
+ * the difference in Q(f+1) (|d| < 2^31) and the step round(d c / 2^32),
+ * half up, with c the gain in Q31 (gain_q31: the config's c_rise_q31,
+ * c_decay_q31), is Qf. That is one SMMLAR. The rounding is off the exact
+ * step by <= 1/2 LSB (4.7e-10 in Q30, 9.3e-10 in Q29) per stage per step
+ * and unbiased; issue #12's floor (SMMLA) lowered every state by about
+ * 1/(2c) LSB, which at k_noi 1.9, 20 replicas, δ 0.4 s moved the CR by 3e-3
+ * (docs/fixed-point.md, the error budget). The step never takes x past
+ * in / 2 (c < 1: |d c / 2^32| < |d| / 2, so for d = 2m or 2m + 1 >= 0 the
+ * rounded step is <= m, and for d < 0 it is >= d / 2): stage 1 (in = 0 or
+ * 2^31 - 1) keeps u in [0, 2^30), stage 2 (in = u) p in [0, 2^29).
  */
 static DP_INLINE int32_t dp_cereb_stage(int32_t x, int32_t in, int32_t c_q31)
 {
-    return x + dp_smmul_s32(in - 2 * x, c_q31);
+    return x + dp_smmulr_s32(in - 2 * x, c_q31);
 }
 
 /*

@@ -15,6 +15,7 @@ struct dp_ref_cereb {
     std::deque<Eigen::ArrayXd> p_hist; // p_{k-1}, ..., p_{k-D}
     std::deque<double> cr_hist;        // CR_{k-1}, ..., CR_{k-D}
     double eta = 0, k_noi = 0, w_max = 0;
+    double update_lsb = 0; // 0: exact updates
 };
 
 static dp_ref_cereb_t *make(int n, int D, const double *ar, const double *bd, double eta, double k_noi, double w_max)
@@ -66,6 +67,11 @@ extern "C" void dp_ref_cereb_destroy(dp_ref_cereb_t *r)
     delete r;
 }
 
+extern "C" void dp_ref_cereb_set_update_lsb(dp_ref_cereb_t *r, double lsb)
+{
+    r->update_lsb = lsb;
+}
+
 extern "C" void dp_ref_cereb_step(dp_ref_cereb_t *r, uint8_t cs, double us, double *cr_out, double *e_out)
 {
     const int n = r->n, N = DP_CEREB_N_CS * n;
@@ -87,7 +93,10 @@ extern "C" void dp_ref_cereb_step(dp_ref_cereb_t *r, uint8_t cs, double us, doub
         crd = r->cr_hist.back();
     }
     double e = us - r->k_noi * crd;
-    r->w = (r->w + r->eta * e * pd).max(-r->w_max).min(r->w_max);
+    Eigen::ArrayXd dw = r->eta * e * pd;
+    if (r->update_lsb > 0)
+        dw = (dw / r->update_lsb + 0.5).floor() * r->update_lsb;
+    r->w = (r->w + dw).max(-r->w_max).min(r->w_max);
     if (r->D > 0) {
         r->p_hist.push_front(r->p);
         r->cr_hist.push_front(cr);

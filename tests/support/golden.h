@@ -15,7 +15,7 @@ extern "C" {
 
 #define DP_GOLDEN_ITERATIONS 10000
 /* The committed hash: the host computes it in tests/test_cereb.c, every target under QEMU in make test. */
-#define DP_GOLDEN_CEREB_HASH 0x90cc45fbu
+#define DP_GOLDEN_CEREB_HASH 0x1c0ebeb0u
 
 /* The default config (model.md §2) in the core's formats, as a firmware image holds it (no host conversion). */
 extern const dp_cereb_config_t dp_golden_cereb_config;
@@ -38,18 +38,18 @@ uint32_t dp_golden_cereb_hash(int iterations);
  * (src/cereb/cereb_bases.c); every target, the tuned Cortex-M4/M7 loop
  * included, must reproduce it.
  */
-#define DP_GOLDEN_EDGE_HASH 0x4af3acddu
+#define DP_GOLDEN_EDGE_HASH 0x79bf1dccu
 uint32_t dp_golden_edge_hash(void);
 
 /* ---- The whole controller (cerebellum + reactive layer) in a closed loop with a small integer plant ---- */
 
 #define DP_GOLDEN_CTRL_ITERATIONS 10000
 /* The committed hash of dp_golden_ctrl_hash(DP_GOLDEN_CTRL_ITERATIONS), checked by tests/test_embedded.c. */
-#define DP_GOLDEN_CTRL_HASH 0x95480d58u
+#define DP_GOLDEN_CTRL_HASH 0xeda5ff40u
 /* Deployment: the cerebellum saved after this many iterations is what the load images start from. */
 #define DP_GOLDEN_SAVE_ITERATIONS 5000
 /* The committed hash of a fresh stream continued for DP_GOLDEN_CTRL_ITERATIONS from that saved cerebellum. */
-#define DP_GOLDEN_LOAD_HASH 0xba8d8e4eu
+#define DP_GOLDEN_LOAD_HASH 0xe0acb3b8u
 
 /* The default config's sizes: 5 CS x 10 replicas, D = 15. */
 #define DP_GOLDEN_N_BASIS 50

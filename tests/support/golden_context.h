@@ -17,7 +17,7 @@ extern "C" {
 #define DP_GOLDEN_CONTEXT_BACK 8000   /* ... to this one */
 /* The committed hash of dp_golden_context_hash(DP_GOLDEN_CONTEXT_ITERATIONS), on the host and every target
  * (regenerated once with the cerebellum golden hashes of issue #12: the bases' arithmetic changed, docs/fixed-point.md). */
-#define DP_GOLDEN_CONTEXT_HASH 0xfac912cfu
+#define DP_GOLDEN_CONTEXT_HASH 0xaa7e52f9u
 
 /* The golden controller box with the layer joined to it (what a firmware image with the layer declares). */
 typedef struct {
@@ -47,7 +47,7 @@ uint32_t dp_golden_context_hash(int iterations);
      8u * DP_GOLDEN_N_BASIS)
 
 /* The committed hash of dp_golden_context_hash_loaded from that bundle, on the host and every deployment image. */
-#define DP_GOLDEN_CONTEXT_LOAD_HASH 0xebfafe2bu
+#define DP_GOLDEN_CONTEXT_LOAD_HASH 0xdc3de268u
 
 /* The stream run for `iterations`, then the bundle of its cerebellum and layer into buf; the bytes written. */
 size_t dp_golden_context_save(int iterations, uint8_t *buf, size_t cap);

@@ -3,7 +3,7 @@
 
 /*
  * The plain loop (src/cereb/cereb_bases.c) compiles to about 36 instructions per basis
- * here: GCC builds SMMLA and SMMULR from SMULL plus adds (ACLE has no intrinsic for the
+ * here: GCC builds SMMLAR and SMMULR from SMULL plus adds (ACLE has no intrinsic for the
  * most-significant-word multiplies), keeps the five state words in separate loads and
  * stores, and runs out of registers. One CS's replicas are therefore stepped by the
  * hand-scheduled sequence below: 24 instructions per basis, every register in use
@@ -11,14 +11,14 @@
  *
  *   ldmia  s!, {u, p, ud, pd}        load the filter states
  *   sub    t, in, u, lsl #1          u  = dp_cereb_stage(u, in, c_r):  in - 2u
- *   smmla  u, t, c, u                     u + floor(t c / 2^32)
+ *   smmlar u, t, c, u                     u + round(t c / 2^32), half up
  *   sub    t, in_d, ud, lsl #1       ud = dp_cereb_stage(ud, in_d, c_r)
- *   smmla  ud, t, c, ud
+ *   smmlar ud, t, c, ud
  *   ldr    c, [gp], #8               c = c_d (gp then at the next replica's c_d)
  *   sub    t, u, p, lsl #1           p  = dp_cereb_stage(p, u, c_d)
- *   smmla  p, t, c, p
+ *   smmlar p, t, c, p
  *   sub    t, ud, pd, lsl #1         pd = dp_cereb_stage(pd, ud, c_d)
- *   smmla  pd, t, c, pd
+ *   smmlar pd, t, c, pd
  *   ldr    w, [s], #4                w (s now points at the next basis)
  *   add    t, p, #16                 q = dp_cereb_cr_factor(p) = (p + 2^4) >> 5
  *   asr    t, t, #5
@@ -51,14 +51,14 @@ int64_t dp_cereb_bases_step(dp_cereb_t *c, unsigned cs, unsigned cs_delayed, int
         __asm__ volatile("1:\n\t"
                          "ldmia   %[s]!, {r4, r5, r6, r7}\n\t"
                          "sub.w   r9, %[in], r4, lsl #1\n\t"
-                         "smmla   r4, r9, %[c], r4\n\t"
+                         "smmlar  r4, r9, %[c], r4\n\t"
                          "sub.w   r9, %[ind], r6, lsl #1\n\t"
-                         "smmla   r6, r9, %[c], r6\n\t"
+                         "smmlar  r6, r9, %[c], r6\n\t"
                          "ldr     %[c], [%[gp]], #8\n\t"
                          "sub.w   r9, r4, r5, lsl #1\n\t"
-                         "smmla   r5, r9, %[c], r5\n\t"
+                         "smmlar  r5, r9, %[c], r5\n\t"
                          "sub.w   r9, r6, r7, lsl #1\n\t"
-                         "smmla   r7, r9, %[c], r7\n\t"
+                         "smmlar  r7, r9, %[c], r7\n\t"
                          "ldr     %[c], [%[s]], #4\n\t"
                          "add.w   r9, r5, #16\n\t"
                          "asrs    r9, r9, #5\n\t"
