@@ -176,7 +176,7 @@ $(XC)/bench/manifest: mk/cross.mk
 	@mkdir -p $(@D)
 	$(Q)rm -f $@.tmp; $(foreach t,$(XC_TARGETS),$(foreach m,$(XC_BENCH_MODES),$(foreach o,$(call xc_bench_opts,$(m)),\
 	  echo "$(t) $(o) $(m) $(XC_BENCH_K_$(m))" >> $@.tmp;))) mv $@.tmp $@
-cross-bench: $(XC_BENCH_ELFS) $(XC)/bench/manifest $(XC)/m4-Os/core.list
+cross-bench: $(XC_BENCH_ELFS) $(XC)/bench/manifest $(XC)/m4-Os/core.list $(XC)/m4-Os/golden.elf
 
 tests: cross-firmware
 bench: cross-bench

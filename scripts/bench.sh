@@ -20,7 +20,7 @@ if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_cereb" ]; the
   n=20000
   per=$(count_per_call "$BUILD/bench/bench_cereb" dp_cereb_step $n)
   echo "BENCH cereb_step_instructions $per instr/step"
-  echo "BENCH cereb_step_instructions_per_basis $(awk "BEGIN{printf \"%.1f\", $per/50}") instr/basis"
+  echo "BENCH cereb_step_instructions_per_basis $(awk "BEGIN{printf \"%.1f\", $per/50}") instr/basis (target <= 45)"
 fi
 if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_reactive" ]; then
   echo "BENCH reactive_step_instructions $(count_per_call "$BUILD/bench/bench_reactive" dp_reactive_step 20000) instr/step"

@@ -29,10 +29,16 @@ count() { # target image
   cat "$tmp/n"
 }
 
-# The core's .text (code and constants) at -Os on Cortex-M4: the `text` column of make cross's m4 Os row.
+# The core's .text (code and constants) at -Os on Cortex-M4: the `text` column of make cross's m4 Os row, every
+# object (the save formats included); then what a firmware that does not save or load state links of the core
+# with the contextual layer (the golden image: init and step of the cerebellum, reactive and contextual layers;
+# --gc-sections keeps no save code), the figure issue #22's target is about.
 if [ -f "$XC/m4-Os/core.list" ]; then
   set -- $(arm-none-eabi-size -t $(cat "$XC/m4-Os/core.list") | tail -n 1)
-  echo "BENCH m4_Os_core_text_bytes $1 B"
+  echo "BENCH m4_Os_core_text_bytes $1 B (every core object, save formats included)"
+fi
+if [ -f "$XC/m4-Os/golden.map" ]; then
+  echo "BENCH m4_Os_core_linked_no_save_bytes $(awk -f scripts/cross_linked.awk "$XC/m4-Os/golden.map") B (target <= 4096)"
 fi
 
 while read -r target opt mode k1 k2; do
@@ -44,7 +50,12 @@ while read -r target opt mode k1 k2; do
   case $mode in
     ctrl)
       echo "BENCH ${name}_ctrl_step_instructions $per instr/step"
-      echo "BENCH ${name}_instructions_per_basis $basis instr/basis"
+      case $name in
+        m4) goal=" (target <= 32)" ;;
+        m0plus) goal=" (target <= 110)" ;;
+        *) goal="" ;;
+      esac
+      echo "BENCH ${name}_instructions_per_basis $basis instr/basis$goal"
       echo "$name $per" >> "$tmp/ctrl" ;;
     cereb)
       echo "BENCH ${name}_cereb_step_instructions $per instr/step"

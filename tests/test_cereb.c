@@ -191,8 +191,8 @@ static void test_reference_structured(void)
 /*
  * Issue #22's sweep: where the model amplifies relative errors most (k_noi > 1, many replicas, a long delay).
  * Ts 10 ms, τ_decay log-spaced over [0.03, 0.8] s, τ_rise = 0.2 τ_decay, η = 0.002, 12 000 steps of the random
- * input above, against the exact-gain double reference. The double model alone moves its CR by 2.4e-3 for a
- * relative change of 1e-5 in η on the issue's config (k_noi 1.5, n 12, δ 0.4): docs/fixed-point.md, "Sensitivity".
+ * input above, against the exact-gain double reference. On this input the double model alone moves its CR by
+ * 2.4e-3 for a relative change of 1e-5 in η at k_noi 1.9, n 12, δ 0.4 s (docs/fixed-point.md, "Sensitivity").
  * The bound is 2e-3, except where the double model itself moves by more than 1e-3 when only its weight updates
  * are rounded to Q28's LSB (the resolution of any 32-bit weight): there the model is not defined to 2e-3 by
  * 32-bit weights, and the core must stay within twice that spread (docs/fixed-point.md: one config of 24,
