@@ -60,7 +60,8 @@ xc_objs = $(patsubst %.c,$(XC)/$(1)-$(2)/obj/%.o,$(3))
 # The core's sources per target: the plain C everywhere, except where a tuned variant replaces a file (its own
 # file beside it in an arch folder, tested bit for bit against the plain one: XC_TUNED_IMAGES below).
 XC_DSP_TUNED := src/cereb/cereb_bases.c:src/cereb/arm/cereb_bases_dsp.c
-xc_tuned = $(if $(filter m4 m7,$(1)),$(XC_DSP_TUNED))
+XC_M0_TUNED := src/cereb/cereb_bases.c:src/cereb/armv6m/cereb_bases_m0.c
+xc_tuned = $(if $(filter m4 m7,$(1)),$(XC_DSP_TUNED),$(if $(filter m0plus,$(1)),$(XC_M0_TUNED)))
 xc_core_srcs = $(filter-out $(foreach p,$(call xc_tuned,$(1)),$(word 1,$(subst :, ,$(p)))),$(CORE_SRCS)) \
                $(foreach p,$(call xc_tuned,$(1)),$(word 2,$(subst :, ,$(p))))
 
@@ -138,7 +139,7 @@ $(XC)/gen/golden_bundle.c: $(XC)/gen/golden_bundle.bin $(XC)/tools/weights_to_c
 
 # The tuned variants against the plain C, on the targets that build them: firmware/tuned_main.c runs both loops
 # on the same random states and inputs (the plain one compiled under another name) and counts differences.
-XC_TUNED_TARGETS := m4 m7
+XC_TUNED_TARGETS := m0plus m4 m7
 define XC_TUNED_RULES
 $(XC)/$(1)-$(2)/obj/plain/cereb_bases.o: src/cereb/cereb_bases.c
 	@mkdir -p $$(@D)

@@ -283,10 +283,10 @@ static void test_targets_load(void)
     }
 }
 
-/* The tuned bases loops (Cortex-M4, M7) against the plain C one, on random states and inputs, under QEMU. */
+/* The tuned bases loops (Cortex-M0+, M4, M7) against the plain C one, on random states and inputs, under QEMU. */
 static void test_targets_tuned(void)
 {
-    static const char *const tuned[] = {"m4", "m7"};
+    static const char *const tuned[] = {"m0plus", "m4", "m7"};
     static char out[4096];
     for (size_t t = 0; t < sizeof tuned / sizeof tuned[0]; ++t) {
         for (size_t o = 0; o < N_OPTS; ++o) {
@@ -372,7 +372,7 @@ int main(void)
     CU_add_test(s, "weights_to_c: the deployed bytes are the saved ones", test_weights_to_c);
     CU_add_test(s, "golden firmware under QEMU, every target and level", test_targets_golden);
     CU_add_test(s, "deployment firmware continues as the host", test_targets_load);
-    CU_add_test(s, "tuned M4/M7 bases loops equal the plain C, bit for bit", test_targets_tuned);
+    CU_add_test(s, "tuned M0+/M4/M7 bases loops equal the plain C, bit for bit", test_targets_tuned);
     CU_add_test(s, "the cross check rejects float, heap, stdio, division", test_forbidden_check);
     return dp_cu_run();
 }
