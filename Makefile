@@ -56,7 +56,14 @@ SUPP_SRCS := $(wildcard tests/support/*.c tests/support/*.cpp)
 
 obj = $(patsubst %,$(BUILD)/obj/%.o,$(basename $(1)))
 
-CORE_OBJS := $(call obj,$(CORE_SRCS))
+# The host's core: the plain C, except where a tuned variant replaces a file on this host's architecture (its own
+# file in an arch folder, held to the plain one bit for bit by tests/test_cereb.c; the cross targets' variants are
+# in mk/cross.mk). x86-64: the SSE2 bases loop (SSE2 is the architecture's baseline: no -m flag needed).
+HOST_MACHINE := $(shell $(CC) -dumpmachine 2>/dev/null)
+HOST_TUNED := $(if $(filter x86_64-%,$(HOST_MACHINE)),src/cereb/cereb_bases.c:src/cereb/x86/cereb_bases_sse2.c)
+CORE_HOST_SRCS := $(filter-out $(foreach p,$(HOST_TUNED),$(word 1,$(subst :, ,$(p)))),$(CORE_SRCS)) \
+                  $(foreach p,$(HOST_TUNED),$(word 2,$(subst :, ,$(p))))
+CORE_OBJS := $(call obj,$(CORE_HOST_SRCS))
 HOST_OBJS := $(call obj,$(HOST_SRCS))
 SUPP_OBJS := $(call obj,$(SUPP_SRCS))
 APPS      := $(patsubst apps/%.c,$(BUILD)/bin/%,$(APP_SRCS))

@@ -11,6 +11,7 @@
 #include "support/cereb_ref.h"
 #include "support/cu_run.h"
 #include "support/golden.h"
+#include "support/tuned_check.h"
 
 /* A cerebellum with its own maximum-capacity memory. */
 typedef struct {
@@ -601,6 +602,20 @@ static void test_save_layout(void)
                     300u);
 }
 
+/*
+ * The host's tuned bases loop (x86-64: src/cereb/x86/cereb_bases_sse2.c, selected in the Makefile) against the
+ * plain C (tests/support/cereb_bases_plain.c), bit for bit: the check the boards run (firmware/tuned_main.c).
+ * On a host without a tuned loop both are the plain C and the check holds trivially.
+ */
+static void test_tuned_equals_plain(void)
+{
+    uint32_t saturations = 0;
+    const uint32_t mismatches = dp_tuned_check(20000, &saturations);
+    printf("\n    20000 cases, %u clamps, %u differences", (unsigned)saturations, (unsigned)mismatches);
+    CU_ASSERT_EQUAL(mismatches, 0u);
+    CU_ASSERT(saturations > 0u);
+}
+
 /* Determinism: the golden stream (the one the firmware runs too) hashes to the committed value. */
 static void test_golden_hash(void)
 {
@@ -632,6 +647,7 @@ int main(void)
     CU_add_test(s, "init and the host boundary reject bad configs", test_init_rejects);
     CU_add_test(s, "save, load, identical continuation", test_save_load);
     CU_add_test(s, "save image layout", test_save_layout);
+    CU_add_test(s, "the host's tuned bases loop equals the plain C, bit for bit", test_tuned_equals_plain);
     CU_add_test(s, "golden hash", test_golden_hash);
     return dp_cu_run();
 }
