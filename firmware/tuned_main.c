@@ -1,4 +1,5 @@
-/* Tuned-variant check firmware: the tuned bases loop (M0+, M4/M7) against the plain C one (tests/support/tuned_check.c). */
+/* Tuned-variant check firmware: the tuned bases loop (M0+, M4/M7) against the plain C one
+ * (tests/support/tuned_check.c). */
 #include <stdint.h>
 
 #include "board.h"

@@ -13,23 +13,23 @@
  */
 
 enum {
-    Q_GAIN_U16 = 1 << 0,   /* issue #12: the filter gains rounded to U16 */
-    Q_GAIN_Q31 = 1 << 1,   /* the gains rounded to Q31 */
-    Q_CRF_Q16 = 1 << 2,    /* issue #12: the CR factor p rounded to Q16 */
-    Q_CRF_Q24 = 1 << 3,    /* p rounded to Q24 */
-    Q_ETA = 1 << 4,        /* η in Q31 */
-    Q_KNOI = 1 << 5,       /* k_noi in Q30 */
-    Q_GAIN_PROD = 1 << 6,  /* g = η e rounded to Q31 */
-    Q_UPDATE = 1 << 7,     /* Δw = g p_{k-D} rounded to Q28 */
+    Q_GAIN_U16 = 1 << 0,    /* issue #12: the filter gains rounded to U16 */
+    Q_GAIN_Q31 = 1 << 1,    /* the gains rounded to Q31 */
+    Q_CRF_Q16 = 1 << 2,     /* issue #12: the CR factor p rounded to Q16 */
+    Q_CRF_Q24 = 1 << 3,     /* p rounded to Q24 */
+    Q_ETA = 1 << 4,         /* η in Q31 */
+    Q_KNOI = 1 << 5,        /* k_noi in Q30 */
+    Q_GAIN_PROD = 1 << 6,   /* g = η e rounded to Q31 */
+    Q_UPDATE = 1 << 7,      /* Δw = g p_{k-D} rounded to Q28 */
     Q_STAGE_FLOOR = 1 << 8, /* issue #12: each filter step floored (u to Q30, p to Q29) */
     Q_STAGE_ROUND = 1 << 9, /* each filter step rounded half up */
-    Q_CR = 1 << 10,        /* CR rounded to Q30 */
-    Q_ERROR = 1 << 11,     /* k_noi CR_{k-D} rounded to Q30, US in Q30 */
-    Q_CS_ONE = 1 << 12,    /* the CS input 1 as 1 - 2^-31 */
+    Q_CR = 1 << 10,         /* CR rounded to Q30 */
+    Q_ERROR = 1 << 11,      /* k_noi CR_{k-D} rounded to Q30, US in Q30 */
+    Q_CS_ONE = 1 << 12,     /* the CS input 1 as 1 - 2^-31 */
 };
-#define Q_CORE                                                                                                        \
+#define Q_CORE                                                                                                         \
     (Q_GAIN_Q31 | Q_CRF_Q24 | Q_ETA | Q_KNOI | Q_GAIN_PROD | Q_UPDATE | Q_STAGE_ROUND | Q_CR | Q_ERROR | Q_CS_ONE)
-#define Q_ISSUE12                                                                                                     \
+#define Q_ISSUE12                                                                                                      \
     (Q_GAIN_U16 | Q_CRF_Q16 | Q_ETA | Q_KNOI | Q_GAIN_PROD | Q_UPDATE | Q_STAGE_FLOOR | Q_CR | Q_ERROR | Q_CS_ONE)
 
 #define MAX_N 32

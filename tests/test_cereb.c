@@ -557,7 +557,8 @@ static void test_save_load(void)
         memcpy(bad, img, m);
         bad[m / 2] ^= 0x40;
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_FORMAT);
-        /* Another version, version 1 (Q30 second stages) and 2 (U16 gains): refused as such, whatever the rest holds. */
+        /* Another version, version 1 (Q30 second stages) and 2 (U16 gains): refused as such, whatever the rest holds.
+         */
         memcpy(bad, img, m);
         bad[4] = 4;
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_VERSION);

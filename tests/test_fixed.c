@@ -99,7 +99,8 @@ static void test_dsp_products(void)
                           0x7FFFFFFE,
                           -0x7FFFFFFE};
     /* Q31 gains (the stages) and the update's b, both anywhere in [0, 2^31). */
-    const int32_t cs[] = {0, 1, 2, 0x7FFF, 0x8000, 0xFFFF, 0x10000, 0x10001, 0x3FFF8000, 1 << 30, 0x7FFFFFFE, 0x7FFFFFFF};
+    const int32_t cs[] = {0,       1,       2,          0x7FFF,  0x8000,     0xFFFF,
+                          0x10000, 0x10001, 0x3FFF8000, 1 << 30, 0x7FFFFFFE, 0x7FFFFFFF};
     const int32_t bs[] = {0, 1, 2, 0xFFFF, 0x10000, 0x10001, (1 << 29) - 1, 1 << 29, (1 << 30) - 1, 0x7FFFFFFF};
     for (unsigned i = 0; i < sizeof as / sizeof as[0]; ++i) {
         for (unsigned j = 0; j < sizeof cs / sizeof cs[0]; ++j) {

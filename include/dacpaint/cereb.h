@@ -23,14 +23,14 @@
  * may keep a const copy.
  */
 typedef struct {
-    int32_t threshold_q24[DP_CEREB_N_CS];        /* θ_i, m, Q24; each >= 0 */
-    uint8_t n_replicas;                          /* n, 1..DP_CEREB_MAX_REPLICAS */
-    int32_t c_rise_q31[DP_CEREB_MAX_REPLICAS];   /* 1 - a_j = 1 - exp(-Ts/τr_j), Q31, 1..INT32_MAX */
-    int32_t c_decay_q31[DP_CEREB_MAX_REPLICAS];  /* 1 - b_j = 1 - exp(-Ts/τd_j), Q31, 1..INT32_MAX */
-    uint16_t delay;                              /* D = round(δ/Ts), 0..DP_CEREB_MAX_DELAY */
-    int32_t eta_q31;                             /* η, Q31, 0..2^30 (η <= 0.5) */
-    int32_t k_noi_q30;                           /* k_noi, Q30, 0..DP_CEREB_K_NOI_MAX_Q30 (1.95) */
-    int32_t w_max_q28;                           /* w_max, Q28, 1..INT32_MAX - 1 */
+    int32_t threshold_q24[DP_CEREB_N_CS];       /* θ_i, m, Q24; each >= 0 */
+    uint8_t n_replicas;                         /* n, 1..DP_CEREB_MAX_REPLICAS */
+    int32_t c_rise_q31[DP_CEREB_MAX_REPLICAS];  /* 1 - a_j = 1 - exp(-Ts/τr_j), Q31, 1..INT32_MAX */
+    int32_t c_decay_q31[DP_CEREB_MAX_REPLICAS]; /* 1 - b_j = 1 - exp(-Ts/τd_j), Q31, 1..INT32_MAX */
+    uint16_t delay;                             /* D = round(δ/Ts), 0..DP_CEREB_MAX_DELAY */
+    int32_t eta_q31;                            /* η, Q31, 0..2^30 (η <= 0.5) */
+    int32_t k_noi_q30;                          /* k_noi, Q30, 0..DP_CEREB_K_NOI_MAX_Q30 (1.95) */
+    int32_t w_max_q28;                          /* w_max, Q28, 1..INT32_MAX - 1 */
 } dp_cereb_config_t;
 
 /*

@@ -40,8 +40,9 @@ static DP_INLINE int64_t dp_sse2_basis(dp_cereb_basis_t *s, __m128i in, __m128i 
        takes off u + 2^31 and ud + 2^31 again */
     const __m128i pp = _mm_srli_epi64(xb, 32);
     const __m128i dd = _mm_sub_epi32(xb, _mm_add_epi32(pp, pp));
-    _mm_storeu_si128((__m128i *)(void *)s,
-                     _mm_add_epi32(xb, _mm_or_si128(_mm_and_si128(_mm_add_epi64(_mm_mul_epu32(dd, gd), kd), odd), bias)));
+    _mm_storeu_si128(
+        (__m128i *)(void *)s,
+        _mm_add_epi32(xb, _mm_or_si128(_mm_and_si128(_mm_add_epi64(_mm_mul_epu32(dd, gd), kd), odd), bias)));
     __asm__("" ::: "memory");
     const int64_t w = s->w, pd = (int32_t)s->pd;
     /* dp_cereb_cr_factor(p) in unsigned arithmetic (p >= 0), so that its widening is free */
@@ -77,7 +78,8 @@ int64_t dp_cereb_bases_step(dp_cereb_t *c, unsigned cs, unsigned cs_delayed, int
          * 2^63 more (the rise stages' results come out plus 2^31, the decay stages' input bias).
          */
         const __m128i rd = _mm_loadl_epi64((const __m128i *)(const void *)c->gain_q31[j]);
-        const __m128i gr = _mm_shuffle_epi32(rd, _MM_SHUFFLE(2, 0, 2, 0)), gd = _mm_shuffle_epi32(rd, _MM_SHUFFLE(2, 1, 2, 1));
+        const __m128i gr = _mm_shuffle_epi32(rd, _MM_SHUFFLE(2, 0, 2, 0)),
+                      gd = _mm_shuffle_epi32(rd, _MM_SHUFFLE(2, 1, 2, 1));
         const __m128i kr = _mm_sub_epi64(half_r, _mm_slli_epi64(gr, 31));
         const __m128i kd = _mm_sub_epi64(half, _mm_slli_epi64(gd, 31));
         acc += dp_sse2_basis(s, in[0], gr, kr, gd, kd, odd, bias, g, w_max, &sat);
