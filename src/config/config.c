@@ -399,7 +399,10 @@ static int shape_inside(const dp_shape_config_t *s, const double half[2], const 
     return 0;
 }
 
-/* Each tau within [period/10, 1000 period] (relative slack 1e-9): the core's 16-bit filter gains need it. */
+/*
+ * Each tau within [period/10, 1000 period] (relative slack 1e-9): the range over which docs/fixed-point.md bounds
+ * the error of the core's Q31 filter gains.
+ */
 static int check_taus(const dp_config_t *cfg, const double *tau, const char *path, const dp_cfg_mark_t *elem,
                       dp_cfg_mark_t fallback, dp_cfg_errctx_t *e)
 {
