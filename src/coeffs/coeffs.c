@@ -78,8 +78,7 @@ dp_status_t dp_coeffs_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, cons
     static const char *const reasons[] = {
         "cerebellum.thresholds: not a distance the core can hold",
         "cerebellum.replicas: outside 1..32",
-        "cerebellum.tau_rise/tau_decay: a gain 1 - exp(-Ts/tau) rounds to 0 or to 1 in Q31 (tau too large or too "
-        "small)",
+        "cerebellum.tau_rise/tau_decay: a gain 1 - exp(-Ts/tau) rounds to 0 or 1 in Q31 (tau too large or small)",
         "cerebellum.delta: more than 100 periods, or negative",
         "cerebellum.eta: outside [0, 0.5]",
         "cerebellum.k_noi: outside [0, 1.95]",
