@@ -11,7 +11,7 @@
  *
  * - each filter stage, x + round(d c / 2^32) half up with d = in - 2x and c the Q31 gain, c = 2^16 ch + cl:
  *   with d = 2^16 dh + dl and S = dh cl, it is dh ch + floor16(S) + ((dl ch + (dl cl >> 16) + (S mod 2^16) +
- *   2^15) >> 16), four MULS; the gain word is loaded twice (its low half is needed after a MULS took it);
+ *   2^15) >> 16), four MULS; the gain's halves are loaded by LDRH, the low one twice (a MULS takes it);
  * - the weight update, round(g pd / 2^32) half up, four MULS the same way, with g's halves gh = floor16(g),
  *   gl = g mod 2^16 formed once per call;
  * - the CR term w q, q = (p + 2^4) >> 5 <= 2^24: with w = 2^16 wh + wl and q = 2^16 qh + ql (qh <= 2^8), the
@@ -57,13 +57,13 @@ void dp_cereb_m0_replicas(dp_cereb_m0_k_t *k);
 /* The assembly is laid out as a listing, one instruction per line. */
 /* clang-format off */
 /*
- * The end of a filter stage: d in r2, X the state (becomes x + round(d c / 2^32)), the Q31 gain c at [r1 + OFF];
+ * The end of a filter stage: d in r2, X the state (becomes x + round(d c / 2^32)), the Q31 gain c at [r1 + OFF]
+ * (OFF and OFF + 2 its low and high halves: the cores are little-endian, and LDRH loads a half directly);
  * r3, r5 and F scratch.
  */
-#define DP_M0_STAGE_TAIL(X, F, OFF)                                                                                   \
-    "ldr    r5, [r1, #" OFF "]\n\t"                                                                                   \
-    "uxth   " F ", r5\n\t"                                                                                           \
-    "lsrs   r5, r5, #16\n\t"                                                                                       \
+#define DP_M0_STAGE_TAIL(X, F, OFF, OFF_HI)                                                                           \
+    "ldrh   " F ", [r1, #" OFF "]\n\t"                                                                                \
+    "ldrh   r5, [r1, #" OFF_HI "]\n\t"                                                                               \
     "uxth   r3, r2\n\t"                                                                                            \
     "asrs   r2, r2, #16\n\t"                                                                                       \
     "muls   " F ", r3, " F "\n\t"                                                                                     \
@@ -71,8 +71,7 @@ void dp_cereb_m0_replicas(dp_cereb_m0_k_t *k);
     "muls   r3, r5, r3\n\t"                                                                                        \
     "adds   " F ", " F ", r3\n\t"                                                                                      \
     "muls   r5, r2, r5\n\t"                                                                                        \
-    "ldr    r3, [r1, #" OFF "]\n\t"                                                                                   \
-    "uxth   r3, r3\n\t"                                                                                            \
+    "ldrh   r3, [r1, #" OFF "]\n\t"                                                                                   \
     "muls   r2, r3, r2\n\t"                                                                                        \
     "uxth   r3, r2\n\t"                                                                                            \
     "adds   " F ", " F ", r3\n\t"                                                                                      \
@@ -137,20 +136,20 @@ __asm__(".pushsection .text.dp_cereb_m0_replicas,\"ax\",%progbits\n\t"
         "ldr    r4, [r0, #0]\n\t"
         "lsls   r2, r4, #1\n\t"
         "ldr    r3, [sp, #0]\n\t"
-        "subs   r2, r3, r2\n\t" DP_M0_STAGE_TAIL("r4", "r6", "0") "str    r4, [r0, #0]\n\t"
+        "subs   r2, r3, r2\n\t" DP_M0_STAGE_TAIL("r4", "r6", "0", "2") "str    r4, [r0, #0]\n\t"
         /* ud = stage(ud, in_d, c_r) */
         "ldr    r6, [r0, #8]\n\t"
         "lsls   r2, r6, #1\n\t"
         "ldr    r3, [sp, #4]\n\t"
-        "subs   r2, r3, r2\n\t" DP_M0_STAGE_TAIL("r6", "r7", "0") "str    r6, [r0, #8]\n\t"
+        "subs   r2, r3, r2\n\t" DP_M0_STAGE_TAIL("r6", "r7", "0", "2") "str    r6, [r0, #8]\n\t"
         /* p = stage(p, u, c_d) */
         "ldr    r7, [r0, #4]\n\t"
         "lsls   r2, r7, #1\n\t"
-        "subs   r2, r4, r2\n\t" DP_M0_STAGE_TAIL("r7", "r4", "4") "str    r7, [r0, #4]\n\t"
+        "subs   r2, r4, r2\n\t" DP_M0_STAGE_TAIL("r7", "r4", "4", "6") "str    r7, [r0, #4]\n\t"
         /* pd = stage(pd, ud, c_d) */
         "ldr    r4, [r0, #12]\n\t"
         "lsls   r2, r4, #1\n\t"
-        "subs   r2, r6, r2\n\t" DP_M0_STAGE_TAIL("r4", "r6", "4") /* stored with w, below */
+        "subs   r2, r6, r2\n\t" DP_M0_STAGE_TAIL("r4", "r6", "4", "6") /* stored with w, below */
         /* the CR term: q, then A, B, C, E and the three sums */
         "adds   r7, #16\n\t"
         "lsrs   r7, r7, #5\n\t"                /* q */
