@@ -1,4 +1,5 @@
 /* paint_sim: runs the painting experiment (reactive and adaptive conditions) and writes results and pictures. */
+#include <arpa/inet.h>
 #include <dirent.h>
 #include <errno.h>
 #include <pthread.h>
@@ -13,6 +14,7 @@
 
 #include "dacpaint/atomic_file.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/file_read.h"
 #include "dacpaint/live.h"
@@ -29,20 +31,21 @@ static const char usage[] =
     "                 [--condition reactive|adaptive|both] [--iterations N]\n"
     "                 [--save-weights FILE] [--load-weights FILE] [--jobs N] [--trace csv|none]\n"
     "                 [--no-render] [--quiet] [--help]\n"
-    "                 [--serve PORT [--speed X] [--bind ADDR]]\n"
+    "                 [--serve PORT [--speed X] [--bind ADDR [--allow-remote]]]\n"
     "Runs the paper's painting experiment; writes summary.csv, trace_<condition>_<run>.csv,\n"
     "paintings and figures (PNG) and config.yaml into DIR (default out/).\n"
     "--jobs N runs N runs at a time (default: the machine's cores); the outputs do not depend on N.\n"
     "--trace none writes no trace files.\n"
     "--save-weights FILE: '-' is stdout; a FIFO, device or symlink is written through, never replaced.\n"
     "--serve: one run (adaptive unless --condition) paced in real time (x --speed), taught by a person\n"
-    "in the browser at the address printed (docs/live.md).\n";
+    "in the browser at the address printed (docs/live.md). --bind beyond loopback needs --allow-remote.\n";
 
 typedef struct {
     const char *config, *out, *save_weights, *load_weights, *condition;
     long runs, iterations, jobs;
     long long seed;
     int has_runs, has_iterations, has_seed, no_render, quiet, no_trace;
+    int serve; /* --serve given: a live run (docs/live.md) */
     dp_live_def_t live;
 } options_t;
 
@@ -64,6 +67,52 @@ static int parse_long(const char *s, long long lo, long long hi, long long *out)
     return 0;
 }
 
+/*
+ * The options of a live run: "--serve PORT", "--speed X", "--bind ADDR" (each with a value) and
+ * "--allow-remote". The number of arguments taken (1 or 2), 0 when name is none of them, -1 with a
+ * one-line reason in err when the value is missing or bad.
+ */
+static int parse_live_option(options_t *o, const char *name, const char *value, char *err, size_t err_len)
+{
+    dp_live_def_t *d = &o->live;
+    if (!strcmp(name, "--allow-remote")) {
+        d->allow_remote = 1;
+        return 1;
+    }
+    int which = !strcmp(name, "--serve") ? 1 : !strcmp(name, "--speed") ? 2 : !strcmp(name, "--bind") ? 3 : 0;
+    if (!which)
+        return 0;
+    if (!value) {
+        snprintf(err, err_len, "%s: needs a value", name);
+        return -1;
+    }
+    if (which == 1) {
+        long long p;
+        if (parse_long(value, 0, 65535, &p) != 0) {
+            snprintf(err, err_len, "--serve: '%s' is not a port in 0..65535", value);
+            return -1;
+        }
+        o->serve = 1;
+        d->port = (unsigned)p;
+    } else if (which == 2) {
+        double v;
+        if (dp_num_parse_double(value, strlen(value), &v) != DP_NUM_OK || !(v > 0.0) || v > DP_LIVE_MAX_SPEED) {
+            snprintf(err, err_len, "--speed: '%s' is not a number in (0, %g]", value, DP_LIVE_MAX_SPEED);
+            return -1;
+        }
+        d->speed = v;
+    } else {
+        unsigned char a[16];
+        if (strlen(value) >= sizeof d->bind ||
+            (inet_pton(AF_INET, value, a) != 1 && inet_pton(AF_INET6, value, a) != 1)) {
+            snprintf(err, err_len, "--bind: '%s' is not a numeric IPv4 or IPv6 address", value);
+            return -1;
+        }
+        snprintf(d->bind, sizeof d->bind, "%s", value);
+    }
+    return 2;
+}
+
 static int parse_options(int argc, char **argv, options_t *o)
 {
     memset(o, 0, sizeof *o);
@@ -74,11 +123,11 @@ static int parse_options(int argc, char **argv, options_t *o)
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         long long n;
         char why[160];
-        int live = dp_live_parse_arg(&o->live, a, v, why, sizeof why);
+        int live = parse_live_option(o, a, v, why, sizeof why);
         if (live < 0)
             return bad_usage("%s", why);
         if (live > 0) {
-            ++i;
+            i += live - 1;
         } else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             fputs(usage, stdout);
             exit(0);
@@ -246,17 +295,21 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     dp_run_opts_default(&ro);
     ro.keep_trace = p->keep_traces;
     ro.trace_path = p->o->no_trace ? NULL : path;
-    dp_run_t *r = dp_run_create_ex(cfg, c, seed, &ro, why, sizeof p->error[idx]);
-    if (!r)
+    dp_error_t err;
+    dp_run_t *r = dp_run_create_ex(cfg, c, seed, &ro, &err);
+    if (!r) {
+        snprintf(why, sizeof p->error[idx], "%s", err.message);
         return NULL;
+    }
     if (c == DP_COND_ADAPTIVE && p->weights && dp_run_load_state(r, p->weights, p->weights_len) != DP_OK) {
         snprintf(why, sizeof p->error[idx], "%s: could not be loaded", p->o->load_weights);
         dp_run_destroy(r);
         return NULL;
     }
     if (p->live) {
-        if (dp_live_execute(p->live, r) != 0) { /* Ctrl-C or SIGTERM (taken by the live loop) */
-            atomic_store(&stop_signal, SIGINT);
+        int sig = dp_live_execute(p->live, r);
+        if (sig != 0) { /* Ctrl-C or SIGTERM (taken by the live loop) */
+            atomic_store(&stop_signal, sig);
             dp_run_destroy(r);
             return NULL;
         }
@@ -440,8 +493,7 @@ static int load_weights(const dp_config_t *cfg, const char *path, uint8_t **buf,
         fprintf(stderr, PROG ": %s: cannot read: %s\n", path, strerror(errno));
         return -1;
     }
-    char why[512];
-    dp_run_t *probe = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, why, sizeof why);
+    dp_run_t *probe = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, NULL);
     dp_status_t st = probe ? dp_run_load_state(probe, *buf, *len) : DP_E_RANGE;
     dp_run_destroy(probe);
     if (st == DP_OK)
@@ -460,9 +512,9 @@ static int load_weights(const dp_config_t *cfg, const char *path, uint8_t **buf,
 /* fig_context.png: the adaptive runs (with the layer) against the same runs without it, run here. 0 or 1. */
 static int render_context(dp_render_t *rr, const dp_config_t *cfg, const dp_trace_t *with, const char *dir)
 {
-    char why[512], path[4096];
+    char path[4096];
     dp_trace_t *without = calloc((size_t)cfg->runs, sizeof *without);
-    int failed = !without || dp_run_without_context(cfg, without, (size_t)cfg->runs, why, sizeof why) != 0;
+    int failed = !without || dp_run_without_context(cfg, without, (size_t)cfg->runs, NULL) != 0;
     snprintf(path, sizeof path, "%s/fig_context.png", dir);
     failed = failed || dp_render_set_size(rr, cfg->render_size[0], cfg->render_size[1]) != 0 ||
              dp_render_fig_context(rr, with, (size_t)cfg->runs, without, (size_t)cfg->runs, DP_RENDER_FEEDBACK_WINDOW,
@@ -482,9 +534,9 @@ int main(int argc, char **argv)
 
     dp_config_t cfg;
     dp_config_default(&cfg);
-    dp_config_error_t err;
+    dp_error_t err;
     if (o.config && dp_config_load_file(&cfg, o.config, &err) != 0) {
-        fprintf(stderr, PROG ": %s:%lu:%lu: %s\n", err.file, err.line, err.column, err.message);
+        dp_error_print(stderr, PROG, &err);
         return 2;
     }
     if (o.has_runs)
@@ -497,7 +549,9 @@ int main(int argc, char **argv)
         cfg.run_reactive = strcmp(o.condition, "adaptive") != 0;
         cfg.run_adaptive = strcmp(o.condition, "reactive") != 0;
     }
-    if (o.live.serve) { /* one run, one condition: adaptive unless said */
+    if (o.live.allow_remote && !o.serve)
+        return bad_usage("%s", "--allow-remote: only with --serve");
+    if (o.serve) { /* one run, one condition: adaptive unless said */
         if ((o.has_runs && o.runs != 1) || (o.condition && !strcmp(o.condition, "both")))
             return bad_usage("%s", "--serve: one run of one condition (no --runs, no --condition both)");
         cfg.runs = 1;
@@ -506,14 +560,13 @@ int main(int argc, char **argv)
     }
     if (dp_config_check(&cfg, &err) != 0) {
         /* The file alone was valid: the clash comes with the command-line options. */
-        fprintf(stderr, PROG ": %s:0:0: %s (with the command-line options)\n",
-                o.config ? o.config : "(built-in default)", err.message);
+        fprintf(stderr, PROG ": %s: %s (with the command-line options)\n", o.config ? o.config : "(built-in default)",
+                err.message);
         return 2;
     }
     /* The config must also build a run (reachable area, valid shapes) before any file is written. */
-    char why[512];
-    if (dp_run_check(&cfg, why, sizeof why) != 0) {
-        fprintf(stderr, PROG ": %s:0:0: %s\n", o.config ? o.config : "(built-in default)", why);
+    if (dp_run_check(&cfg, &err) != 0) {
+        fprintf(stderr, PROG ": %s: %s\n", o.config ? o.config : "(built-in default)", err.message);
         return 2;
     }
     uint8_t *weights = NULL;
@@ -539,14 +592,19 @@ int main(int argc, char **argv)
         return 1;
     }
     dp_live_t *live = NULL;
-    if (o.live.serve) {
-        live = dp_live_create(&o.live, &cfg, cfg.run_adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, why, sizeof why);
+    if (o.serve) {
+        live = dp_live_create(&o.live, &cfg, cfg.run_adaptive ? DP_COND_ADAPTIVE : DP_COND_REACTIVE, &err);
         if (!live) {
-            fprintf(stderr, PROG ": %s\n", why);
+            dp_error_print(stderr, PROG, &err);
             free(weights);
             return 1;
         }
-        printf(PROG ": open %s\n", dp_live_url(live));
+        if (o.live.allow_remote)
+            fprintf(stderr,
+                    PROG ": warning: --allow-remote: listening on %s, beyond this machine: anyone who can reach it "
+                         "can take the seat and make the robot grasp (plain HTTP, no password; docs/live.md)\n",
+                    dp_live_bound(live));
+        printf(PROG ": open %s\n" PROG ": listening on %s\n", dp_live_url(live), dp_live_bound(live));
         fflush(stdout);
     }
 
@@ -643,7 +701,7 @@ int main(int argc, char **argv)
             failed = 1;
         } else {
             dp_render_scene_t scene;
-            dp_render_scene_from_config(&scene, &cfg);
+            dp_config_map_scene(&cfg, &scene);
             const dp_trace_t *rx = cfg.run_reactive ? &traces[0] : NULL;
             const dp_trace_t *ad = cfg.run_adaptive ? &traces[(size_t)(n_cond - 1) * (size_t)cfg.runs] : NULL;
             for (int ci = 0; ci < n_cond && !stopped(failed); ++ci)

@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../tests/support/xorshift32.h"
+
 /*
  * model.md §2.1-2.3 in doubles, written out here (not the Eigen reference of the tests) so that each rounding
  * of the core (docs/fixed-point.md) can be switched on alone: the CR's largest deviation from the exact model
@@ -43,17 +45,9 @@ typedef struct {
     double rel_eta, rel_knoi, rel_gain; /* relative perturbations (sensitivity) */
 } model_t;
 
-static uint32_t xs32(uint32_t *s)
-{
-    uint32_t x = *s;
-    x ^= x << 13;
-    x ^= x >> 17;
-    x ^= x << 5;
-    return *s = x;
-}
 static double unif(uint32_t *s)
 {
-    return (xs32(s) >> 8) / 16777216.0;
+    return (dp_xorshift32(s) >> 8) / 16777216.0;
 }
 /* The sweep's input (tests/test_cereb.c, input_random). */
 static void input_random(uint32_t *s, uint8_t *cs, double *us)

@@ -13,6 +13,7 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "support/cu_run.h"
 #include "support/tmpdir.h"
 
@@ -32,7 +33,7 @@ OUTSIDE(outside_full_code, static int outside_full(FILE *out) {
     dp_config_default(&cfg);
     dp_cereb_config_t cc;
     const char *why = "";
-    if (dp_coeffs_cereb(&cfg, &cc, &why) != DP_OK) {
+    if (dp_config_map_cereb(&cfg, &cc, &why) != DP_OK) {
         fprintf(out, "coeffs: %s\n", why);
         return 1;
     }
@@ -152,7 +153,8 @@ static void write_program(const char *path, const char *code, const char *fn)
     CU_ASSERT_FATAL(f != NULL);
     fprintf(f, "/* An outside program built against an installed dacpaint. */\n"
                "#include <stdint.h>\n#include <stdio.h>\n\n"
-               "#include \"dacpaint/cereb.h\"\n#include \"dacpaint/coeffs.h\"\n#include \"dacpaint/config.h\"\n\n"
+               "#include \"dacpaint/cereb.h\"\n#include \"dacpaint/coeffs.h\"\n#include \"dacpaint/config.h\"\n"
+               "#include \"dacpaint/config_map.h\"\n\n"
                "%s\n\nint main(void)\n{\n    return %s(stdout);\n}\n",
                code, fn);
     fclose(f);

@@ -7,7 +7,9 @@
 
 #include "dacpaint/cereb.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
+#include "dacpaint/ctrl.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/trace.h"
@@ -21,7 +23,7 @@ typedef struct {
     dp_cereb_storage_t mem;
 } pydp_cereb_t;
 
-/* Converts cfg's cerebellum section (dp_coeffs_cereb) and initialises p; DP_OK, or a status with err filled. */
+/* Converts cfg's cerebellum section (dp_config_map_cereb) and initialises p; DP_OK, or a status with err filled. */
 dp_status_t pydp_cereb_init(pydp_cereb_t *p, const dp_config_t *cfg, char *err, size_t err_len);
 /*
  * n steps, as cereb_replay does them: cs[k] a 5-bit mask, us[k] in [0, 1] converted with
@@ -32,8 +34,6 @@ void pydp_cereb_replay(pydp_cereb_t *p, const uint8_t *cs, const double *us, siz
 void pydp_cs_pack(const uint8_t *rows, size_t n, uint8_t *masks);
 /* A cerebellum's weights as doubles, basis i*n + j (CS i, replica j); returns the count (5 n), writes at most cap. */
 size_t pydp_weights(const dp_cereb_t *c, double *w, size_t cap);
-/* A one-line English text for a status; never NULL. */
-const char *pydp_status_text(dp_status_t st);
 
 /* The whole core for another simulator: cerebellum, reactive layer, and the config's shape for d. */
 typedef struct {
