@@ -156,7 +156,8 @@ static void test_config(void)
     CU_ASSERT_EQUAL(dp_link_config_hash(&cc2, &rc2, adaptive, image), dp_link_config_hash(&cc, &rc, 1, 1183));
     CU_ASSERT_EQUAL(rc2.home_q24[0], -123456);
     CU_ASSERT_EQUAL(rc2.seed, 4242u);
-    CU_ASSERT_EQUAL(memcmp(cc2.c_decay_u16, cc.c_decay_u16, sizeof cc.c_decay_u16), 0);
+    CU_ASSERT_EQUAL(memcmp(cc2.c_decay_q31, cc.c_decay_q31, cc.n_replicas * sizeof cc.c_decay_q31[0]), 0);
+    CU_ASSERT_EQUAL(memcmp(cc2.c_rise_q31, cc.c_rise_q31, cc.n_replicas * sizeof cc.c_rise_q31[0]), 0);
     CU_ASSERT_EQUAL(cc2.eta_q31, cc.eta_q31);
     /* Any coefficient changed changes the hash. */
     cc2.eta_q31 += 1;

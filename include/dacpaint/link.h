@@ -33,7 +33,7 @@ size_t dp_cobs_decode(const uint8_t *in, size_t n, uint8_t *out, size_t cap);
 
 /* ---- Frames: version, type, sequence number, payload, CRC-32; COBS-encoded, then one 0x00 ---- */
 
-#define DP_LINK_VERSION 1u
+#define DP_LINK_VERSION 2u
 #define DP_LINK_HEADER_BYTES 4u /* version u8, type u8, seq u16 */
 #define DP_LINK_MAX_PAYLOAD 240u
 #define DP_LINK_MAX_RAW (DP_LINK_HEADER_BYTES + DP_LINK_MAX_PAYLOAD + 4u)
@@ -115,7 +115,7 @@ size_t dp_link_put_hello(const dp_link_hello_t *h, uint8_t *p);
 dp_status_t dp_link_get_hello(const uint8_t *p, size_t len, dp_link_hello_t *h);
 
 /* CONFIG: the cerebellum's and the reactive layer's fixed-point configs and the condition. */
-#define DP_LINK_CONFIG_MAX_BYTES (20u + 1u + 4u * DP_CEREB_MAX_REPLICAS + 14u + 46u + 3u)
+#define DP_LINK_CONFIG_MAX_BYTES (20u + 1u + 8u * DP_CEREB_MAX_REPLICAS + 14u + 46u + 3u)
 size_t dp_link_put_config(const dp_cereb_config_t *cc, const dp_reactive_config_t *rc, uint8_t adaptive,
                           uint16_t image_bytes, uint8_t *p);
 /* DP_E_FORMAT on a wrong length or n_replicas beyond DP_CEREB_MAX_REPLICAS; ranges are dp_ctrl_init's to check. */

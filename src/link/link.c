@@ -201,7 +201,7 @@ dp_status_t dp_link_get_hello(const uint8_t *p, size_t len, dp_link_hello_t *h)
 
 static size_t config_bytes(unsigned n)
 {
-    return 20u + 1u + 4u * n + 14u + 46u + 3u;
+    return 20u + 1u + 8u * n + 14u + 46u + 3u;
 }
 
 size_t dp_link_put_config(const dp_cereb_config_t *cc, const dp_reactive_config_t *rc, uint8_t adaptive,
@@ -212,9 +212,9 @@ size_t dp_link_put_config(const dp_cereb_config_t *cc, const dp_reactive_config_
     for (unsigned i = 0; i < DP_CEREB_N_CS; ++i, q += 4)
         put_s32(q, cc->threshold_q24[i]);
     *q++ = cc->n_replicas;
-    for (unsigned j = 0; j < cc->n_replicas; ++j, q += 4) {
-        dp_link_put_u16(q, cc->c_rise_u16[j]);
-        dp_link_put_u16(q + 2, cc->c_decay_u16[j]);
+    for (unsigned j = 0; j < cc->n_replicas; ++j, q += 8) {
+        put_s32(q, cc->c_rise_q31[j]);
+        put_s32(q + 4, cc->c_decay_q31[j]);
     }
     dp_link_put_u16(q, cc->delay);
     put_s32(q + 2, cc->eta_q31);
@@ -254,9 +254,9 @@ dp_status_t dp_link_get_config(const uint8_t *p, size_t len, dp_cereb_config_t *
     for (unsigned i = 0; i < DP_CEREB_N_CS; ++i, q += 4)
         cc->threshold_q24[i] = get_s32(q);
     cc->n_replicas = *q++;
-    for (unsigned j = 0; j < n; ++j, q += 4) {
-        cc->c_rise_u16[j] = dp_link_get_u16(q);
-        cc->c_decay_u16[j] = dp_link_get_u16(q + 2);
+    for (unsigned j = 0; j < n; ++j, q += 8) {
+        cc->c_rise_q31[j] = get_s32(q);
+        cc->c_decay_q31[j] = get_s32(q + 4);
     }
     cc->delay = dp_link_get_u16(q);
     cc->eta_q31 = get_s32(q + 2);
