@@ -19,3 +19,13 @@ study-fit: $(BUILD)/bin/paint_sim $(BUILD)/bin/paint_sweep
 	$(Q)rm -rf $(BUILD)/study-fit && mkdir -p $(BUILD)/study-fit
 	$(Q)nice -n 10 /usr/bin/python3 scripts/study_fit.py $(BUILD)/bin $(BUILD)/study-fit docs/comparison.md \
 	  configs/paper_fit.yaml
+
+# make study-fixed: issue #22's sensitivity and per-quantity error budget of the core's arithmetic, computed with a
+# double model that switches each rounding on alone (the tables of docs/fixed-point.md, "Sensitivity").
+.PHONY: study-fixed
+$(BUILD)/study/fixed_budget: study/fixed_budget.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC    $<")
+	$(Q)$(CC) $(OPT) -ffp-contract=off $(WARN) -std=c11 $(SANFLAGS) -o $@ $< -lm
+study-fixed: $(BUILD)/study/fixed_budget
+	$(Q)$<

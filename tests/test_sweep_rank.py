@@ -15,7 +15,7 @@ def run_row(point, k, cond, run, widths, us_frac):
 
 
 def main():
-    fails = 0
+    fails = checks = 0
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "sweep.csv")
         with open(path, "w") as f:
@@ -35,7 +35,8 @@ def main():
         rows = list(csv.DictReader(io.StringIO(out)))
 
         def check(what, ok):
-            nonlocal fails
+            nonlocal fails, checks
+            checks += 1
             print("  %s  %s" % ("ok  " if ok else "FAIL", what))
             fails += not ok
 
@@ -49,6 +50,8 @@ def main():
         check("point 1 distance ~ 0", float(rows[0]["distance"]) < 1e-6)
         check("first_anticipation: the adaptive runs' median (100, 110)", float(p0["first_anticipation"]) == 105)
         check("the swept column is kept", rows[0]["cerebellum.k_noi"] == "0.9")
+    # A CUnit-style row (tests total ran passed failed inactive): make test's closing line counts the checks.
+    print("              tests  %6d %6d %6d %6d %6d" % (checks, checks, checks - fails, fails, 0))
     print("sweep_rank: %s" % ("FAILED" if fails else "ok"))
     return 1 if fails else 0
 
