@@ -190,8 +190,8 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": %zu points (%s); each keeps %s (%s)\n", dp_sweep_n_points(s),
                 methods[dp_sweep_method(s)], summary ? "its summary.csv only" : "its summary.csv and traces",
                 dp_sweep_keep_given(s) ? "keep: in the spec"
-                : summary            ? "the default for more than one point; keep: traces to keep them"
-                                     : "the default for one point; keep: summary to drop them");
+                : summary              ? "the default for more than one point; keep: traces to keep them"
+                                       : "the default for one point; keep: summary to drop them");
     }
     bool plots = dp_sweep_method(s) == DP_SWEEP_GRID; /* a sample's points are scattered: sweep.csv only */
     if (o.plan) {

@@ -238,7 +238,8 @@ static void test_spec_errors(void)
         {"sample: {method: lhs, points: 4}\nranges:\n  shape.size: [0.05, 0.1]\n", 3, 3, "not a numeric"},
         {"sample: {method: lhs, points: 4}\nranges:\n  teacher.delay_on: [0.1, 0.5]\n", 3, 3, "name one element"},
         {"sample: {method: lhs, points: 4}\nranges:\n  teacher.delay_on[2]: [0.1, 0.5]\n", 3, 3, "has 2 elements"},
-        {"sample: {method: lhs, points: 4}\nranges:\n  cerebellum.eta: [0, 0.1, log]\n", 3, 20, "log range needs lo > 0"},
+        {"sample: {method: lhs, points: 4}\nranges:\n  cerebellum.eta: [0, 0.1, log]\n", 3, 20,
+         "log range needs lo > 0"},
         {"sample: {method: lhs, points: 4}\nranges:\n  cerebellum.eta: [0.1, 0.01]\n", 3, 20, "lo must be below hi"},
         {"sample: {method: lhs, points: 4}\nranges:\n  cerebellum.eta: [0.01, 0.1, lin]\n", 3, 31, "only be log"},
         /* A drawn value out of the key's own range: the point, its drawn value, at the range. */
@@ -467,7 +468,6 @@ static void test_plan_files(void)
     dp_sweep_free(s);
 }
 
-
 /* ---- sampling ---- */
 
 static double label_number(const dp_sweep_t *s, size_t axis, size_t point)
@@ -491,8 +491,8 @@ static bool stratified(const double *t, size_t n)
 }
 
 #define SAMPLE_SPEC(method, points, seed)                                                                              \
-    "set:\n  teacher.delay_on: [0.4, 0.07]\n"                                                                         \
-    "sample: {method: " method ", points: " points ", seed: " seed "}\n"                                              \
+    "set:\n  teacher.delay_on: [0.4, 0.07]\n"                                                                          \
+    "sample: {method: " method ", points: " points ", seed: " seed "}\n"                                               \
     "ranges:\n"                                                                                                        \
     "  cerebellum.k_noi: [0.1, 1.5]\n"                                                                                 \
     "  cerebellum.eta: [0.0005, 0.05, log]\n"                                                                          \

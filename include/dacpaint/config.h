@@ -122,8 +122,7 @@ typedef struct {
  * once, as dp_config_load_* does. Errors name file (the one the texts come from; NULL: "override")
  * with the line and column in it. Returns 0, or -1 with *err filled and *cfg unchanged.
  */
-int dp_config_override(dp_config_t *cfg, const dp_config_override_t *ov, size_t n, const char *file,
-                       dp_error_t *err);
+int dp_config_override(dp_config_t *cfg, const dp_config_override_t *ov, size_t n, const char *file, dp_error_t *err);
 
 /* What a plain numeric key holds, for tools that generate values (paint_sweep's sampled ranges). */
 typedef enum { DP_CONFIG_NUM_INTEGER, DP_CONFIG_NUM_REAL, DP_CONFIG_NUM_BOOL } dp_config_num_kind_t;

@@ -6,10 +6,10 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "dacpaint/num.h"
 #include "config_schema.h"
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
+#include "dacpaint/num.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
 
@@ -376,7 +376,9 @@ int dp_config_numeric_key(const char *key, dp_config_num_kind_t *kind, size_t *c
     const dp_cfg_field_t *f = numeric_field(key);
     if (!f)
         return -1;
-    *kind = f->kind == DP_CFG_DOUBLE ? DP_CONFIG_NUM_REAL : f->kind == DP_CFG_BOOL ? DP_CONFIG_NUM_BOOL : DP_CONFIG_NUM_INTEGER;
+    *kind = f->kind == DP_CFG_DOUBLE ? DP_CONFIG_NUM_REAL
+            : f->kind == DP_CFG_BOOL ? DP_CONFIG_NUM_BOOL
+                                     : DP_CONFIG_NUM_INTEGER;
     *count = f->count;
     return 0;
 }
@@ -394,8 +396,8 @@ int dp_config_number(const dp_config_t *cfg, const char *key, size_t index, doub
 }
 
 /* The shape stays inside the working area: every vertex, or the circle's bounding box. */
-static int shape_inside(const dp_shape_def_t *s, const double half[2], const char *path,
-                        const dp_cfg_shape_marks_t *m, dp_cfg_mark_t fallback, dp_cfg_errctx_t *e)
+static int shape_inside(const dp_shape_def_t *s, const double half[2], const char *path, const dp_cfg_shape_marks_t *m,
+                        dp_cfg_mark_t fallback, dp_cfg_errctx_t *e)
 {
     if (s->type == DP_SHAPE_POLYGON) {
         for (size_t i = 0; i < s->n_vertices; i++) {
@@ -417,7 +419,8 @@ static int shape_inside(const dp_shape_def_t *s, const double half[2], const cha
             return dp_cfg_fail(e, at,
                                "%s: the %s of size %.10g m at [%.10g, %.10g] reaches outside the working area "
                                "(x within +-%.10g m, y within +-%.10g m)",
-                               path, dp_shape_type_name(s->type), s->size, s->center[0], s->center[1], half[0], half[1]);
+                               path, dp_shape_type_name(s->type), s->size, s->center[0], s->center[1], half[0],
+                               half[1]);
         }
     }
     return 0;
@@ -529,18 +532,18 @@ int dp_cfg_check(const dp_config_t *cfg, const dp_cfg_marks_t *marks, dp_cfg_err
             return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_WS_SIZE]),
                                "experiment.switch.home = [%.10g, %.10g] lies outside the working area", h2[0], h2[1]);
         if (!home_in_shape(&cfg->switch_shape, h2))
-            return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_SWITCH_SHAPE],
-                                             &k[DP_CFG_KEY_HOME]),
+            return dp_cfg_fail(e,
+                               FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_SWITCH_SHAPE], &k[DP_CFG_KEY_HOME]),
                                "the home after the switch, [%.10g, %.10g], is not inside experiment.switch.shape "
                                "(set experiment.switch.home)",
                                h2[0], h2[1]);
     }
 
     if (dp_arm2d_substeps(cfg->physics_rate, cfg->period) == 0)
-        return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_PHYSICS_RATE], &k[DP_CFG_KEY_PERIOD]),
-                           "arm.physics_rate * experiment.period = %.10g physics steps per iteration: "
-                           DP_ARM2D_SUBSTEPS_RULE,
-                           cfg->physics_rate * cfg->period);
+        return dp_cfg_fail(
+            e, FIRST_MARK(&k[DP_CFG_KEY_PHYSICS_RATE], &k[DP_CFG_KEY_PERIOD]),
+            "arm.physics_rate * experiment.period = %.10g physics steps per iteration: " DP_ARM2D_SUBSTEPS_RULE,
+            cfg->physics_rate * cfg->period);
     long delay = dp_coeffs_delay_iterations(cfg->delta, cfg->period);
     if (delay > DP_CEREB_MAX_DELAY)
         return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_DELTA], &k[DP_CFG_KEY_PERIOD]),

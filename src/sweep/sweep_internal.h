@@ -9,7 +9,7 @@
 #define DP_SWEEP_MAX_SET 64
 #define DP_SWEEP_KEY_LEN 128
 #define DP_SWEEP_PATH_CAP 4096 /* bytes of a path the sweep builds */
-#define DP_SWEEP_VALUE_CAP 64   /* bytes of a drawn value's text */
+#define DP_SWEEP_VALUE_CAP 64  /* bytes of a drawn value's text */
 
 typedef struct {
     dp_config_override_t ov; /* key, value text (into the spec's text), where it stands */

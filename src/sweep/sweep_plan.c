@@ -176,7 +176,8 @@ static int write_jobs(const dp_sweep_t *s, const char *out_abs, const char *pain
         fputs(" ||", a.f);
         for (int i = 0; argv[i]; i++) {
             fputc(' ', a.f);
-            if (argv[i][0] == '-' || strspn(argv[i], "0123456789abcdefghijklmnopqrstuvwxyz") == strlen(argv[i])) /* options, words, counts */
+            if (argv[i][0] == '-' ||
+                strspn(argv[i], "0123456789abcdefghijklmnopqrstuvwxyz") == strlen(argv[i])) /* options, words, counts */
                 fputs(argv[i], a.f);
             else
                 put_quoted(a.f, argv[i]);

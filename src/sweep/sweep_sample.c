@@ -1,4 +1,5 @@
-/* Sampled sweeps: unit-cube points by Latin hypercube, plain random or Sobol, from the spec's seed, and their values. */
+/* Sampled sweeps: unit-cube points by Latin hypercube, plain random or Sobol, from the spec's seed, and their values.
+ */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,6 +13,7 @@
 #define SAMPLE_STREAM 0x53574550u /* "SWEP" */
 
 #define SOBOL_BITS 32
+#define SOBOL_MAX_DEGREE 6 /* of the primitive polynomials of dimensions 2..16 */
 
 /*
  * Sobol direction numbers of dimensions 2..16 (dimension 1 is van der Corput): degree s, coefficients a,
@@ -20,7 +22,7 @@
  */
 static const struct {
     unsigned s, a;
-    unsigned m[6];
+    unsigned m[SOBOL_MAX_DEGREE];
 } joe_kuo[DP_SWEEP_MAX_RANGES - 1] = {
     {1, 0, {1}},
     {2, 1, {1, 3}},
@@ -48,7 +50,7 @@ static void sobol_directions(size_t d, uint32_t v[SOBOL_BITS])
         return;
     }
     unsigned s = joe_kuo[d - 1].s, a = joe_kuo[d - 1].a;
-    for (unsigned k = 0; k < s; k++)
+    for (unsigned k = 0; k < s && k < SOBOL_MAX_DEGREE; k++)
         v[k] = (uint32_t)joe_kuo[d - 1].m[k] << (SOBOL_BITS - 1 - k);
     for (unsigned k = s; k < SOBOL_BITS; k++) {
         uint32_t x = v[k - s] ^ (v[k - s] >> s);

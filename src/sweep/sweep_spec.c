@@ -664,7 +664,8 @@ static int merge_points(dp_sweep_t *sw, bool check, dp_error_t *err)
     }
     for (size_t i = 0; i < sw->n_set; i++)
         ov[i] = sw->set[i].ov;
-    /* The lists a range puts elements into keep their other elements from base and set (an error there shows at point 0). */
+    /* The lists a range puts elements into keep their other elements from base and set (an error there shows at point
+     * 0). */
     dp_config_t after_set = sw->base;
     if (sw->method != DP_SWEEP_GRID && dp_config_override(&after_set, ov, sw->n_set, sw->spec, err) != 0)
         after_set = sw->base;
