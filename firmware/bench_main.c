@@ -5,7 +5,7 @@
  * instructions (QEMU trace, scripts/cross_bench.sh) is the cost of that
  * many steps, start-up and recording cancelling.
  * DP_BENCH_MODE: 1 dp_ctrl_step, 2 dp_cereb_step, 3 the float32 cerebellum, 4 dp_ctrl_step with the
- * contextual layer joined (its cost: mode 4 minus mode 1).
+ * contextual layer joined (its cost: mode 4 minus mode 1), 5 dp_skin_decode on grasp frames (all modules touched).
  */
 #include <stdint.h>
 
@@ -14,9 +14,10 @@
 #include "fw_util.h"
 #include "support/golden.h"
 #include "support/golden_context.h"
+#include "support/golden_skin.h"
 
 #ifndef DP_BENCH_MODE
-#error "DP_BENCH_MODE must be 1 (ctrl), 2 (cereb), 3 (float32 cerebellum) or 4 (ctrl with the contextual layer)"
+#error "DP_BENCH_MODE must be 1 (ctrl), 2 (cereb), 3 (float32 cerebellum) 4 (ctrl with the contextual layer) or 5 (the skin decoder)"
 #endif
 #ifndef DP_BENCH_STEPS
 #error "DP_BENCH_STEPS must be given"
@@ -81,6 +82,21 @@ int main(void)
         float cr = dp_f32_cereb_step(&f, rec[k].cs, rec[k].us, &e);
         sink_f32 = cr;
         (void)e;
+    }
+#elif DP_BENCH_MODE == 5
+    /* Eight grasp frames of the golden stream (kinds 2-5: every module touched, the decoder's longest path). */
+    static dp_skin_frame_t frames[8];
+    static uint32_t turns[8];
+    uint32_t srng = 2463534242u;
+    for (unsigned f = 0, n = 0; n < 8; ++f) {
+        dp_golden_skin_frame(f, &srng, &frames[n], &turns[n]);
+        if (f % 8u >= 2u && f % 8u <= 5u)
+            ++n;
+    }
+    for (int k = 0; k < DP_BENCH_STEPS; ++k) {
+        dp_skin_out_t out;
+        dp_skin_decode(&dp_golden_skin_config, &frames[k & 7], turns[k & 7], &out);
+        sink = (int32_t)out.dir_turn;
     }
 #elif DP_BENCH_MODE == 4
     static dp_golden_context_box_t cbox;

@@ -3,6 +3,7 @@
 #include "fw_util.h"
 #include "support/golden.h"
 #include "support/golden_context.h"
+#include "support/golden_skin.h"
 
 static dp_golden_ctrl_box_t probe_box;
 
@@ -12,6 +13,7 @@ int main(void)
     dp_fw_print_hex("DPHASH edge", dp_golden_edge_hash());
     dp_fw_print_hex("DPHASH ctrl", dp_golden_ctrl_hash(DP_GOLDEN_CTRL_ITERATIONS));
     dp_fw_print_hex("DPHASH context", dp_golden_context_hash(DP_GOLDEN_CONTEXT_ITERATIONS));
+    dp_fw_print_hex("DPHASH skin", dp_golden_skin_hash(DP_GOLDEN_SKIN_FRAMES));
     /* The same stream again with every step probed: its hash must not change, and the deepest stack is kept. */
     if (dp_golden_ctrl_init(&probe_box) != DP_OK)
         return 1;

@@ -37,21 +37,23 @@ XC_LD_rv := --oslib=semihost --crt0=semihost -Wl,--gc-sections \
             -Wl,--defsym=__ram=0x80200000 -Wl,--defsym=__ram_size=0x4000 -Wl,--defsym=__stack_size=0x1000
 xc_ld = $(if $(filter rv32,$(1)),$(XC_LD_rv),$(XC_LD_arm))
 
-XC_FW_COMMON := firmware/fw_util.c tests/support/golden.c tests/support/golden_context.c
+XC_FW_COMMON := firmware/fw_util.c tests/support/golden.c tests/support/golden_context.c tests/support/golden_skin.c
 XC_GOLDEN_SRCS := firmware/golden_main.c $(XC_FW_COMMON)
 XC_LOAD_SRCS := firmware/load_main.c $(XC_FW_COMMON) $(XC)/gen/golden_weights.c $(XC)/gen/golden_bundle.c
 
-# Bench images: mode (1 ctrl, 2 cereb, 3 float32 cerebellum, 4 ctrl with the contextual layer) and the two run
+# Bench images: mode (1 ctrl, 2 cereb, 3 float32 cerebellum, 4 ctrl with the contextual layer, 5 the skin decoder) and the two run
 # lengths that are subtracted.
-XC_BENCH_MODES := ctrl cereb f32 context
+XC_BENCH_MODES := ctrl cereb f32 context skin
 XC_BENCH_ID_ctrl := 1
 XC_BENCH_ID_cereb := 2
 XC_BENCH_ID_f32 := 3
 XC_BENCH_ID_context := 4
+XC_BENCH_ID_skin := 5
 XC_BENCH_K_ctrl := 50 200
 XC_BENCH_K_cereb := 50 200
 XC_BENCH_K_f32 := 10 40
 XC_BENCH_K_context := 50 200
+XC_BENCH_K_skin := 50 200
 # Fixed point at both levels; the float32 comparison at -O2, against the fixed-point -O2 figures.
 xc_bench_opts = $(if $(filter f32,$(1)),O2,$(XC_OPTS))
 

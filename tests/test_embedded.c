@@ -12,6 +12,7 @@
 #include "support/tmpdir.h"
 #include "support/golden.h"
 #include "support/golden_context.h"
+#include "support/golden_skin.h"
 
 /* What mk/cross.mk builds: every target at both levels, each a golden and a deployment image. */
 static const char *const targets[] = {"m0plus", "m3", "m4", "m7", "rv32"};
@@ -232,9 +233,11 @@ static void test_targets_golden(void)
             uint32_t overflow = field(out, "DPINFO probe_overflow", &f6);
             int f7;
             uint32_t context = field(out, "DPHASH context", &f7); /* the contextual layer's stream (test_context) */
+            int f8;
+            uint32_t skin = field(out, "DPHASH skin", &f8); /* the skin decoder's stream (test_skin) */
             int ok = st == 0 && f1 && f2 && f3 && f4 && f5 && f6 && cereb == want_cereb && edge == want_edge &&
                      ctrl == want_ctrl && probed == want_ctrl && overflow == 0 && strstr(out, "DPDONE") != NULL &&
-                     f7 && context == DP_GOLDEN_CONTEXT_HASH;
+                     f7 && context == DP_GOLDEN_CONTEXT_HASH && f8 && skin == DP_GOLDEN_SKIN_HASH;
             printf("\n    %-6s -%s: %s, one dp_ctrl_step used %u B of stack", targets[t], opts[o],
                    ok ? "hashes equal the host's" : "MISMATCH", (unsigned)stack);
             if (!ok)

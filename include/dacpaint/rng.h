@@ -23,6 +23,8 @@ typedef struct {
 /* Stream ids the simulation uses; any other 32-bit value is a valid stream as well. */
 #define DP_RNG_STREAM_TEACHER 1u
 #define DP_RNG_STREAM_SENSOR 2u
+#define DP_RNG_STREAM_SKIN 3u  /* the forearm skin: dead taxels, drift, noise */
+#define DP_RNG_STREAM_PUSH 4u  /* the teacher's push direction errors */
 
 void dp_rng_seed(dp_rng_t *r, uint32_t seed, uint32_t stream);
 uint32_t dp_rng_u32(dp_rng_t *r);

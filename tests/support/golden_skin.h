@@ -1,0 +1,26 @@
+/* The skin decoder's golden stream: synthetic frames decoded on the host and on every target (freestanding). */
+#ifndef DP_TEST_GOLDEN_SKIN_H
+#define DP_TEST_GOLDEN_SKIN_H
+
+#include <stdint.h>
+
+#include "dacpaint/skin.h"
+
+#define DP_GOLDEN_SKIN_FRAMES 2000
+/* The committed hash of dp_golden_skin_hash(DP_GOLDEN_SKIN_FRAMES): the host (tests/test_skin.c), every target. */
+#define DP_GOLDEN_SKIN_HASH 0xb46cc51cu
+
+/* The decoder's default config (coeffs.h's mapping of the default skin), as a firmware image holds it. */
+extern const dp_skin_config_t dp_golden_skin_config;
+
+/*
+ * Frame f of the stream, from the generator state *rng: by f mod 8 an empty frame, sparse noise, four grasps
+ * whose pressure runs across the modules in a direction that turns with f (with per-taxel jitter), every point
+ * at 255 (pads included), one module pressed; thermal pads random throughout. *turn: the forearm's angle.
+ */
+void dp_golden_skin_frame(unsigned f, uint32_t *rng, dp_skin_frame_t *frame, uint32_t *turn);
+
+/* FNV-1a of every output of DP_GOLDEN_SKIN_FRAMES frames, each decoded with dp_golden_skin_config. */
+uint32_t dp_golden_skin_hash(unsigned frames);
+
+#endif
