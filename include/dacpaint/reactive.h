@@ -39,9 +39,28 @@ int32_t dp_normal_q24(dp_crng_t *r);
 /* floor(sqrt(x)) for a 64-bit x, by the bitwise method (no division). */
 uint32_t dp_isqrt_u64(uint64_t x);
 
+/*
+ * The polar form of (x, y), Q30 each with |x|, |y| <= 1: the magnitude (Q30, truncated, saturated at 2^31 - 1)
+ * and, in *turn, the angle (turns x 2^32, counter-clockwise from +x; 0 for (0, 0)). A 16-step CORDIC on the
+ * values halved (no overflow): |angle error| < 2^-15 turn, |magnitude error| < 2^-14.
+ */
+int32_t dp_polar_q30(int32_t x_q30, int32_t y_q30, uint32_t *turn);
+
 /* ---- The reactive layer ---- */
 
-typedef enum { DP_RX_IDLE = 0, DP_RX_EXPLORE = 1, DP_RX_HOME = 2 } dp_rx_mode_t;
+typedef enum { DP_RX_IDLE = 0, DP_RX_EXPLORE = 1, DP_RX_HOME = 2, DP_RX_CORRECT = 3 } dp_rx_mode_t;
+
+/* The response to h > ε (docs/model.md, "Corrective primitive"). */
+typedef enum {
+    DP_RX_RESPONSE_HOME = 0,   /* go_home, the paper's (the default: the controller of model.md, bit for bit) */
+    DP_RX_RESPONSE_CORRECT = 1 /* along a confident direction by h x correct_q24; go_home without one */
+} dp_rx_response_t;
+
+/* A direction for the corrective primitive: turns x 2^32 from the workspace's +x, and whether it is confident. */
+typedef struct {
+    uint32_t turn;
+    uint8_t valid;
+} dp_rx_dir_t;
 typedef enum { DP_RX_CAUSE_NONE = 0, DP_RX_CAUSE_GRASP = 1, DP_RX_CAUSE_ANTICIP = 2 } dp_rx_cause_t;
 
 /* Its configuration in the core's formats; positions are workspace coordinates (m, Q24). */
@@ -55,6 +74,8 @@ typedef struct {
     int32_t explore_std_q24;  /* its standard deviation, m (0.1 * explore_scale), >= 0 */
     uint16_t move_iterations; /* move_time / Ts, >= 1 */
     uint32_t seed;            /* of the core's generator */
+    uint8_t response;         /* dp_rx_response_t; 0 (home) when the field is left zero */
+    int32_t correct_q24;      /* the correction's length at h = 1, m, Q24; [0, 1 m] (used with correct) */
 } dp_reactive_config_t;
 
 typedef struct {
@@ -64,6 +85,7 @@ typedef struct {
     uint32_t go_home;         /* go_home movements issued, re-issues included */
     uint32_t anticipations;   /* fresh go_home movements with US = 0 (CR alone) */
     uint32_t explorations;    /* exploration movements issued */
+    uint32_t corrections;     /* of the go_home-or-correct responses, those issued as corrections */
 } dp_reactive_stats_t;
 
 typedef struct {
@@ -95,6 +117,13 @@ dp_status_t dp_reactive_set_home(dp_reactive_t *r, const int32_t home_q24[2]);
  * measured pen position. Never fails.
  */
 void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30, dp_reactive_out_t *out);
+/*
+ * The same with a direction (NULL: none). With response correct, each response that dp_reactive_step would
+ * issue as a go_home is issued as a correction when dir is valid: target = x + h correct (cos, sin)(dir), rounded
+ * half up, clipped to the area; without a valid dir it stays a go_home. With response home dir is ignored.
+ */
+void dp_reactive_step_dir(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30,
+                          const dp_rx_dir_t *dir, dp_reactive_out_t *out);
 
 /* ---- The controller: one iteration of cerebellum + reactive layer, for the firmware and the simulation ---- */
 
@@ -107,12 +136,18 @@ typedef struct {
     uint8_t adaptive; /* 1: the cerebellum runs; 0: the reactive condition, CR = 0 */
     /* The contextual layer, optional and the caller's: NULL (dp_ctrl_init's) is the controller without it. */
     dp_context_t *context;
+    /* The direction-tuned microzones (dirzones.h), optional and the caller's: with them they replace the cerebellum. */
+    struct dp_dirzones *dirzones;
 } dp_ctrl_t;
 
 typedef struct {
     int32_t x_q24[2]; /* measured pen position, workspace coordinates */
     int32_t d_q24;    /* measured distance to the shape boundary */
     int32_t us_q30;   /* the teacher's grasp, [0, 1] */
+    /* Read only by the directional controller (dp_ctrl_set_dir) and the corrective primitive; zero otherwise. */
+    dp_rx_dir_t push;     /* the skin's decoded push (dp_skin_decode's dir_turn and confident) */
+    uint32_t outward_turn; /* the outward normal at the border point nearest the measured pen, turns x 2^32 */
+    uint8_t inside;       /* the table reports the measured pen inside the shape */
 } dp_ctrl_in_t;
 
 typedef struct {
@@ -122,6 +157,7 @@ typedef struct {
     uint8_t new_target; /* 0, 1 (a new movement) or 2 (the go_home re-issued), as in dp_reactive_out_t */
     uint8_t mode;       /* dp_rx_mode_t */
     uint8_t cause;      /* dp_rx_cause_t */
+    dp_rx_dir_t dir;    /* the direction given to the reactive layer (push or learned); valid 0 when none */
 } dp_ctrl_out_t;
 
 dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem, const dp_reactive_config_t *rc,

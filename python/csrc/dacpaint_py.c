@@ -106,6 +106,7 @@ dp_status_t pydp_ctrl_load(pydp_ctrl_t *p, const uint8_t *buf, size_t len)
 void pydp_ctrl_step(pydp_ctrl_t *p, const double xy[2], double d, double us, dp_ctrl_out_t *out)
 {
     dp_ctrl_in_t in;
+    memset(&in, 0, sizeof in);
     in.x_q24[0] = dp_q24_from_double_sat(xy[0]);
     in.x_q24[1] = dp_q24_from_double_sat(xy[1]);
     in.d_q24 = dp_q24_from_double_sat(d < 0.0 ? dp_shape_distance(&p->shape, xy) : d);

@@ -128,3 +128,46 @@ int32_t dp_normal_q24(dp_crng_t *r)
     uint32_t radius_q24 = dp_isqrt_u64((uint64_t)two_l_q24 << 24); /* sqrt in Q24: sqrt(x 2^24 2^24) */
     return (int32_t)dp_asr_round_s64((int64_t)radius_q24 * dp_cos_q30(angle), 30);
 }
+
+/* atan(2^-i) in turns x 2^32, rounded to nearest: the CORDIC's rotation angles. */
+static const uint32_t cordic_turn[16] = {536870912u, 316933406u, 167458907u, 85004756u, 42667331u, 21354465u,
+                                         10679838u,  5340245u,   2670163u,   1335087u,  667544u,   333772u,
+                                         166886u,    83443u,     41722u,     20861u};
+
+/* floor(v / 2^s) for a signed v: biased into unsigned range, shifted, unbiased (defined arithmetic). */
+static int32_t asr32(int32_t v, unsigned s)
+{
+    return (int32_t)((((uint32_t)v ^ 0x80000000u) >> s) - (0x80000000u >> s));
+}
+
+int32_t dp_polar_q30(int32_t x_q30, int32_t y_q30, uint32_t *turn)
+{
+    /* Halved (Q29), so that x K <= 2^29 sqrt(2) 1.65 < 2^31. */
+    int32_t x = asr32(x_q30, 1), y = asr32(y_q30, 1);
+    uint32_t ang = 0;
+    if (x == 0 && y == 0) {
+        *turn = 0;
+        return 0;
+    }
+    if (x < 0) {
+        x = -x;
+        y = -y;
+        ang = 0x80000000u;
+    }
+    for (unsigned i = 0; i < 16; ++i) {
+        const int32_t dx = asr32(y, i), dy = asr32(x, i);
+        if (y > 0) {
+            x += dx;
+            y -= dy;
+            ang += cordic_turn[i];
+        } else {
+            x -= dx;
+            y += dy;
+            ang -= cordic_turn[i];
+        }
+    }
+    *turn = ang;
+    /* x = K |v| / 2: |v| = x 2 / K, with 2^16 / K = 39797 (rounded), truncated. */
+    const uint64_t m = ((uint64_t)(uint32_t)x * 39797u) >> 15;
+    return m > 0x7fffffffu ? 0x7fffffff : (int32_t)m;
+}

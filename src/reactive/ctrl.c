@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "dacpaint/assert.h"
+#include "dacpaint/dirzones.h"
 
 dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem, const dp_reactive_config_t *rc,
                          int adaptive)
@@ -17,6 +18,7 @@ dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem
         return st;
     c->adaptive = adaptive ? 1u : 0u;
     c->context = NULL;
+    c->dirzones = NULL;
     memset(&c->cereb_out, 0, sizeof c->cereb_out);
     memset(&c->reactive_out, 0, sizeof c->reactive_out);
     return DP_OK;
@@ -25,19 +27,29 @@ dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem
 void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
 {
     DP_ASSERT(c && in && out);
-    const uint8_t cs = dp_cereb_cs_from_distance(&c->cereb.cfg, in->d_q24);
+    uint8_t cs = dp_cereb_cs_from_distance(&c->cereb.cfg, in->d_q24);
     dp_cereb_out_t *co = &c->cereb_out;
     dp_reactive_out_t *ro = &c->reactive_out;
     co->cr_q30 = 0;
     co->e_q30 = 0;
-    if (c->adaptive) {
-        if (c->context)
-            dp_context_step(c->context, &c->cereb, in->us_q30);
-        dp_cereb_step(&c->cereb, cs, in->us_q30, co);
+    /* The direction a response follows: the skin's push during a grasp, the learned one for a CR alone. */
+    dp_rx_dir_t dir = {0, 0};
+    if (c->adaptive && c->dirzones) {
+        dp_rx_dir_t learned;
+        dp_dirzones_step(c->dirzones, in->d_q24, in->outward_turn, in->us_q30, &in->push, &co->cr_q30, &learned, &cs);
+        dir = in->us_q30 > 0 ? in->push : learned;
+    } else {
+        if (c->adaptive) {
+            if (c->context)
+                dp_context_step(c->context, &c->cereb, in->us_q30);
+            dp_cereb_step(&c->cereb, cs, in->us_q30, co);
+        }
+        if (in->us_q30 > 0)
+            dir = in->push;
     }
     /* A retrieval by the contextual layer sends the pen home once, as a CR at its maximum would. */
     const int32_t cr_rx = c->context && c->context->recall ? DP_Q30_ONE : co->cr_q30;
-    dp_reactive_step(&c->reactive, in->x_q24, in->us_q30, cr_rx, ro);
+    dp_reactive_step_dir(&c->reactive, in->x_q24, in->us_q30, cr_rx, &dir, ro);
     out->target_q24[0] = ro->target_q24[0];
     out->target_q24[1] = ro->target_q24[1];
     out->h_q30 = ro->h_q30;
@@ -47,4 +59,5 @@ void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
     out->new_target = ro->new_target;
     out->mode = ro->mode;
     out->cause = ro->cause;
+    out->dir = c->reactive.cfg.response == DP_RX_RESPONSE_CORRECT ? dir : (dp_rx_dir_t){0, 0};
 }

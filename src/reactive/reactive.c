@@ -1,4 +1,4 @@
-/* The reactive layer: go_home on a grasp or its anticipation, random exploration otherwise (model.md §2.4). */
+/* The reactive layer: go_home (or a correction) on a grasp or its anticipation, random exploration otherwise (model.md §2.4). */
 #include "dacpaint/reactive.h"
 
 #include <string.h>
@@ -23,6 +23,8 @@ dp_status_t dp_reactive_init(dp_reactive_t *r, const dp_reactive_config_t *cfg)
         if (cfg->home_q24[a] < cfg->area_min_q24[a] || cfg->home_q24[a] > cfg->area_max_q24[a])
             return DP_E_RANGE;
     }
+    if (cfg->response > DP_RX_RESPONSE_CORRECT || cfg->correct_q24 < 0 || cfg->correct_q24 > DP_Q24_ONE)
+        return DP_E_RANGE;
     if (cfg->explore_mean_q24 < -DP_Q24_ONE || cfg->explore_mean_q24 > DP_Q24_ONE || cfg->explore_std_q24 > DP_Q24_ONE)
         return DP_E_RANGE;
     memset(r, 0, sizeof *r);
@@ -75,6 +77,31 @@ static void issue_home(dp_reactive_t *r, const int32_t x[2], int32_t h_q30)
     ++r->stats.go_home;
 }
 
+/* target = x + h correct (cos, sin)(dir): Q24 length x Q30 h -> Q24, times the Q30 cosine -> Q24, rounded. */
+static void issue_correct(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, uint32_t turn)
+{
+    const int64_t len = dp_asr_round_s64((int64_t)r->cfg.correct_q24 * h_q30, 30); /* <= 1 m */
+    const int32_t c[2] = {dp_cos_q30(turn), dp_sin_q30(turn)};
+    for (unsigned a = 0; a < 2; ++a) {
+        const int64_t t = (int64_t)sane_position(x[a]) + dp_asr_round_s64(len * c[a], 30);
+        r->target_q24[a] = clip(t, r->cfg.area_min_q24[a], r->cfg.area_max_q24[a], &r->stats.home_clipped);
+    }
+    r->h_home_q30 = h_q30;
+    r->mode = DP_RX_CORRECT;
+    r->move_left = r->cfg.move_iterations;
+    ++r->stats.go_home;
+    ++r->stats.corrections;
+}
+
+/* The response to h: a correction along a confident direction when so configured, else the go_home. */
+static void issue_response(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, const dp_rx_dir_t *dir)
+{
+    if (r->cfg.response == DP_RX_RESPONSE_CORRECT && dir && dir->valid)
+        issue_correct(r, x, h_q30, dir->turn);
+    else
+        issue_home(r, x, h_q30);
+}
+
 /* A step of length (mean + std z) in direction φ ~ U[0, 2π), clipped to the area (one clip counted per axis). */
 static void issue_explore(dp_reactive_t *r, const int32_t x[2])
 {
@@ -94,21 +121,27 @@ static void issue_explore(dp_reactive_t *r, const int32_t x[2])
 
 void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30, dp_reactive_out_t *out)
 {
+    dp_reactive_step_dir(r, x_q24, us_q30, cr_q30, NULL, out);
+}
+
+void dp_reactive_step_dir(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30,
+                          const dp_rx_dir_t *dir, dp_reactive_out_t *out)
+{
     DP_ASSERT(r && x_q24 && out);
     int32_t h = dp_clamp_s32((int64_t)us_q30 + cr_q30, 0, DP_Q30_ONE, &r->stats.h_clamp);
     uint8_t issued = 0;
-    const int home_running = r->mode == DP_RX_HOME && r->move_left > 0;
+    const int home_running = (r->mode == DP_RX_HOME || r->mode == DP_RX_CORRECT) && r->move_left > 0;
     if (h > r->cfg.epsilon_q30) {
         if (!home_running) {
             /* A fresh go_home: it interrupts an exploration. */
             r->cause = us_q30 > 0 ? DP_RX_CAUSE_GRASP : DP_RX_CAUSE_ANTICIP;
             r->stats.anticipations += r->cause == DP_RX_CAUSE_ANTICIP;
-            issue_home(r, x_q24, h);
+            issue_response(r, x_q24, h, dir);
             issued = 1;
         } else if ((int64_t)h > (int64_t)r->h_home_q30 + r->cfg.rehome_q30) {
             if (us_q30 > 0)
                 r->cause = DP_RX_CAUSE_GRASP;
-            issue_home(r, x_q24, h);
+            issue_response(r, x_q24, h, dir);
             issued = 2;
         }
     } else if (r->move_left == 0) {
