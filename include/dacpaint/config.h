@@ -55,12 +55,15 @@ typedef struct {
     double k_noi;                              /* default 0.3; [0, 1] */
     double delta;                              /* s; default 0.3; [0, DP_CEREB_MAX_DELAY * period] */
     double weight_limit;                       /* w_max; default 1.0; (0, 7.99] */
+    bool directional;                          /* direction-tuned microzones (dirzones.h); default false */
 
     /* reactive layer */
     double epsilon;             /* default 0.1; [0, 1) */
     double explore_distance[2]; /* mean, std in units of explore_scale; default [0.3, 0.1]; mean >= 0, std >= 0 */
     double explore_scale;       /* m; default 0.1; (0, 1] */
     double move_time;           /* s; default 0.5; [period, 10] */
+    bool response_correct;      /* reactive.response: false home (default), true correct (docs/model.md) */
+    double correct_distance;    /* m, a correction's length at h = 1; default 0.03; (0, 0.3] */
 
     /* teacher */
     /* default step */
@@ -75,6 +78,13 @@ typedef struct {
     double comply_speed; /* m/s, person: pen speed toward home that counts as complying; default 0; [0, 10] */
     bool teacher_commit; /* person: a seen crossing is grasped even if the pen came back; default false */
     double insist;       /* s, person: an ignored grasp grows toward 1 with this time constant; default 0; [0, 10] */
+    bool push;           /* the hand also pushes toward the shape, felt through the forearm skin; default false */
+    double push_error;   /* degrees, std of the push's angular error; default 15; [0, 180] */
+
+    /* the forearm skin (docs/skin.md), simulated with teacher.push */
+    double skin_noise; /* raw units, std of the readings' noise; default 1; [0, 50] */
+    double skin_dead;  /* share of dead taxels; default 0; [0, 1] */
+    double skin_drift; /* raw units per s, baseline drift; default 0; [-10, 10] */
 
     /* arm */
     double links[3];     /* m; default [0.152, 0.141, 0.0625]; each (0, 1] */
@@ -90,6 +100,8 @@ typedef struct {
     /* contextual layer (docs/model.md, "Contextual layer") */
     bool context_enabled;         /* default false */
     double context_absence_after; /* s, no feedback for this long: the teacher is gone; default 30; [period, 3600] */
+    /* also gone when the pen is seen outside for this long with no grasp (0: off, the default); [0, 10] */
+    double context_absence_seen;
 
     /* render */
     int render_size[2]; /* px; default [1200, 600]; each 64..4096 */

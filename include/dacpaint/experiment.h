@@ -7,6 +7,7 @@
 
 #include "dacpaint/config.h"
 #include "dacpaint/reactive.h"
+#include "dacpaint/skin_sim.h"
 #include "dacpaint/status.h"
 #include "dacpaint/teacher.h"
 #include "dacpaint/trace.h"
@@ -44,6 +45,11 @@ typedef struct {
  */
 int dp_metrics_compute(const dp_trace_t *t, const dp_config_t *cfg, dp_metrics_t *m);
 
+/* The skin decoder's confidence threshold: a push whose share of the grasp (β, docs/skin.md) is at least this. */
+#define DP_EXPERIMENT_SKIN_CONF_MIN 0.15
+/* The mapping of the config's skin section (and experiment.period) to the skin's definition. */
+
+void dp_experiment_skin_def(const dp_config_t *cfg, dp_skin_def_t *d);
 /* The one mapping of the config's teacher section (and experiment.period) to the teacher's definition. */
 void dp_experiment_teacher_params(const dp_config_t *cfg, dp_teacher_params_t *p);
 /*

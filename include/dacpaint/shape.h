@@ -53,6 +53,13 @@ bool dp_shape_contains(const dp_shape_t *s, const double p[2]);
  * distance; circle: | |p - c| - r |. */
 double dp_shape_distance(const dp_shape_t *s, const double p[2]);
 /*
+ * The outward normal at the boundary point nearest p, as a unit vector in out: from p to that point when p is
+ * inside, from it to p when outside (so the same on both sides of the border). The nearest point is the one
+ * dp_shape_distance measures (the first edge of the smallest distance); at distance 0 the direction from the
+ * shape's centre to p, and +x when p is the centre. Returns the distance.
+ */
+double dp_shape_outward(const dp_shape_t *s, const double p[2], double out[2]);
+/*
  * One row of a raster: the i in [0, n) for which dp_shape_contains(s, {x0 + i * dx, y}) holds
  * (the x computed exactly so, dx > 0), as sorted, disjoint, non-touching half-open spans [lo, hi) written to
  * spans[2 m], spans[2 m + 1]. The same answer cell by cell, bit for bit, at the cost of one

@@ -106,6 +106,22 @@ dp_status_t dp_teacher_init(dp_teacher_t *t, const dp_teacher_params_t *p, dp_rn
  */
 double dp_teacher_step(dp_teacher_t *t, const dp_teacher_obs_t *obs);
 
+/*
+ * The push (docs/teacher.md): while grasping, the person's hand pushes toward where the pen should go, the inward
+ * normal at the border point nearest the true pen, turned by an angular error drawn once per grasp from
+ * N(0, error_std) (rad) on the caller's stream. A person corrects with one consistent push at a time.
+ */
+typedef struct {
+    double error_std; /* rad, >= 0 */
+    dp_rng_t *rng;
+    double error;     /* rad, the grasp in progress's */
+    bool grasping;
+} dp_push_t;
+
+void dp_push_init(dp_push_t *p, double error_std, dp_rng_t *rng);
+/* One iteration: inward is the unit inward normal; returns the push's angle (rad, the same frame), 0 when not grasping. */
+double dp_push_step(dp_push_t *p, bool grasping, const double inward[2]);
+
 /* From the next step on, US = 0 for good (the person stops teaching); a grasp in progress ends. */
 void dp_teacher_stop(dp_teacher_t *t);
 

@@ -152,6 +152,12 @@ dp_status_t dp_coeffs_reactive(const dp_config_t *cfg, uint32_t seed, dp_reactiv
         return st != DP_OK ? st : DP_E_RANGE;
     }
     r.rehome_q30 = 107374182; /* 0.1 */
+    r.response = cfg->response_correct ? DP_RX_RESPONSE_CORRECT : DP_RX_RESPONSE_HOME;
+    if ((st = dp_q24_from_double(cfg->correct_distance, &r.correct_q24)) != DP_OK || r.correct_q24 < 0 ||
+        r.correct_q24 > (1 << 24)) {
+        *why = "reactive.correct_distance: outside [0, 1] m";
+        return st != DP_OK ? st : DP_E_RANGE;
+    }
     for (int a = 0; a < 2; ++a) {
         if ((st = dp_q24_from_double(-0.5 * cfg->ws_size[a], &r.area_min_q24[a])) != DP_OK ||
             (st = dp_q24_from_double(0.5 * cfg->ws_size[a], &r.area_max_q24[a])) != DP_OK || cfg->ws_size[a] <= 0.0 ||

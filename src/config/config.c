@@ -58,6 +58,8 @@ const dp_cfg_field_t dp_cfg_fields[] = {
         "s, learning delay, at most 100 periods"),
     NUM(DP_CFG_KEY_WEIGHT_LIMIT, "cerebellum", "weight_limit", DP_CFG_DOUBLE, weight_limit, 1, 0, 7.99, true, false,
         "w_max: weights stay in [-w_max, w_max]"),
+    NUM(DP_CFG_KEY_DIRECTIONAL, "cerebellum", "directional", DP_CFG_BOOL, directional, 1, 0, 1, false, false,
+        "direction-tuned microzones (adaptive condition)"),
     NUM(DP_CFG_KEY_EPSILON, "reactive", "epsilon", DP_CFG_DOUBLE, epsilon, 1, 0, 1, false, true,
         "go home when h > epsilon"),
     NUM(DP_CFG_KEY_EXPLORE_DISTANCE, "reactive", "explore_distance", DP_CFG_DOUBLE, explore_distance, 2, 0, 10, false,
@@ -65,6 +67,17 @@ const dp_cfg_field_t dp_cfg_fields[] = {
     NUM(DP_CFG_KEY_EXPLORE_SCALE, "reactive", "explore_scale", DP_CFG_DOUBLE, explore_scale, 1, 0, 1, true, false, "m"),
     NUM(DP_CFG_KEY_MOVE_TIME, "reactive", "move_time", DP_CFG_DOUBLE, move_time, 1, 0, 10, true, false,
         "s, one movement, at least one period"),
+    {DP_CFG_KEY_RESPONSE,
+     "reactive",
+     "response",
+     DP_CFG_RESPONSE,
+     OFF(response_correct),
+     1,
+     {0, 0, false, false},
+     DP_CFG_NO_FLAG,
+     "home | correct (along a confident direction)"},
+    NUM(DP_CFG_KEY_CORRECT_DISTANCE, "reactive", "correct_distance", DP_CFG_DOUBLE, correct_distance, 1, 0, 0.3, true,
+        false, "m, a correction's length at h = 1"),
     {DP_CFG_KEY_TEACHER_MODEL,
      "teacher",
      "model",
@@ -99,6 +112,15 @@ const dp_cfg_field_t dp_cfg_fields[] = {
         "person: a seen crossing is grasped even if the pen came back"),
     NUM(DP_CFG_KEY_INSIST, "teacher", "insist", DP_CFG_DOUBLE, insist, 1, 0, 10, false, false,
         "s, person: an ignored grasp grows toward 1 with this time constant (0: never)"),
+    NUM(DP_CFG_KEY_PUSH, "teacher", "push", DP_CFG_BOOL, push, 1, 0, 1, false, false,
+        "the hand pushes toward the shape, felt through the forearm skin"),
+    NUM(DP_CFG_KEY_PUSH_ERROR, "teacher", "push_error", DP_CFG_DOUBLE, push_error, 1, 0, 180, false, false,
+        "degrees, std of the push's angular error"),
+    NUM(DP_CFG_KEY_SKIN_NOISE, "skin", "noise", DP_CFG_DOUBLE, skin_noise, 1, 0, 50, false, false,
+        "raw units, std of the readings' noise"),
+    NUM(DP_CFG_KEY_SKIN_DEAD, "skin", "dead", DP_CFG_DOUBLE, skin_dead, 1, 0, 1, false, false, "share of dead taxels"),
+    NUM(DP_CFG_KEY_SKIN_DRIFT, "skin", "drift", DP_CFG_DOUBLE, skin_drift, 1, -10, 10, false, false,
+        "raw units per s, baseline drift"),
     NUM(DP_CFG_KEY_LINKS, "arm", "links", DP_CFG_DOUBLE, links, 3, 0, 1, true, false, "m, upper arm, forearm, hand"),
     NUM(DP_CFG_KEY_MASSES, "arm", "masses", DP_CFG_DOUBLE, masses, 3, 0, 100, true, false, "kg"),
     NUM(DP_CFG_KEY_PHYSICS_RATE, "arm", "physics_rate", DP_CFG_DOUBLE, physics_rate, 1, 0, 20000, true, false,
@@ -112,6 +134,8 @@ const dp_cfg_field_t dp_cfg_fields[] = {
         "the contextual layer against extinction (adaptive condition)"),
     NUM(DP_CFG_KEY_CONTEXT_ABSENCE, "context", "absence_after", DP_CFG_DOUBLE, context_absence_after, 1, 0, 3600, true,
         false, "s, no feedback for this long: the teacher is taken to be gone"),
+    NUM(DP_CFG_KEY_CONTEXT_ABSENCE_SEEN, "context", "absence_seen", DP_CFG_DOUBLE, context_absence_seen, 1, 0, 10, false,
+        false, "s, the pen seen outside this long with no grasp: the teacher is gone (0: off)"),
     /* 4096: a 4096 x 4096 picture already peaks at 1.07 GB (4x multisampled target + OSMesa + frame; docs/config.md) */
     NUM(DP_CFG_KEY_RENDER_SIZE, "render", "size", DP_CFG_INT, render_size, 2, 64, 4096, false, false,
         "px, width, height"),
@@ -199,6 +223,9 @@ void dp_config_default(dp_config_t *cfg)
 
     cfg->context_enabled = false;
     cfg->context_absence_after = 30.0;
+    cfg->correct_distance = 0.03;
+    cfg->push_error = 15.0;
+    cfg->skin_noise = 1.0;
 
     cfg->render_size[0] = 1200;
     cfg->render_size[1] = 600;

@@ -400,6 +400,20 @@ static int read_teacher_model(loader_t *L, const char *path)
     return 0;
 }
 
+static int read_response(loader_t *L, const char *path)
+{
+    const char *s = NULL;
+    if (read_string(L, path, &s))
+        return -1;
+    if (strcmp(s, "home") == 0)
+        L->work.response_correct = false;
+    else if (strcmp(s, "correct") == 0)
+        L->work.response_correct = true;
+    else
+        return FAIL(L, here(L), "%s: unknown response '%.40s' (home or correct)", path, s);
+    return 0;
+}
+
 static int read_conditions(loader_t *L, const char *path)
 {
     if (expect_list(L, path, "a list of conditions (reactive, adaptive)"))
@@ -607,6 +621,9 @@ static int read_section(loader_t *L, const char *section)
             break;
         case DP_CFG_TEACHER_MODEL:
             rc = read_teacher_model(L, path);
+            break;
+        case DP_CFG_RESPONSE:
+            rc = read_response(L, path);
             break;
         case DP_CFG_TAU_DECAY:
             rc = read_double_list(L, path, &dp_cfg_range_tau, L->decay, DP_CONFIG_MAX_REPLICAS, &L->n_decay,

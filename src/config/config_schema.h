@@ -34,10 +34,13 @@ typedef enum {
     DP_CFG_KEY_K_NOI,
     DP_CFG_KEY_DELTA,
     DP_CFG_KEY_WEIGHT_LIMIT,
+    DP_CFG_KEY_DIRECTIONAL,
     DP_CFG_KEY_EPSILON,
     DP_CFG_KEY_EXPLORE_DISTANCE,
     DP_CFG_KEY_EXPLORE_SCALE,
     DP_CFG_KEY_MOVE_TIME,
+    DP_CFG_KEY_RESPONSE,
+    DP_CFG_KEY_CORRECT_DISTANCE,
     DP_CFG_KEY_TEACHER_MODEL,
     DP_CFG_KEY_DELAY_ON,
     DP_CFG_KEY_DELAY_OFF,
@@ -48,6 +51,11 @@ typedef enum {
     DP_CFG_KEY_COMPLY_SPEED,
     DP_CFG_KEY_TEACHER_COMMIT,
     DP_CFG_KEY_INSIST,
+    DP_CFG_KEY_PUSH,
+    DP_CFG_KEY_PUSH_ERROR,
+    DP_CFG_KEY_SKIN_NOISE,
+    DP_CFG_KEY_SKIN_DEAD,
+    DP_CFG_KEY_SKIN_DRIFT,
     DP_CFG_KEY_LINKS,
     DP_CFG_KEY_MASSES,
     DP_CFG_KEY_PHYSICS_RATE,
@@ -56,6 +64,7 @@ typedef enum {
     DP_CFG_KEY_POSITION_NOISE,
     DP_CFG_KEY_CONTEXT_ENABLED,
     DP_CFG_KEY_CONTEXT_ABSENCE,
+    DP_CFG_KEY_CONTEXT_ABSENCE_SEEN,
     DP_CFG_KEY_RENDER_SIZE,
     DP_CFG_N_KEYS
 } dp_cfg_key_t;
@@ -74,7 +83,9 @@ typedef enum {
     DP_CFG_TAU_RATIO,  /* scalar, resolved after the document */
     DP_CFG_TAU_RISE,   /* `replicas` values, resolved after the document */
     /* step | person -> teacher_model */
-    DP_CFG_TEACHER_MODEL
+    DP_CFG_TEACHER_MODEL,
+    /* home | correct -> response_correct */
+    DP_CFG_RESPONSE
 } dp_cfg_kind_t;
 
 /* A closed or half-open interval of allowed values. */

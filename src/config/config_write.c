@@ -112,6 +112,10 @@ static void put_field(writer_t *w, const dp_config_t *cfg, const dp_cfg_field_t 
         fprintf(w->f, "  model: %s", cfg->teacher_model == DP_CONFIG_TEACHER_PERSON ? "person" : "step");
         put_comment(w, f->comment);
         return;
+    case DP_CFG_RESPONSE:
+        fprintf(w->f, "  response: %s", cfg->response_correct ? "correct" : "home");
+        put_comment(w, f->comment);
+        return;
     case DP_CFG_SHAPE:
         return; /* a section of its own, written by the caller */
     case DP_CFG_TAU_DECAY:

@@ -10,11 +10,15 @@
 
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
+#include "dacpaint/dirzones.h"
 #include "dacpaint/icub_kin.h"
 #include "dacpaint/rng.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
+#include "dacpaint/skin_sim.h"
 #include "dacpaint/teacher.h"
+
+#define PI 3.14159265358979323846
 
 struct dp_run {
     dp_config_t cfg;
@@ -33,6 +37,14 @@ struct dp_run {
     int32_t switch_home_q24[2]; /* home from the switch on */
     bool external; /* dp_run_set_external_us: US comes from outside, the simulated teacher is off */
     double external_us;
+    /* teacher.push: the hand's push felt through the forearm skin, decoded by the core (docs/skin.md) */
+    dp_rng_t skin_rng, push_rng;
+    dp_push_t push;
+    dp_skin_sim_t *skin; /* NULL without teacher.push */
+    dp_skin_config_t skin_cfg;
+    dp_skin_out_t skin_out; /* the last step's decoding */
+    dp_dirzones_t *dirzones; /* cerebellum.directional, adaptive runs */
+    dp_dirzones_storage_t *dirzones_mem;
     dp_run_opts_t opts;
     dp_trace_t trace;            /* every row with opts.keep_trace */
     dp_trace_writer_t writer;    /* the streamed CSV with opts.trace_path */
@@ -68,6 +80,24 @@ void dp_experiment_teacher_params(const dp_config_t *cfg, dp_teacher_params_t *p
     p->comply_speed = cfg->comply_speed;
     p->commit = cfg->teacher_commit;
     p->insist = cfg->insist;
+}
+
+void dp_experiment_skin_def(const dp_config_t *cfg, dp_skin_def_t *d)
+{
+    *d = dp_skin_default_def();
+    d->period = cfg->period;
+    d->noise = cfg->skin_noise;
+    d->dead = cfg->skin_dead;
+    d->drift = cfg->skin_drift;
+}
+
+/* An angle (rad) as turns x 2^32, wrapped into [0, 2^32). */
+static uint32_t turn_of(double rad)
+{
+    double f = rad / (2.0 * PI);
+    f -= floor(f);
+    const double t = floor(f * 4294967296.0 + 0.5);
+    return t >= 4294967296.0 ? 0u : (uint32_t)t;
 }
 
 static dp_run_t *fail(dp_run_t *r, char *err, size_t n, const char *what)
@@ -140,6 +170,15 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
             return fail(r, err, err_len, "experiment.switch.home: outside the working area");
     if (dp_ctrl_init(&r->ctrl, &cc, dp_cereb_storage_mem(&r->cereb_mem), &rc, cond == DP_COND_ADAPTIVE) != DP_OK)
         return fail(r, err, err_len, "controller config refused by the core");
+    if (cfg->directional && cond == DP_COND_ADAPTIVE) {
+        r->dirzones = malloc(sizeof *r->dirzones);
+        r->dirzones_mem = malloc(sizeof *r->dirzones_mem);
+        if (!r->dirzones || !r->dirzones_mem)
+            return fail(r, err, err_len, "out of memory");
+        if (dp_dirzones_init(r->dirzones, &cc, r->dirzones_mem) != DP_OK)
+            return fail(r, err, err_len, "cerebellum.directional: config refused by the core");
+        r->ctrl.dirzones = r->dirzones;
+    }
     if (cfg->context_enabled && cond == DP_COND_ADAPTIVE) {
         dp_context_config_t xc;
         if (dp_coeffs_context(cfg, &xc, &reason) != DP_OK ||
@@ -151,6 +190,19 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     /* The person, and the table's sensor noise, on streams of their own. */
     dp_rng_seed(&r->teacher_rng, seed, DP_RNG_STREAM_TEACHER);
     dp_rng_seed(&r->sensor_rng, seed, DP_RNG_STREAM_SENSOR);
+    if (cfg->push) {
+        dp_rng_seed(&r->skin_rng, seed, DP_RNG_STREAM_SKIN);
+        dp_rng_seed(&r->push_rng, seed, DP_RNG_STREAM_PUSH);
+        dp_push_init(&r->push, cfg->push_error * (PI / 180.0), &r->push_rng);
+        dp_skin_def_t sd;
+        dp_experiment_skin_def(cfg, &sd);
+        r->skin = malloc(sizeof *r->skin);
+        if (!r->skin)
+            return fail(r, err, err_len, "out of memory");
+        if (dp_skin_sim_init(r->skin, &sd, &r->skin_rng) != DP_OK ||
+            dp_skin_decoder_config(&sd, DP_EXPERIMENT_SKIN_CONF_MIN, &r->skin_cfg) != DP_OK)
+            return fail(r, err, err_len, "skin: parameters out of range");
+    }
     dp_teacher_params_t tp;
     dp_experiment_teacher_params(cfg, &tp);
     if (dp_teacher_init(&r->teacher, &tp, &r->teacher_rng) != DP_OK)
@@ -218,6 +270,9 @@ void dp_run_destroy(dp_run_t *r)
         return;
     if (r->arm)
         dp_arm2d_destroy(r->arm);
+    free(r->skin);
+    free(r->dirzones);
+    free(r->dirzones_mem);
     dp_trace_writer_abort(&r->writer); /* nothing when committed or never opened */
     dp_metrics_acc_destroy(r->metrics);
     dp_trace_free(&r->trace);
@@ -260,7 +315,20 @@ int dp_run_step(dp_run_t *r)
 
     /* 2. the person watches the true pen */
     const dp_teacher_obs_t obs = {inside, {tip_ws[0], tip_ws[1]}, {home[0], home[1]}};
-    const double us = r->external ? r->external_us : dp_teacher_step(&r->teacher, &obs);
+    double us = r->external ? r->external_us : dp_teacher_step(&r->teacher, &obs);
+    double push_angle = 0.0;
+    if (r->skin) {
+        /* The hand on the forearm: a squeeze of strength US, pushing toward the inside (docs/teacher.md); the
+           robot feels the skin, and the core decodes US and the push's direction from it. */
+        double out_n[2];
+        (void)dp_shape_outward(shape, tip_ws, out_n);
+        const double inward[2] = {-out_n[0], -out_n[1]};
+        push_angle = dp_push_step(&r->push, us > 0.0, inward);
+        const double forearm = q[0] + q[1];
+        dp_skin_sim_step(r->skin, us, us > 0.0, push_angle - forearm);
+        dp_skin_decode(&r->skin_cfg, &r->skin->comp, turn_of(forearm), &r->skin_out);
+        us = dp_q30_to_double(r->skin_out.us_q30);
+    }
     stamp(r, DP_RUN_PART_TEACHER);
 
     /* 3-5. cs, cerebellum, reactive layer: the core, in its formats */
@@ -269,6 +337,12 @@ int dp_run_step(dp_run_t *r)
     in.x_q24[1] = dp_q24_from_double_sat(rd.xy[1]);
     in.d_q24 = dp_q24_from_double_sat(rd.d);
     in.us_q30 = dp_q30_from_double_sat(us);
+    in.push.turn = r->skin ? r->skin_out.dir_turn : 0u;
+    in.push.valid = r->skin ? r->skin_out.confident : 0u;
+    double out_m[2];
+    (void)dp_shape_outward(shape, rd.xy, out_m);
+    in.outward_turn = turn_of(atan2(out_m[1], out_m[0]));
+    in.inside = rd.inside;
     dp_ctrl_out_t out;
     dp_ctrl_step(&r->ctrl, &in, &out);
     const double target[2] = {dp_q24_to_double(out.target_q24[0]), dp_q24_to_double(out.target_q24[1])};

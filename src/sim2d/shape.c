@@ -221,6 +221,51 @@ double dp_shape_distance(const dp_shape_t *s, const double p[2])
     return sqrt(best);
 }
 
+double dp_shape_outward(const dp_shape_t *s, const double p[2], double out[2])
+{
+    DP_ASSERT(s->type == DP_SHAPE_CIRCLE || s->n >= 3);
+    double q[2];
+    if (s->type == DP_SHAPE_CIRCLE) {
+        const double r = hypot(p[0] - s->center[0], p[1] - s->center[1]);
+        const double ux = r > 0.0 ? (p[0] - s->center[0]) / r : 1.0, uy = r > 0.0 ? (p[1] - s->center[1]) / r : 0.0;
+        out[0] = ux;
+        out[1] = uy;
+        return fabs(r - s->radius);
+    }
+    double best = INFINITY;
+    q[0] = p[0];
+    q[1] = p[1];
+    for (size_t i = 0; i < s->n; i++) {
+        const double *a = s->v[i];
+        const double *b = s->v[(i + 1) % s->n];
+        double ex = b[0] - a[0], ey = b[1] - a[1];
+        double px = p[0] - a[0], py = p[1] - a[1];
+        double t = (px * ex + py * ey) / (ex * ex + ey * ey);
+        t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+        double dx = px - t * ex, dy = py - t * ey;
+        double d2 = dx * dx + dy * dy;
+        if (d2 < best) {
+            best = d2;
+            q[0] = a[0] + t * ex;
+            q[1] = a[1] + t * ey;
+        }
+    }
+    const double d = sqrt(best);
+    double v[2] = {q[0] - p[0], q[1] - p[1]};
+    if (!dp_shape_contains(s, p)) {
+        v[0] = -v[0];
+        v[1] = -v[1];
+    }
+    if (!(d > 0.0)) {
+        v[0] = p[0] - s->center[0];
+        v[1] = p[1] - s->center[1];
+    }
+    const double n = hypot(v[0], v[1]);
+    out[0] = n > 0.0 ? v[0] / n : 1.0;
+    out[1] = n > 0.0 ? v[1] / n : 0.0;
+    return d;
+}
+
 /* The first i in [0, n] with x0 + i dx >= x (n when none): x0 + i dx never decreases with i. */
 static long first_at_or_after(double x0, double dx, long n, double x)
 {

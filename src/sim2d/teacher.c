@@ -147,6 +147,23 @@ double dp_teacher_step(dp_teacher_t *t, const dp_teacher_obs_t *obs)
     return pressure(t);
 }
 
+void dp_push_init(dp_push_t *p, double error_std, dp_rng_t *rng)
+{
+    DP_ASSERT(p && rng && error_std >= 0.0);
+    p->error_std = error_std;
+    p->rng = rng;
+    p->error = 0.0;
+    p->grasping = false;
+}
+
+double dp_push_step(dp_push_t *p, bool grasping, const double inward[2])
+{
+    if (grasping && !p->grasping)
+        p->error = dp_rng_gauss(p->rng, 0.0, p->error_std);
+    p->grasping = grasping;
+    return grasping ? atan2(inward[1], inward[0]) + p->error : 0.0;
+}
+
 void dp_teacher_stop(dp_teacher_t *t)
 {
     t->stopped = true;
