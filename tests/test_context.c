@@ -201,7 +201,7 @@ static void test_recall_goes_home(void)
     b.context.has_memory = 1; /* a memory of zero weights: CR = 0, only the recall can send the pen home */
     b.context.quiet = DP_GOLDEN_CONTEXT_ABSENCE - 1u;
     const int32_t far = 2000000; /* 0.12 m, Q24: beyond the square and every CS threshold */
-    dp_ctrl_in_t in = {{far, -far / 2}, far, 0, {0, 0}, 0, 0};
+    dp_ctrl_in_t in = {{far, -far / 2}, far, 0, {0, 0, 0}, 0, 0};
     dp_ctrl_out_t out;
     dp_ctrl_step(&b.box.ctrl, &in, &out);
     CU_ASSERT_EQUAL(b.context.stats.retrievals, 1);

@@ -313,7 +313,7 @@ static void run_ctrl(int adaptive, uint32_t seed, int32_t *targets, int n)
     int cr_nonzero = 0;
     for (int k = 0; k < n; ++k) {
         /* The pen follows its target halfway each step; distance = to a 10 cm square's border. */
-        dp_ctrl_in_t in = {{x[0], x[1]}, 0, 0, {0, 0}, 0, 0};
+        dp_ctrl_in_t in = {{x[0], x[1]}, 0, 0, {0, 0, 0}, 0, 0};
         double px = dp_q24_to_double(x[0]), py = dp_q24_to_double(x[1]);
         double d = fabs(fmax(fabs(px), fabs(py)) - 0.05);
         in.d_q24 = dp_q24_from_double_sat(d);

@@ -56,10 +56,14 @@ typedef enum {
     DP_RX_RESPONSE_CORRECT = 1 /* along a confident direction by h x correct_q24; go_home without one */
 } dp_rx_response_t;
 
-/* A direction for the corrective primitive: turns x 2^32 from the workspace's +x, and whether it is confident. */
+/*
+ * A direction for the corrective primitive: turns x 2^32 from the workspace's +x, whether it is confident, and a
+ * length added to the correction's (m, Q24, [0, 1 m]): the distance back inside when the pen is outside.
+ */
 typedef struct {
     uint32_t turn;
     uint8_t valid;
+    int32_t back_q24;
 } dp_rx_dir_t;
 typedef enum { DP_RX_CAUSE_NONE = 0, DP_RX_CAUSE_GRASP = 1, DP_RX_CAUSE_ANTICIP = 2 } dp_rx_cause_t;
 
@@ -119,7 +123,7 @@ dp_status_t dp_reactive_set_home(dp_reactive_t *r, const int32_t home_q24[2]);
 void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30, dp_reactive_out_t *out);
 /*
  * The same with a direction (NULL: none). With response correct, each response that dp_reactive_step would
- * issue as a go_home is issued as a correction when dir is valid: target = x + h correct (cos, sin)(dir), rounded
+ * issue as a go_home is issued as a correction when dir is valid: target = x + (back + h correct) (cos, sin)(dir), rounded
  * half up, clipped to the area; without a valid dir it stays a go_home. With response home dir is ignored.
  */
 void dp_reactive_step_dir(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30,

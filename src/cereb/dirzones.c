@@ -48,6 +48,7 @@ void dp_dirzones_step(dp_dirzones_t *z, int32_t d_q24, uint32_t outward_turn, in
     *cr_q30 = len > DP_Q30_ONE ? DP_Q30_ONE : len;
     dir->turn = turn;
     dir->valid = (uint8_t)(len > 0);
+    dir->back_q24 = 0;
     z->sector = (uint8_t)sector;
     *cs = c;
 }

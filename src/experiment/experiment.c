@@ -361,7 +361,7 @@ int dp_run_step(dp_run_t *r)
     row.us = us;
     row.cr = dp_q30_to_double(out.cr_q30);
     row.h = dp_q30_to_double(out.h_q30);
-    row.mode = out.mode != DP_RX_HOME ? DP_MODE_EXPLORE
+    row.mode = out.mode != DP_RX_HOME && out.mode != DP_RX_CORRECT ? DP_MODE_EXPLORE
                                       : (out.cause == DP_RX_CAUSE_ANTICIP ? DP_MODE_HOME_ANTICIP : DP_MODE_HOME_GRASP);
     row.tx = target[0];
     row.ty = target[1];

@@ -33,7 +33,7 @@ void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
     co->cr_q30 = 0;
     co->e_q30 = 0;
     /* The direction a response follows: the skin's push during a grasp, the learned one for a CR alone. */
-    dp_rx_dir_t dir = {0, 0};
+    dp_rx_dir_t dir = {0, 0, 0};
     if (c->adaptive && c->dirzones) {
         dp_rx_dir_t learned;
         dp_dirzones_step(c->dirzones, in->d_q24, in->outward_turn, in->us_q30, &in->push, &co->cr_q30, &learned, &cs);
@@ -47,6 +47,7 @@ void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
         if (in->us_q30 > 0)
             dir = in->push;
     }
+    dir.back_q24 = in->inside ? 0 : in->d_q24; /* a correction from outside first comes back in */
     /* A retrieval by the contextual layer sends the pen home once, as a CR at its maximum would. */
     const int32_t cr_rx = c->context && c->context->recall ? DP_Q30_ONE : co->cr_q30;
     dp_reactive_step_dir(&c->reactive, in->x_q24, in->us_q30, cr_rx, &dir, ro);
@@ -59,5 +60,5 @@ void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
     out->new_target = ro->new_target;
     out->mode = ro->mode;
     out->cause = ro->cause;
-    out->dir = c->reactive.cfg.response == DP_RX_RESPONSE_CORRECT ? dir : (dp_rx_dir_t){0, 0};
+    out->dir = c->reactive.cfg.response == DP_RX_RESPONSE_CORRECT ? dir : (dp_rx_dir_t){0, 0, 0};
 }

@@ -77,10 +77,12 @@ static void issue_home(dp_reactive_t *r, const int32_t x[2], int32_t h_q30)
     ++r->stats.go_home;
 }
 
-/* target = x + h correct (cos, sin)(dir): Q24 length x Q30 h -> Q24, times the Q30 cosine -> Q24, rounded. */
-static void issue_correct(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, uint32_t turn)
+/* target = x + (back + h correct) (cos, sin)(dir): Q24 x Q30 -> Q24, times the Q30 cosine -> Q24, rounded. */
+static void issue_correct(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, const dp_rx_dir_t *dir)
 {
-    const int64_t len = dp_asr_round_s64((int64_t)r->cfg.correct_q24 * h_q30, 30); /* <= 1 m */
+    const int32_t back = dir->back_q24 < 0 ? 0 : (dir->back_q24 > DP_Q24_ONE ? DP_Q24_ONE : dir->back_q24);
+    const int64_t len = back + dp_asr_round_s64((int64_t)r->cfg.correct_q24 * h_q30, 30); /* <= 2 m */
+    const uint32_t turn = dir->turn;
     const int32_t c[2] = {dp_cos_q30(turn), dp_sin_q30(turn)};
     for (unsigned a = 0; a < 2; ++a) {
         const int64_t t = (int64_t)sane_position(x[a]) + dp_asr_round_s64(len * c[a], 30);
@@ -97,7 +99,7 @@ static void issue_correct(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, u
 static void issue_response(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, const dp_rx_dir_t *dir)
 {
     if (r->cfg.response == DP_RX_RESPONSE_CORRECT && dir && dir->valid)
-        issue_correct(r, x, h_q30, dir->turn);
+        issue_correct(r, x, h_q30, dir);
     else
         issue_home(r, x, h_q30);
 }

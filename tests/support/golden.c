@@ -183,6 +183,7 @@ static void plant_input(const golden_plant_t *p, dp_ctrl_in_t *in)
     in->d_q24 = abs_q24(GOLDEN_HALF_SIDE_Q24 - m);
     in->push.turn = 0; /* the default controller reads none of these three */
     in->push.valid = 0;
+    in->push.back_q24 = 0;
     in->outward_turn = 0;
     in->inside = (uint8_t)(m < GOLDEN_HALF_SIDE_Q24);
     in->us_q30 = p->outside >= GOLDEN_US_AFTER ? GOLDEN_US_Q30 : 0;
