@@ -414,9 +414,10 @@ static int run_protocol(protocol_t *p, long n_jobs, int show)
 
 static int write_summary_row(FILE *f, dp_condition_t c, long run, unsigned long seed, const dp_metrics_t *m)
 {
-    return fprintf(f, "%s,%ld,%lu,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%ld,%ld\n", dp_condition_name(c), run,
-                   seed, m->iterations, m->us_episodes, m->us_width_mean, m->us_width_std, m->us_frac, m->us_frac_first,
-                   m->us_frac_last, m->outside_frac, m->coverage, m->spill, m->anticipations, m->first_anticipation) < 0
+    return fprintf(f, "%s,%ld,%lu,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%ld,%ld,%.6f\n", dp_condition_name(c),
+                   run, seed, m->iterations, m->us_episodes, m->us_width_mean, m->us_width_std, m->us_frac,
+                   m->us_frac_first, m->us_frac_last, m->outside_frac, m->coverage, m->spill, m->anticipations,
+                   m->first_anticipation, m->rim_coverage) < 0
                ? -1
                : 0;
 }
@@ -605,7 +606,7 @@ int main(int argc, char **argv)
             failed = 1;
         } else {
             fputs("condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac,us_frac_first,"
-                  "us_frac_last,outside_frac,coverage,spill,anticipations,first_anticipation\n",
+                  "us_frac_last,outside_frac,coverage,spill,anticipations,first_anticipation,rim_coverage\n",
                   a.f);
             for (int ci = 0; ci < n_cond; ++ci)
                 for (long run = 0; run < cfg.runs; ++run)

@@ -74,7 +74,7 @@ typedef struct { dp_trace_row_t *rows; size_t n; size_t cap; } dp_trace_t;
 typedef struct {
     long iterations; long us_episodes; double us_width_mean; double us_width_std; double us_frac;
     double us_frac_first; double us_frac_last; double outside_frac; double coverage; double spill;
-    long anticipations; long first_anticipation; ...;
+    long anticipations; long first_anticipation; double rim_coverage; ...;
 } dp_metrics_t;
 
 typedef struct { dp_cereb_t c; ...; } pydp_cereb_t;

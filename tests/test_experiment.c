@@ -312,7 +312,7 @@ static void test_paint_sim_outputs(void)
     CU_ASSERT(fgets(header, sizeof header, f) != NULL);
     CU_ASSERT_STRING_EQUAL(header, "condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac,"
                                    "us_frac_first,us_frac_last,outside_frac,coverage,spill,anticipations,"
-                                   "first_anticipation\n");
+                                   "first_anticipation,rim_coverage\n");
     int rows = 0;
     while (fgets(header, sizeof header, f))
         ++rows;

@@ -34,7 +34,11 @@ typedef struct {
     double spill;            /* share of the painted area outside the shape shown at the time */
     long anticipations;      /* fresh go_home movements issued by the CR alone */
     long first_anticipation; /* iteration of the first; -1 when none */
+    double rim_coverage;     /* coverage of the (last) shape's band within DP_RIM_BAND_M inside its border */
 } dp_metrics_t;
+
+/* The rim: the band of the shape within this distance of its border, m. */
+#define DP_RIM_BAND_M 0.01
 
 /*
  * The metrics of a trace, the one function the programs and the tests use.

@@ -22,6 +22,7 @@ TRACE_DTYPE = np.dtype(
 SUMMARY_COLUMNS = (
     "condition", "run", "seed", "iterations", "us_episodes", "us_width_mean", "us_width_std", "us_frac",
     "us_frac_first", "us_frac_last", "outside_frac", "coverage", "spill", "anticipations", "first_anticipation",
+    "rim_coverage",
 )
 _INT_METRICS = ("iterations", "us_episodes", "anticipations", "first_anticipation")
 

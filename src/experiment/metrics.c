@@ -17,7 +17,7 @@ static double share(long count, long n)
 typedef struct {
     int nx, ny;
     double x0, y0;    /* workspace coordinates of cell (0, 0)'s centre */
-    uint8_t *painted; /* nx * ny, cell (i, j) at i * ny + j */
+    uint8_t *painted; /* nx * ny, cell (i, j) at i * ny + j: bit 0 painted, bit 1 in the rim (the last shape's grid) */
     /* The shape's cells, row j (fixed y) at spans[span_at[j] .. span_at[j + 1]): pairs [i_lo, i_hi). */
     long *spans;
     size_t *span_at;
@@ -35,7 +35,7 @@ struct dp_metrics_acc {
     long anticipations, first_anticipation;
     /* coverage and spill: cells counted as they are first painted */
     grid_t g[2];
-    long painted, spilled, inside_cells, covered;
+    long painted, spilled, inside_cells, covered, rim_cells, rim_covered;
     double prev_x, prev_y;
     int prev_shape;
 };
@@ -107,18 +107,19 @@ static void paint_segment(dp_metrics_acc_t *acc, int s, const double a[2], const
     for (int i = i0; i <= i1; ++i)
         for (int j = j0; j <= j1; ++j) {
             uint8_t *cell = &g->painted[(size_t)i * (size_t)g->ny + (size_t)j];
-            if (*cell)
+            if (*cell & 1u)
                 continue;
             double px = g->x0 + i * GRID_CELL_M - a[0], py = g->y0 + j * GRID_CELL_M - a[1];
             double t = len2 > 0 ? (px * dx + py * dy) / len2 : 0.0;
             t = t < 0 ? 0 : (t > 1 ? 1 : t);
             double ex = px - t * dx, ey = py - t * dy;
             if (ex * ex + ey * ey <= r2) {
-                *cell = 1;
                 const int in = cell_inside(g, i, j);
                 ++acc->painted;
                 acc->spilled += !in;
                 acc->covered += s == last && in;
+                acc->rim_covered += s == last && (*cell & 2u);
+                *cell |= 1u;
             }
         }
 }
@@ -137,10 +138,19 @@ dp_metrics_acc_t *dp_metrics_acc_create(const dp_config_t *cfg, long n_rows)
         dp_metrics_acc_destroy(a);
         return NULL;
     }
-    const grid_t *g = &a->g[a->n_shapes - 1];
+    grid_t *g = &a->g[a->n_shapes - 1];
     for (int j = 0; j < g->ny; ++j)
-        for (size_t k = g->span_at[j]; k < g->span_at[j + 1]; k += 2)
+        for (size_t k = g->span_at[j]; k < g->span_at[j + 1]; k += 2) {
             a->inside_cells += g->spans[k + 1] - g->spans[k];
+            /* the rim's cells: inside, their centre within DP_RIM_BAND_M of the border */
+            for (long i = g->spans[k]; i < g->spans[k + 1]; ++i) {
+                const double c[2] = {g->x0 + (double)i * GRID_CELL_M, g->y0 + j * GRID_CELL_M};
+                if (dp_shape_distance(&g->shape, c) < DP_RIM_BAND_M) {
+                    g->painted[(size_t)i * (size_t)g->ny + (size_t)j] = 2u;
+                    ++a->rim_cells;
+                }
+            }
+        }
     return a;
 }
 
@@ -211,6 +221,7 @@ int dp_metrics_acc_result(const dp_metrics_acc_t *a, dp_metrics_t *m)
     m->first_anticipation = a->first_anticipation;
     m->coverage = share(a->covered, a->inside_cells);
     m->spill = share(a->spilled, a->painted);
+    m->rim_coverage = share(a->rim_covered, a->rim_cells);
     return 0;
 }
 
