@@ -29,7 +29,7 @@ static void rig_init(rig_t *r, uint32_t absence)
 {
     memset(r, 0, sizeof *r);
     CU_ASSERT_FATAL(dp_cereb_init(&r->c, &dp_golden_cereb_config, dp_cereb_storage_mem(&r->cm)) == DP_OK);
-    const dp_context_config_t xc = {absence};
+    const dp_context_config_t xc = {absence, 0};
     CU_ASSERT_FATAL(dp_context_init(&r->x, &xc, dp_context_storage_mem(&r->xm), &r->c) == DP_OK);
 }
 
@@ -69,7 +69,7 @@ static void test_init_rejects(void)
     CU_ASSERT_EQUAL(dp_context_init(&x, &bad, dp_context_storage_mem(&r.xm), &r.c), DP_E_RANGE);
     bad.absence_iterations = ((uint32_t)1 << 31) + 1u;
     CU_ASSERT_EQUAL(dp_context_init(&x, &bad, dp_context_storage_mem(&r.xm), &r.c), DP_E_RANGE);
-    const dp_context_config_t ok = {1};
+    const dp_context_config_t ok = {1, 0};
     dp_context_mem_t small = {r.xm.w, r.xm.onset, n_basis(&r) - 1u}, none = {NULL, r.xm.onset, DP_CEREB_MAX_BASES},
                      no_onset = {r.xm.w, NULL, DP_CEREB_MAX_BASES};
     CU_ASSERT_EQUAL(dp_context_init(&x, &ok, small, &r.c), DP_E_CAPACITY);
@@ -401,7 +401,7 @@ static void test_load_rejects(void)
     CU_ASSERT_FATAL(dp_cereb_init(&c3, &small, dp_cereb_storage_mem(&m3)) == DP_OK);
     static dp_context_t x3;
     static dp_context_storage_t xm3;
-    const dp_context_config_t xc = {DP_GOLDEN_CONTEXT_ABSENCE};
+    const dp_context_config_t xc = {DP_GOLDEN_CONTEXT_ABSENCE, 0};
     CU_ASSERT_FATAL(dp_context_init(&x3, &xc, dp_context_storage_mem(&xm3), &c3) == DP_OK);
     CU_ASSERT_EQUAL(dp_context_load(&x3, xb, n), DP_E_MISMATCH);
     CU_ASSERT(memcmp(&b.context, &before, sizeof before) == 0);
@@ -710,6 +710,44 @@ static void test_figure(void)
     CU_ASSERT(access(path, F_OK) != 0);
 }
 
+/* Absence seen: the pen outside for seen_iterations with no grasp retrieves the LTM long before the quiet rule. */
+static void test_absence_seen(void)
+{
+    static rig_t r;
+    rig_init(&r, 1000);
+    r.x.cfg.seen_iterations = 25;
+    /* one taught episode: onset at weights A, end at weights B -> LTM = midpoint */
+    set_weights(&r, 100000);
+    dp_context_step_seen(&r.x, &r.c, 1 << 29, 1);
+    set_weights(&r, 300000);
+    dp_context_step_seen(&r.x, &r.c, 0, 0);
+    CU_ASSERT(r.x.has_memory && ltm_is(&r, 200000));
+    /* outside with no grasp: 24 iterations are within a teacher's reaction, the 25th is not */
+    set_weights(&r, 250000);
+    for (int k = 0; k < 24; ++k)
+        dp_context_step_seen(&r.x, &r.c, 0, 1);
+    CU_ASSERT_EQUAL(r.x.absent, 0);
+    dp_context_step_seen(&r.x, &r.c, 0, 0); /* back inside: the count starts again */
+    for (int k = 0; k < 24; ++k)
+        dp_context_step_seen(&r.x, &r.c, 0, 1);
+    CU_ASSERT_EQUAL(r.x.absent, 0);
+    dp_context_step_seen(&r.x, &r.c, 0, 1);
+    CU_ASSERT_EQUAL(r.x.absent, 1);
+    CU_ASSERT_EQUAL(r.x.recall, 1);
+    CU_ASSERT(weights_are(&r, 200000));
+    CU_ASSERT_EQUAL(r.c.learning, 0);
+    CU_ASSERT_EQUAL(r.x.stats.retrievals, 1);
+    /* with the rule off, the same pattern keeps the teacher present */
+    static rig_t q;
+    rig_init(&q, 1000);
+    set_weights(&q, 100000);
+    dp_context_step_seen(&q.x, &q.c, 1 << 29, 1);
+    dp_context_step_seen(&q.x, &q.c, 0, 0);
+    for (int k = 0; k < 200; ++k)
+        dp_context_step_seen(&q.x, &q.c, 0, 1);
+    CU_ASSERT_EQUAL(q.x.absent, 0);
+}
+
 int main(void)
 {
     if (CU_initialize_registry() != CUE_SUCCESS)
@@ -717,6 +755,7 @@ int main(void)
     CU_pSuite s = CU_add_suite("context", NULL, NULL);
     CU_add_test(s, "init rejects bad configs and memory", test_init_rejects);
     CU_add_test(s, "consolidation at an episode's end only", test_consolidation);
+    CU_add_test(s, "absence seen: outside with no grasp", test_absence_seen);
     CU_add_test(s, "midpoint: floor over the int32 range", test_midpoint);
     CU_add_test(s, "absence: retrieval and gating, exactly on time", test_absence_retrieves_and_gates);
     CU_add_test(s, "recall: the retrieval's step sends the pen home", test_recall_goes_home);

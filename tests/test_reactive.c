@@ -7,7 +7,9 @@
 
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/dirzones.h"
 #include "dacpaint/reactive.h"
+#include "support/golden.h"
 #include "support/cu_run.h"
 
 static const double TWO_PI = 6.283185307179586;
@@ -344,6 +346,166 @@ static void test_ctrl_determinism(void)
     run_ctrl(0, 11, c, N);
 }
 
+static dp_reactive_t rx_with(uint8_t response)
+{
+    dp_reactive_config_t c = dp_golden_reactive_config;
+    c.response = response;
+    c.correct_q24 = 503316; /* 3 cm */
+    dp_reactive_t r;
+    CU_ASSERT_FATAL(dp_reactive_init(&r, &c) == DP_OK);
+    return r;
+}
+
+/* correct: a grasp with a confident direction moves the pen along it by back + h x 3 cm; without one, home. */
+static void test_corrective_primitive(void)
+{
+    const int32_t x[2] = {838861, 335544}; /* (5, 2) cm */
+    const int32_t h = 805306368;          /* 0.75 */
+    dp_reactive_out_t out;
+    dp_reactive_t r = rx_with(DP_RX_RESPONSE_CORRECT);
+    const dp_rx_dir_t west = {0x80000000u, 1, 167772}; /* -x, confident, 1 cm back in first */
+    dp_reactive_step_dir(&r, x, h, 0, &west, &out);
+    CU_ASSERT_EQUAL(out.mode, DP_RX_CORRECT);
+    CU_ASSERT_EQUAL(out.new_target, 1);
+    /* 1 cm + 0.75 x 3 cm = 3.25 cm along -x */
+    CU_ASSERT(abs(out.target_q24[0] - (838861 - 545260)) <= 2);
+    CU_ASSERT(abs(out.target_q24[1] - 335544) <= 2);
+    CU_ASSERT_EQUAL(r.stats.corrections, 1);
+    /* a diagonal: cos, sin of 1/8 turn */
+    r = rx_with(DP_RX_RESPONSE_CORRECT);
+    const dp_rx_dir_t ne = {0x20000000u, 1, 0};
+    dp_reactive_step_dir(&r, x, DP_Q30_ONE, 0, &ne, &out);
+    const double d = 0.03 / sqrt(2.0) * (1 << 24);
+    CU_ASSERT(fabs(out.target_q24[0] - 838861 - d) <= 2 && fabs(out.target_q24[1] - 335544 - d) <= 2);
+    /* not confident: a go_home, exactly what response home issues */
+    r = rx_with(DP_RX_RESPONSE_CORRECT);
+    dp_reactive_t home = rx_with(DP_RX_RESPONSE_HOME);
+    const dp_rx_dir_t vague = {0x80000000u, 0, 0};
+    dp_reactive_out_t o2;
+    dp_reactive_step_dir(&r, x, h, 0, &vague, &out);
+    dp_reactive_step_dir(&home, x, h, 0, &west, &o2);
+    CU_ASSERT_EQUAL(out.mode, DP_RX_HOME);
+    CU_ASSERT_EQUAL(o2.mode, DP_RX_HOME);
+    CU_ASSERT(out.target_q24[0] == o2.target_q24[0] && out.target_q24[1] == o2.target_q24[1]);
+    /* a correction runs like a go_home: re-issued when h rises by more than 0.1, no exploration meanwhile */
+    r = rx_with(DP_RX_RESPONSE_CORRECT);
+    dp_reactive_step_dir(&r, x, 536870912, 0, &west, &out);
+    dp_reactive_step_dir(&r, x, 536870912 + 53687091, 0, &west, &out);
+    CU_ASSERT_EQUAL(out.new_target, 0);
+    dp_reactive_step_dir(&r, x, 536870912 + 161061274, 0, &west, &out);
+    CU_ASSERT_EQUAL(out.new_target, 2);
+    CU_ASSERT_EQUAL(out.mode, DP_RX_CORRECT);
+    /* the area clips a correction */
+    r = rx_with(DP_RX_RESPONSE_CORRECT);
+    const int32_t edge[2] = {1200000, 0};
+    const dp_rx_dir_t east = {0, 1, 0};
+    dp_reactive_step_dir(&r, edge, DP_Q30_ONE, 0, &east, &out);
+    CU_ASSERT_EQUAL(out.target_q24[0], dp_golden_reactive_config.area_max_q24[0]);
+    dp_reactive_config_t bad = dp_golden_reactive_config;
+    bad.response = 2;
+    CU_ASSERT_EQUAL(dp_reactive_init(&r, &bad), DP_E_RANGE);
+}
+
+static void test_polar(void)
+{
+    double worst_a = 0, worst_m = 0;
+    for (int k = 0; k < 720; ++k) {
+        const double a = 6.283185307179586 * k / 720.0, m = 0.05 + 0.9 * (k % 7) / 6.0;
+        const int32_t x = (int32_t)lround(m * cos(a) * (1 << 30)), y = (int32_t)lround(m * sin(a) * (1 << 30));
+        uint32_t turn;
+        const int32_t mag = dp_polar_q30(x, y, &turn);
+        double da = fmod(turn / 4294967296.0 - a / 6.283185307179586 + 2.5, 1.0) - 0.5;
+        worst_a = fmax(worst_a, fabs(da));
+        worst_m = fmax(worst_m, fabs(mag / 1073741824.0 - m));
+    }
+    printf("\n    dp_polar_q30: angle within %.2g turn, magnitude within %.2g\n", worst_a, worst_m);
+    CU_ASSERT(worst_a < 1.0 / 32768);
+    CU_ASSERT(worst_m < 1.0 / 16384);
+    uint32_t t = 7;
+    CU_ASSERT_EQUAL(dp_polar_q30(0, 0, &t), 0);
+    CU_ASSERT_EQUAL(t, 0u);
+}
+
+/*
+ * Directional learning: the border lies to +x (outward normal +x) and the teacher pushes -x after the pen came
+ * within 5 mm; the -x zone (2) learns in that sector only. Then the same approach with no grasp gives a CR that
+ * points -x before the border; approaches in another sector (border to +y), never taught, give none.
+ */
+static void test_dirzones_learn(void)
+{
+    static dp_dirzones_t z;
+    static dp_dirzones_storage_t mem;
+    CU_ASSERT_FATAL(dp_dirzones_init(&z, &dp_golden_cereb_config, &mem) == DP_OK);
+    const int32_t cm = 167772; /* 1 cm, Q24 */
+    int32_t cr;
+    dp_rx_dir_t dir;
+    uint8_t cs;
+    const dp_rx_dir_t push_west = {0x80000000u, 1, 0};
+    for (int trial = 0; trial < 60; ++trial) {
+        /* 60 iterations approaching from 4 cm to 0.4 cm, a grasp for the last 10, then 40 quiet iterations far away */
+        for (int k = 0; k < 60; ++k) {
+            const int32_t d = 4 * cm - k * (cm / 17);
+            const int32_t us = k >= 50 ? 966367642 : 0;
+            dp_dirzones_step(&z, d, 0u, us, &push_west, &cr, &dir, &cs);
+        }
+        for (int k = 0; k < 40; ++k)
+            dp_dirzones_step(&z, 6 * cm, 0u, 0, &push_west, &cr, &dir, &cs);
+    }
+    int32_t peak = 0;
+    uint32_t at_peak = 0;
+    for (int k = 0; k < 50; ++k) { /* the approach alone, no grasp */
+        dp_dirzones_step(&z, 4 * cm - k * (cm / 17), 0u, 0, &push_west, &cr, &dir, &cs);
+        if (cr > peak) {
+            peak = cr;
+            at_peak = dir.turn;
+        }
+    }
+    const double off = fabs(fmod(at_peak / 4294967296.0 - 0.5 + 2.5, 1.0) - 0.5);
+    printf("\n    dirzones: CR %.2f before the border, %.1f deg from -x; zones -x %.2f +x %.2f\n", peak / 1073741824.0,
+           360 * off, z.cr_q30[2] / 1073741824.0, z.cr_q30[0] / 1073741824.0);
+    CU_ASSERT(peak > 107374182); /* above ε = 0.1: the correction is issued */
+    CU_ASSERT(360 * off < 5.0);
+    CU_ASSERT(z.cr_q30[0] == 0 && z.cr_q30[1] == 0 && z.cr_q30[3] == 0);
+    /* the untaught sector (border toward +y) */
+    for (int k = 0; k < 80; ++k)
+        dp_dirzones_step(&z, 6 * cm, 0u, 0, &push_west, &cr, &dir, &cs);
+    int32_t other = 0;
+    for (int k = 0; k < 50; ++k) {
+        dp_dirzones_step(&z, 4 * cm - k * (cm / 17), 0x40000000u, 0, &push_west, &cr, &dir, &cs);
+        other = cr > other ? cr : other;
+    }
+    CU_ASSERT_EQUAL(other, 0);
+    /* a grasp without a confident push teaches nothing */
+    static dp_dirzones_t z2;
+    CU_ASSERT_FATAL(dp_dirzones_init(&z2, &dp_golden_cereb_config, &mem) == DP_OK);
+    const dp_rx_dir_t vague = {0x80000000u, 0, 0};
+    for (int k = 0; k < 2000; ++k)
+        dp_dirzones_step(&z2, (k % 60) < 50 ? cm : 6 * cm, 0u, (k % 60) >= 50 ? 966367642 : 0, &vague, &cr, &dir, &cs);
+    CU_ASSERT_EQUAL(cr, 0);
+}
+
+/* The controller joins the zones: a CR alone corrects along the learned direction; a grasp follows its push. */
+static void test_ctrl_directional(void)
+{
+    static dp_ctrl_t c;
+    static dp_cereb_storage_t cm;
+    static dp_dirzones_t z;
+    static dp_dirzones_storage_t zm;
+    dp_reactive_config_t rc = dp_golden_reactive_config;
+    rc.response = DP_RX_RESPONSE_CORRECT;
+    rc.correct_q24 = 503316;
+    CU_ASSERT_FATAL(dp_ctrl_init(&c, &dp_golden_cereb_config, dp_cereb_storage_mem(&cm), &rc, 1) == DP_OK);
+    CU_ASSERT_FATAL(dp_dirzones_init(&z, &dp_golden_cereb_config, &zm) == DP_OK);
+    c.dirzones = &z;
+    dp_ctrl_in_t in = {{0, 0}, 167772 * 3, DP_Q30_ONE, {0x40000000u, 1, 0}, 0u, 0};
+    dp_ctrl_out_t out;
+    dp_ctrl_step(&c, &in, &out);
+    CU_ASSERT_EQUAL(out.mode, DP_RX_CORRECT);
+    CU_ASSERT(out.dir.valid && out.dir.turn == 0x40000000u);
+    CU_ASSERT_EQUAL(out.dir.back_q24, in.d_q24); /* outside: back in first */
+    CU_ASSERT(abs(out.target_q24[1] - 6 * 167772) <= 2); /* 3 cm back + 3 cm */
+}
+
 int main(void)
 {
     if (CU_initialize_registry() != CUE_SUCCESS)
@@ -359,5 +521,9 @@ int main(void)
     CU_add_test(s, "go_home, re-issue and exploration timing", test_go_home_rules);
     CU_add_test(s, "init rejects bad configs", test_reactive_rejects);
     CU_add_test(s, "controller: determinism and conditions", test_ctrl_determinism);
+    CU_add_test(s, "corrective primitive", test_corrective_primitive);
+    CU_add_test(s, "dp_polar_q30 against atan2 and hypot", test_polar);
+    CU_add_test(s, "direction-tuned microzones learn the direction", test_dirzones_learn);
+    CU_add_test(s, "controller with the microzones", test_ctrl_directional);
     return dp_cu_run();
 }

@@ -33,6 +33,11 @@
 /* Its configuration in the core's formats. */
 typedef struct {
     uint32_t absence_iterations; /* no US for this many iterations: the teacher is gone; 1..2^31 */
+    /*
+     * Also gone when the pen is seen outside the shape for this many iterations in a row without a US (what the
+     * robot sees: the teacher would have grasped within its reaction time); 0: off (the default). 0..2^31.
+     */
+    uint32_t seen_iterations;
 } dp_context_config_t;
 
 /*
@@ -75,6 +80,7 @@ typedef struct {
     uint8_t us_prev;      /* 1: US > 0 at the previous step (an episode in progress) */
     uint8_t learning_own; /* the cerebellum's learning flag when the layer gated it off, given back on a yield */
     uint8_t recall;       /* 1 on the step of a retrieval: the controller sends the pen home once (CR = 1) */
+    uint32_t outside_run; /* iterations the pen has been seen outside with no US, saturating (seen_iterations) */
     dp_context_stats_t stats;
 } dp_context_t;
 
@@ -96,6 +102,12 @@ void dp_context_reset(dp_context_t *x, int keep_memory);
  * gates as the saved one did). Never fails.
  */
 void dp_context_step(dp_context_t *x, dp_cereb_t *cereb, int32_t us_q30);
+/*
+ * The same, told also whether the table sees the pen outside the shape: with cfg.seen_iterations > 0 the teacher
+ * is taken to be gone as soon as the pen has been outside that long with no US (docs/model.md, "Contextual
+ * layer"). dp_context_step is this with outside 0.
+ */
+void dp_context_step_seen(dp_context_t *x, dp_cereb_t *cereb, int32_t us_q30, uint8_t outside);
 
 /*
  * State as bytes, version 1, little-endian, independent of the host

@@ -208,5 +208,11 @@ dp_status_t dp_coeffs_context(const dp_config_t *cfg, dp_context_config_t *out, 
         return DP_E_RANGE;
     }
     out->absence_iterations = (uint32_t)n;
+    const double seen = floor(cfg->context_absence_seen / cfg->period + 0.5);
+    if (!isfinite(cfg->context_absence_seen) || seen < 0 || seen > 2147483648.0) {
+        *why = "context.absence_seen: outside [0, 2^31 periods]";
+        return DP_E_RANGE;
+    }
+    out->seen_iterations = (uint32_t)seen;
     return DP_OK;
 }

@@ -9,7 +9,8 @@ dp_status_t dp_context_init(dp_context_t *x, const dp_context_config_t *cfg, dp_
                             const dp_cereb_t *cereb)
 {
     DP_ASSERT(x != NULL && cfg != NULL && cereb != NULL);
-    if (cfg->absence_iterations < 1 || cfg->absence_iterations > ((uint32_t)1 << 31))
+    if (cfg->absence_iterations < 1 || cfg->absence_iterations > ((uint32_t)1 << 31) ||
+        cfg->seen_iterations > ((uint32_t)1 << 31))
         return DP_E_RANGE;
     const size_t n_basis = (size_t)DP_CEREB_N_CS * cereb->cfg.n_replicas;
     if (mem.w == NULL || mem.onset == NULL || mem.n < n_basis)
@@ -58,7 +59,17 @@ static void copy_from_ltm(const dp_context_t *x, dp_cereb_t *cereb)
 
 void dp_context_step(dp_context_t *x, dp_cereb_t *cereb, int32_t us_q30)
 {
+    dp_context_step_seen(x, cereb, us_q30, 0);
+}
+
+void dp_context_step_seen(dp_context_t *x, dp_cereb_t *cereb, int32_t us_q30, uint8_t outside)
+{
     DP_ASSERT(x != NULL && cereb != NULL);
+    if (us_q30 > 0 || !outside)
+        x->outside_run = 0;
+    else if (x->outside_run != UINT32_MAX)
+        ++x->outside_run;
+    const int seen_gone = x->cfg.seen_iterations > 0 && x->outside_run >= x->cfg.seen_iterations;
     const uint8_t us = us_q30 > 0;
     x->recall = 0;
     if (us) {
@@ -80,7 +91,7 @@ void dp_context_step(dp_context_t *x, dp_cereb_t *cereb, int32_t us_q30)
         }
         if (x->quiet != UINT32_MAX)
             ++x->quiet;
-        if (!x->absent && x->has_memory && x->quiet >= x->cfg.absence_iterations) {
+        if (!x->absent && x->has_memory && (x->quiet >= x->cfg.absence_iterations || seen_gone)) {
             /* Silent for longer than a teacher ever is: hold the mapping as it was taught. */
             copy_from_ltm(x, cereb);
             x->learning_own = cereb->learning;
@@ -111,5 +122,6 @@ void dp_context_reset(dp_context_t *x, int keep_memory)
     x->us_prev = 0;
     x->learning_own = 0;
     x->recall = 0;
+    x->outside_run = 0;
     memset(&x->stats, 0, sizeof x->stats);
 }

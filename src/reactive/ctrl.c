@@ -41,7 +41,7 @@ void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
     } else {
         if (c->adaptive) {
             if (c->context)
-                dp_context_step(c->context, &c->cereb, in->us_q30);
+                dp_context_step_seen(c->context, &c->cereb, in->us_q30, (uint8_t)!in->inside);
             dp_cereb_step(&c->cereb, cs, in->us_q30, co);
         }
         if (in->us_q30 > 0)

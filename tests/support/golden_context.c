@@ -15,7 +15,7 @@ dp_status_t dp_golden_context_init(dp_golden_context_box_t *b)
     dp_status_t st = dp_golden_ctrl_init(&b->box);
     if (st != DP_OK)
         return st;
-    const dp_context_config_t cfg = {DP_GOLDEN_CONTEXT_ABSENCE};
+    const dp_context_config_t cfg = {DP_GOLDEN_CONTEXT_ABSENCE, 0};
     const dp_context_mem_t mem = {b->ltm, b->onset, DP_GOLDEN_N_BASIS};
     st = dp_context_init(&b->context, &cfg, mem, &b->box.ctrl.cereb);
     if (st == DP_OK)
