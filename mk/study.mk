@@ -4,3 +4,12 @@ study-teacher: $(BUILD)/bin/paint_sim
 	$(Q)mkdir -p $(BUILD)/study-teacher docs/img
 	$(Q)nice -n 10 /usr/bin/python3 scripts/study_teacher.py $(BUILD)/bin $(BUILD)/study-teacher docs/comparison.md \
 	  docs/img/study_teacher.svg
+
+# make study-direction: nonspecific against directional feedback (issue #23), docs/comparison.md's study-direction block,
+# docs/img/direction_curves.svg and docs/img/direction/ (about two minutes with --jobs 2 on this machine).
+.PHONY: study-direction
+STUDY_JOBS ?= $(shell nproc)
+study-direction: $(BUILD)/bin/paint_sim
+	$(Q)mkdir -p $(BUILD)/study-direction docs/img/direction
+	$(Q)nice -n 10 /usr/bin/python3 scripts/study_direction.py $(BUILD)/bin $(BUILD)/study-direction docs/comparison.md \
+	  docs/img --jobs $(STUDY_JOBS)

@@ -737,6 +737,18 @@ static void test_absence_seen(void)
     CU_ASSERT(weights_are(&r, 200000));
     CU_ASSERT_EQUAL(r.c.learning, 0);
     CU_ASSERT_EQUAL(r.x.stats.retrievals, 1);
+    /* gone: each later excursion seen for as long recalls the teacher's grasp once */
+    dp_context_step_seen(&r.x, &r.c, 0, 0);
+    CU_ASSERT_EQUAL(r.x.recall, 0);
+    int recalls = 0;
+    for (int k = 0; k < 60; ++k) {
+        dp_context_step_seen(&r.x, &r.c, 0, 1);
+        recalls += r.x.recall;
+        if (k == 24)
+            CU_ASSERT_EQUAL(r.x.recall, 1);
+    }
+    CU_ASSERT_EQUAL(recalls, 1);
+    CU_ASSERT_EQUAL(r.x.stats.retrievals, 1);
     /* with the rule off, the same pattern keeps the teacher present */
     static rig_t q;
     rig_init(&q, 1000);

@@ -484,6 +484,31 @@ static void test_dirzones_learn(void)
     CU_ASSERT_EQUAL(cr, 0);
 }
 
+/* The zones' gate: an excursion left unanswered closes it (learning off, home once); the next US opens it. */
+static void test_dirzones_gate(void)
+{
+    static dp_dirzones_t z;
+    static dp_dirzones_storage_t mem;
+    CU_ASSERT_FATAL(dp_dirzones_init(&z, &dp_golden_cereb_config, &mem) == DP_OK);
+    z.absence_iterations = 1500;
+    z.seen_iterations = 25;
+    int32_t cr;
+    dp_rx_dir_t dir;
+    uint8_t cs;
+    const dp_rx_dir_t push = {0, 1, 0};
+    dp_dirzones_step_seen(&z, 0, 0u, DP_Q30_ONE, &push, 1, &cr, &dir, &cs); /* a grasp */
+    int recalls = 0;
+    for (int k = 0; k < 24; ++k) {
+        dp_dirzones_step_seen(&z, 0, 0u, 0, &push, 1, &cr, &dir, &cs);
+        recalls += z.recall;
+    }
+    CU_ASSERT(z.absent == 0 && recalls == 0 && z.cell[1][2].learning == 1);
+    dp_dirzones_step_seen(&z, 0, 0u, 0, &push, 1, &cr, &dir, &cs);
+    CU_ASSERT(z.absent == 1 && z.recall == 1 && z.cell[1][2].learning == 0 && z.retrievals == 1);
+    dp_dirzones_step_seen(&z, 0, 0u, DP_Q30_ONE, &push, 1, &cr, &dir, &cs);
+    CU_ASSERT(z.absent == 0 && z.cell[1][2].learning == 1);
+}
+
 /* The controller joins the zones: a CR alone corrects along the learned direction; a grasp follows its push. */
 static void test_ctrl_directional(void)
 {
@@ -525,5 +550,6 @@ int main(void)
     CU_add_test(s, "dp_polar_q30 against atan2 and hypot", test_polar);
     CU_add_test(s, "direction-tuned microzones learn the direction", test_dirzones_learn);
     CU_add_test(s, "controller with the microzones", test_ctrl_directional);
+    CU_add_test(s, "the microzones' contextual gate", test_dirzones_gate);
     return dp_cu_run();
 }

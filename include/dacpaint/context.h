@@ -79,7 +79,8 @@ typedef struct {
     uint8_t absent;       /* 1: the teacher is taken to be gone (learning gated off by this layer) */
     uint8_t us_prev;      /* 1: US > 0 at the previous step (an episode in progress) */
     uint8_t learning_own; /* the cerebellum's learning flag when the layer gated it off, given back on a yield */
-    uint8_t recall;       /* 1 on the step of a retrieval: the controller sends the pen home once (CR = 1) */
+    uint8_t recall;       /* 1 on the step of a retrieval, and (seen rule) on each later step where the pen has been
+                             seen outside seen_iterations with no US: the controller sends the pen home (CR = 1) */
     uint32_t outside_run; /* iterations the pen has been seen outside with no US, saturating (seen_iterations) */
     dp_context_stats_t stats;
 } dp_context_t;

@@ -29,6 +29,18 @@ typedef struct dp_dirzones {
     int32_t cr_q30[DP_DIR_ZONES]; /* CR_j of the last step, Q30, [0, 1] */
     int32_t us_q30[DP_DIR_ZONES]; /* US_j of the last step */
     uint8_t sector;               /* the last step's sector */
+    /*
+     * The contextual layer's gate for the zones (docs/model.md): with absence rules set, the teacher is taken to be
+     * gone after absence_iterations without a US, or seen_iterations with the pen outside and no US (0: that rule
+     * off); every cell's learning is then off, so that the unanswered CRs do not extinguish what was taught, until
+     * the next US. absence_iterations 0: no gate (the default).
+     */
+    uint32_t absence_iterations, seen_iterations;
+    uint32_t quiet, outside_run;
+    uint8_t absent;
+    uint8_t recall; /* 1 on the step the gate closes, and while closed whenever the pen has been seen outside
+                       seen_iterations: the controller sends the pen home (CR = 1, no direction) */
+    uint32_t retrievals;
 } dp_dirzones_t;
 
 /* Every cell initialised with cc and its part of mem (dp_cereb_init's checks). */
@@ -41,5 +53,8 @@ dp_status_t dp_dirzones_init(dp_dirzones_t *z, const dp_cereb_config_t *cc, dp_d
  */
 void dp_dirzones_step(dp_dirzones_t *z, int32_t d_q24, uint32_t outward_turn, int32_t us_q30, const dp_rx_dir_t *push,
                       int32_t *cr_q30, dp_rx_dir_t *dir, uint8_t *cs);
+/* The same with the gate's input: outside = the table sees the pen outside the shape. */
+void dp_dirzones_step_seen(dp_dirzones_t *z, int32_t d_q24, uint32_t outward_turn, int32_t us_q30,
+                           const dp_rx_dir_t *push, uint8_t outside, int32_t *cr_q30, dp_rx_dir_t *dir, uint8_t *cs);
 
 #endif

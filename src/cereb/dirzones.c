@@ -16,13 +16,60 @@ dp_status_t dp_dirzones_init(dp_dirzones_t *z, const dp_cereb_config_t *cc, dp_d
         }
     }
     z->sector = 0;
+    z->absence_iterations = z->seen_iterations = 0;
+    z->quiet = z->outside_run = 0;
+    z->absent = 0;
+    z->recall = 0;
+    z->retrievals = 0;
     return DP_OK;
+}
+
+static void set_learning(dp_dirzones_t *z, uint8_t on)
+{
+    for (unsigned j = 0; j < DP_DIR_ZONES; ++j)
+        for (unsigned s = 0; s < DP_DIR_SECTORS; ++s)
+            z->cell[j][s].learning = on;
+}
+
+/* The gate: absence by silence or by a crossing left unanswered; the first US afterwards gives learning back. */
+static void gate(dp_dirzones_t *z, int32_t us_q30, uint8_t outside)
+{
+    z->recall = 0;
+    if (z->absence_iterations == 0)
+        return;
+    if (us_q30 > 0) {
+        z->quiet = 0;
+        z->outside_run = 0;
+        if (z->absent) {
+            z->absent = 0;
+            set_learning(z, 1);
+        }
+        return;
+    }
+    z->quiet += z->quiet != UINT32_MAX;
+    z->outside_run = outside ? z->outside_run + (z->outside_run != UINT32_MAX) : 0;
+    if (z->absent && z->seen_iterations > 0 && z->outside_run == z->seen_iterations)
+        z->recall = 1;
+    if (!z->absent && (z->quiet >= z->absence_iterations ||
+                       (z->seen_iterations > 0 && z->outside_run >= z->seen_iterations))) {
+        z->absent = 1;
+        z->recall = 1;
+        ++z->retrievals;
+        set_learning(z, 0);
+    }
 }
 
 void dp_dirzones_step(dp_dirzones_t *z, int32_t d_q24, uint32_t outward_turn, int32_t us_q30, const dp_rx_dir_t *push,
                       int32_t *cr_q30, dp_rx_dir_t *dir, uint8_t *cs)
 {
+    dp_dirzones_step_seen(z, d_q24, outward_turn, us_q30, push, 0, cr_q30, dir, cs);
+}
+
+void dp_dirzones_step_seen(dp_dirzones_t *z, int32_t d_q24, uint32_t outward_turn, int32_t us_q30,
+                           const dp_rx_dir_t *push, uint8_t outside, int32_t *cr_q30, dp_rx_dir_t *dir, uint8_t *cs)
+{
     DP_ASSERT(z && push && cr_q30 && dir && cs);
+    gate(z, us_q30, outside);
     const uint8_t c = dp_cereb_cs_from_distance(&z->cell[0][0].cfg, d_q24);
     const unsigned sector = (unsigned)((outward_turn + 0x20000000u) >> 30); /* quadrants centred on the axes */
     const int32_t us = us_q30 < 0 ? 0 : (us_q30 > DP_Q30_ONE ? DP_Q30_ONE : us_q30);

@@ -91,6 +91,10 @@ void dp_context_step_seen(dp_context_t *x, dp_cereb_t *cereb, int32_t us_q30, ui
         }
         if (x->quiet != UINT32_MAX)
             ++x->quiet;
+        if (x->absent && x->cfg.seen_iterations > 0 && x->outside_run == x->cfg.seen_iterations) {
+            /* Gone, and the pen seen out as long as the teacher took to grasp: the layer recalls that grasp. */
+            x->recall = 1;
+        }
         if (!x->absent && x->has_memory && (x->quiet >= x->cfg.absence_iterations || seen_gone)) {
             /* Silent for longer than a teacher ever is: hold the mapping as it was taught. */
             copy_from_ltm(x, cereb);

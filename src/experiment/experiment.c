@@ -178,8 +178,15 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
         if (dp_dirzones_init(r->dirzones, &cc, r->dirzones_mem) != DP_OK)
             return fail(r, err, err_len, "cerebellum.directional: config refused by the core");
         r->ctrl.dirzones = r->dirzones;
+        if (cfg->context_enabled) { /* the contextual layer's gate, on the zones */
+            dp_context_config_t xc;
+            if (dp_coeffs_context(cfg, &xc, &reason) != DP_OK)
+                return fail(r, err, err_len, reason ? reason : "context: config refused");
+            r->dirzones->absence_iterations = xc.absence_iterations;
+            r->dirzones->seen_iterations = xc.seen_iterations;
+        }
     }
-    if (cfg->context_enabled && cond == DP_COND_ADAPTIVE) {
+    if (cfg->context_enabled && cond == DP_COND_ADAPTIVE && !r->dirzones) {
         dp_context_config_t xc;
         if (dp_coeffs_context(cfg, &xc, &reason) != DP_OK ||
             dp_context_init(&r->context, &xc, dp_context_storage_mem(&r->context_mem), &r->ctrl.cereb) != DP_OK)

@@ -36,8 +36,13 @@ void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
     dp_rx_dir_t dir = {0, 0, 0};
     if (c->adaptive && c->dirzones) {
         dp_rx_dir_t learned;
-        dp_dirzones_step(c->dirzones, in->d_q24, in->outward_turn, in->us_q30, &in->push, &co->cr_q30, &learned, &cs);
+        dp_dirzones_step_seen(c->dirzones, in->d_q24, in->outward_turn, in->us_q30, &in->push, (uint8_t)!in->inside,
+                              &co->cr_q30, &learned, &cs);
         dir = in->us_q30 > 0 ? in->push : learned;
+        if (c->dirzones->recall) { /* the gate stands in for the teacher: home, as a CR at its maximum */
+            co->cr_q30 = DP_Q30_ONE;
+            dir.valid = 0;
+        }
     } else {
         if (c->adaptive) {
             if (c->context)
