@@ -29,7 +29,7 @@ typedef enum {
 #define DP_CEREB_SAVE_HEADER_BYTES ...
 #define PYDP_ERR_LEN ...
 
-typedef struct { long iterations; unsigned long seed; int render_size[2]; ...; } dp_config_t;
+typedef struct { long iterations; unsigned long seed; int render_size[2]; bool push; ...; } dp_config_t;
 typedef struct { char file[256]; unsigned long line; unsigned long column; char message[256]; } dp_config_error_t;
 void dp_config_default(dp_config_t *cfg);
 int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_config_error_t *err);
@@ -67,7 +67,8 @@ typedef struct {
 typedef enum { DP_MODE_EXPLORE = 0, DP_MODE_HOME_GRASP = 1, DP_MODE_HOME_ANTICIP = 2 } dp_mode_t;
 typedef struct {
     long k; double x; double y; double d; int inside; uint8_t cs; double us; double cr; double h;
-    dp_mode_t mode; double tx; double ty; double q[3]; int shape_index; int issued; ...;
+    dp_mode_t mode; double tx; double ty; double q[3]; int shape_index; int issued;
+    double dir; int dir_valid; double skin_conf; ...;
 } dp_trace_row_t;
 typedef struct { dp_trace_row_t *rows; size_t n; size_t cap; } dp_trace_t;
 

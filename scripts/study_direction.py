@@ -363,9 +363,9 @@ def main():
         L.append("| %s | %s | %s | %.2f (%d) | %.2f (%d) |" % (s, f, c, r["grasp"][0], r["grasp"][1],
                                                               r["anticipation"][0], r["anticipation"][1]))
     L.append("")
-    L.append("The teacher leaves at iteration 2000 (square, adaptive): per third, the share of iterations outside, "
+    L.append("The teacher leaves at iteration %d of %d (square, adaptive): per third, the share of iterations outside, "
              "the coverage of what that third painted alone, the iterations in a response (home or correction) and "
-             "the pen's reach (largest extent, m).")
+             "the pen's reach (largest extent, m)." % (ITER // 3, ITER))
     L.append("")
     L.append("| case | outside 1st / 2nd / 3rd | coverage 1st / 2nd / 3rd | responding 1st / 2nd / 3rd | "
              "reach 1st / 2nd / 3rd |")

@@ -34,6 +34,10 @@ typedef struct {
     double q[3];     /* joint angles, rad (shoulder, elbow, wrist) */
     int shape_index; /* 0: the first shape, 1: after the switch */
     int issued;      /* 0: no new target; 1: a new movement was issued; 2: the go_home in progress re-issued */
+    /* Directional feedback (teacher.push, reactive.response correct; not in the CSV, in the Python trace): */
+    double dir;       /* rad in [0, 2π), workspace: the direction given to the reactive layer (push or learned) */
+    int dir_valid;    /* 1: dir is confident (a correction would follow it) */
+    double skin_conf; /* the skin decoder's confidence, [0, 1); 0 without the skin */
 } dp_trace_row_t;
 
 /* A trace: rows owned by the trace, grown at creation time to the run's length. */

@@ -11,10 +11,11 @@ See docs/python.md.
 from .cerebellum import Cerebellum
 from .config import Config, ConfigError, default_config, load_config
 from .controller import Controller
-from .experiment import CONDITIONS, SUMMARY_COLUMNS, TRACE_DTYPE, Run, run
+from .experiment import CONDITIONS, SUMMARY_COLUMNS, TRACE_DTYPE, TRACE_DTYPE_DIRECTION, Run, run
 
 __version__ = "0.1.0"
 __all__ = [
     "CONDITIONS", "Cerebellum", "Config", "ConfigError", "Controller", "Run", "SUMMARY_COLUMNS", "TRACE_DTYPE",
+    "TRACE_DTYPE_DIRECTION",
     "default_config", "load_config", "run",
 ]

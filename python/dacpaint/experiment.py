@@ -18,6 +18,10 @@ TRACE_DTYPE = np.dtype(
     + [("tx", "f8"), ("ty", "f8"), ("q0", "f8"), ("q1", "f8"), ("q2", "f8"), ("shape", "u1")]
 )
 
+# With teacher.push: the trace CSV's columns, then the decoded direction (rad, workspace), whether it is
+# confident, and the skin decoder's confidence (not in the CSV: dp_trace_row_t's dir, dir_valid, skin_conf).
+TRACE_DTYPE_DIRECTION = np.dtype(TRACE_DTYPE.descr + [("dir", "f8"), ("dir_valid", "u1"), ("skin_conf", "f8")])
+
 # The columns of paint_sim's summary.csv: condition, run, seed, then dp_metrics_t's fields.
 SUMMARY_COLUMNS = (
     "condition", "run", "seed", "iterations", "us_episodes", "us_width_mean", "us_width_std", "us_frac",
@@ -37,7 +41,8 @@ def _row_dtype():
 
     fields = [("k", integer("long")), ("x", "f8"), ("y", "f8"), ("d", "f8"), ("inside", integer("int")),
               ("cs", "u1"), ("us", "f8"), ("cr", "f8"), ("h", "f8"), ("mode", integer("dp_mode_t")),
-              ("tx", "f8"), ("ty", "f8"), ("q", ("f8", (3,))), ("shape_index", integer("int"))]
+              ("tx", "f8"), ("ty", "f8"), ("q", ("f8", (3,))), ("shape_index", integer("int")),
+              ("dir", "f8"), ("dir_valid", integer("int")), ("skin_conf", "f8")]
     return np.dtype({"names": [f for f, _ in fields], "formats": [t for _, t in fields],
                      "offsets": [off(f) for f, _ in fields], "itemsize": ffi.sizeof("dp_trace_row_t")})
 
@@ -46,8 +51,8 @@ _ROW = _row_dtype()
 _CAUSE_OF_MODE = np.array(["none", "grasp", "anticipation"])  # dp_mode_t: explore, home (grasp), home (CR alone)
 
 
-def _trace_array(t):
-    out = np.zeros(t.n, dtype=TRACE_DTYPE)
+def _trace_array(t, direction=False):
+    out = np.zeros(t.n, dtype=TRACE_DTYPE_DIRECTION if direction else TRACE_DTYPE)
     if t.n == 0:
         return out
     rows = np.frombuffer(ffi.buffer(t.rows, t.n * _ROW.itemsize), dtype=_ROW)
@@ -60,6 +65,9 @@ def _trace_array(t):
     for i in range(3):
         out["q%d" % i] = rows["q"][:, i]
     out["shape"] = rows["shape_index"]
+    if direction:
+        for f in ("dir", "dir_valid", "skin_conf"):
+            out[f] = rows[f]
     return out
 
 
@@ -79,7 +87,7 @@ class Run:
         for name in SUMMARY_COLUMNS[3:]:
             v = getattr(m, name)
             self.summary[name] = int(v) if name in _INT_METRICS else float(v)
-        self.trace = _trace_array(res.trace)
+        self.trace = _trace_array(res.trace, direction=bool(c_config.push))
         n = res.n_weights
         self.weights = np.frombuffer(ffi.buffer(res.weights, n * 8), dtype=np.float64).reshape(5, n // 5).copy()
         self.state = bytes(ffi.buffer(res.saved, res.saved_len))

@@ -375,6 +375,9 @@ int dp_run_step(dp_run_t *r)
     memcpy(row.q, q, sizeof row.q);
     row.shape_index = si;
     row.issued = out.new_target;
+    row.dir = (double)out.dir.turn * (2.0 * PI / 4294967296.0);
+    row.dir_valid = out.dir.valid;
+    row.skin_conf = r->skin ? (double)r->skin_out.conf_q15 / 32768.0 : 0.0;
     record(r, &row);
 
     /* 6. the Cartesian controller and the physics advance by one period */

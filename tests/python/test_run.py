@@ -128,3 +128,19 @@ def test_run_config_refusals(workdir):
         dacpaint.run(dacpaint.load_config(path), iterations=10)
     rc, _, err = program("paint_sim", "--config", path, "--out", os.path.join(workdir, "o"))
     assert rc == 2 and err.strip() == "paint_sim: " + str(ei.value) and "reach" in ei.value.message
+
+
+def test_directional_keys_and_trace():
+    """Issue #23's keys through load_config; the decoded direction in the trace of a run with teacher.push."""
+    cfg = dacpaint.load_config(config_path("default.yaml"), {"teacher.push": True, "teacher.push_error": 10.0,
+                                                        "reactive.response": "correct",
+                                                        "cerebellum.directional": True, "skin.noise": 2.0})
+    r = dacpaint.run(cfg, "adaptive", seed=3, iterations=1500)
+    assert r.trace.dtype == dacpaint.TRACE_DTYPE_DIRECTION
+    t = r.trace
+    grasp = t["us"] > 0
+    assert grasp.any() and (t["skin_conf"][grasp] > 0.3).all()
+    assert t["dir_valid"].sum() > 0 and ((t["dir"] >= 0) & (t["dir"] < 2 * np.pi)).all()
+    assert "rim_coverage" in r.summary and 0 <= r.summary["rim_coverage"] <= 1
+    with pytest.raises(dacpaint.ConfigError):
+        dacpaint.load_config(config_path("default.yaml"), {"reactive.response": "sideways"})
