@@ -131,6 +131,86 @@ static void test_metrics_coverage(void)
     dp_trace_free(&t);
 }
 
+/* rim_coverage: a loop 5 mm inside the square's border paints the band from 2.5 to 7.5 mm, half the 1 cm rim. */
+static void test_metrics_rim(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_trace_t t = {0};
+    blank_trace(&t, 401);
+    for (int k = 0; k <= 400; ++k) {
+        const int side = k / 100, i = k % 100;
+        const double s = -0.045 + 0.0009 * i; /* along one side of the 9 cm square 5 mm inside */
+        const double xy[4][2] = {{s, -0.045}, {0.045, s}, {-s, 0.045}, {-0.045, -s}};
+        t.rows[k].x = k == 400 ? -0.045 : xy[side][0];
+        t.rows[k].y = k == 400 ? -0.045 : xy[side][1];
+    }
+    dp_metrics_t m;
+    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    const double band = 0.1 * 0.1 - 0.08 * 0.08, painted = 0.095 * 0.095 - 0.085 * 0.085;
+    printf("\n    a loop 5 mm inside: rim_coverage %.4f (expected %.4f), coverage %.4f", m.rim_coverage,
+           painted / band, m.coverage);
+    CU_ASSERT(fabs(m.rim_coverage - painted / band) < 0.02);
+    CU_ASSERT(fabs(m.coverage - painted / 0.01) < 0.01);
+    /* the centre line alone leaves the rim unpainted */
+    for (int k = 0; k <= 400; ++k) {
+        t.rows[k].x = -0.03 + 0.00015 * k;
+        t.rows[k].y = 0.0;
+    }
+    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_DOUBLE_EQUAL(m.rim_coverage, 0.0, 1e-12);
+    CU_ASSERT(m.coverage > 0.0);
+    dp_trace_free(&t);
+}
+
+/*
+ * Directional feedback on every shipped config: teacher.push with reactive.response correct (and the microzones)
+ * runs both conditions; the same seed gives the same run; the skin's US and the decoded push reach the trace.
+ */
+static void test_directional_runs(void)
+{
+    const char *const files[] = {"configs/default.yaml", "configs/concave.yaml", "configs/switch.yaml",
+                                 "configs/paper.yaml", "configs/extinction.yaml"};
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; ++i) {
+        dp_config_t cfg;
+        dp_config_default(&cfg);
+        dp_config_error_t err;
+        CU_ASSERT_FATAL(dp_config_load_file(&cfg, files[i], &err) == 0);
+        cfg.iterations = 800;
+        if (cfg.has_stop && cfg.stop_at > cfg.iterations)
+            cfg.stop_at = cfg.iterations;
+        if (cfg.has_switch && cfg.switch_at > cfg.iterations)
+            cfg.switch_at = cfg.iterations / 2;
+        cfg.push = true;
+        cfg.response_correct = true;
+        cfg.directional = true;
+        for (int c = 0; c < 2; ++c) {
+            dp_metrics_t m[2];
+            long corrections = 0, confident = 0, grasped = 0;
+            for (int rep = 0; rep < 2; ++rep) {
+                char why[256];
+                dp_run_t *r = dp_run_create(&cfg, (dp_condition_t)c, 5, why, sizeof why);
+                CU_ASSERT_FATAL(r != NULL);
+                dp_run_execute(r, NULL, NULL);
+                CU_ASSERT_FATAL(dp_run_metrics(r, &m[rep]) == 0);
+                const dp_trace_t *t = dp_run_trace(r);
+                for (size_t k = 0; rep == 0 && k < t->n; ++k) {
+                    grasped += t->rows[k].us > 0.0;
+                    confident += t->rows[k].us > 0.0 && t->rows[k].dir_valid;
+                    corrections += t->rows[k].issued == 1 && t->rows[k].mode != DP_MODE_EXPLORE;
+                }
+                CU_ASSERT(dp_run_ctrl(r)->reactive.stats.corrections > 0 || grasped == 0);
+                dp_run_destroy(r);
+            }
+            CU_ASSERT(memcmp(&m[0], &m[1], sizeof m[0]) == 0);
+            printf("\n    %s %s: %ld of %ld grasped iterations with a confident push", files[i], c ? "adaptive" : "reactive",
+                   confident, grasped);
+            CU_ASSERT(confident * 10 >= grasped * 8); /* paper.yaml's weak grasps (g ~ N(0.4, 0.2)): 89 % */
+            CU_ASSERT(corrections > 0);
+        }
+    }
+}
+
 static int run_to_csv(const dp_config_t *cfg, dp_condition_t c, uint32_t seed, const char *path, dp_trace_t *copy)
 {
     char err[256];
@@ -531,6 +611,8 @@ int main(void)
     CU_pSuite s = CU_add_suite("experiment", NULL, NULL);
     CU_add_test(s, "metrics: feedback, thirds, anticipations", test_metrics_feedback);
     CU_add_test(s, "metrics: coverage and spill", test_metrics_coverage);
+    CU_add_test(s, "metrics: rim_coverage", test_metrics_rim);
+    CU_add_test(s, "directional feedback runs on every shipped config", test_directional_runs);
     CU_add_test(s, "closed loop: golden hash, identical runs", test_closed_loop_determinism);
     CU_add_test(s, "reactive and adaptive share the seed", test_conditions_share_seed);
     CU_add_test(s, "adaptive runs learn (3 runs)", test_adaptive_learns);

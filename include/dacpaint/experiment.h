@@ -122,6 +122,14 @@ int dp_run_step(dp_run_t *r);
  * (clipped to [0, 1]; NaN counts as 0) until the next call. A live run calls it before every step.
  */
 void dp_run_set_external_us(dp_run_t *r, double us);
+/*
+ * An external person's push (a live run with teacher.push): while the external US is > 0 and pushing is 1, the
+ * hand on the simulated skin pushes toward angle (rad, workspace coordinates); the core decodes it like the
+ * simulated teacher's push. Without teacher.push there is no skin and this has no effect (dp_run_has_skin).
+ * The push stops with the grasp (US 0) or with pushing 0; a non-finite angle counts as no push.
+ */
+void dp_run_set_external_push(dp_run_t *r, int pushing, double angle);
+int dp_run_has_skin(const dp_run_t *r);
 /* All remaining iterations; progress(ctx, k) is called every 100 iterations when given. */
 void dp_run_execute(dp_run_t *r, void (*progress)(void *ctx, long k), void *ctx);
 

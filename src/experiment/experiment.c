@@ -37,6 +37,8 @@ struct dp_run {
     int32_t switch_home_q24[2]; /* home from the switch on */
     bool external; /* dp_run_set_external_us: US comes from outside, the simulated teacher is off */
     double external_us;
+    bool external_push; /* dp_run_set_external_push: the outside person pushes toward external_push_angle */
+    double external_push_angle;
     /* teacher.push: the hand's push felt through the forearm skin, decoded by the core (docs/skin.md) */
     dp_rng_t skin_rng, push_rng;
     dp_push_t push;
@@ -330,9 +332,10 @@ int dp_run_step(dp_run_t *r)
         double out_n[2];
         (void)dp_shape_outward(shape, tip_ws, out_n);
         const double inward[2] = {-out_n[0], -out_n[1]};
-        push_angle = dp_push_step(&r->push, us > 0.0, inward);
+        push_angle = r->external ? r->external_push_angle : dp_push_step(&r->push, us > 0.0, inward);
+        const bool pushing = r->external ? r->external_push && us > 0.0 : us > 0.0;
         const double forearm = q[0] + q[1];
-        dp_skin_sim_step(r->skin, us, us > 0.0, push_angle - forearm);
+        dp_skin_sim_step(r->skin, us, pushing, push_angle - forearm);
         dp_skin_decode(&r->skin_cfg, &r->skin->comp, turn_of(forearm), &r->skin_out);
         us = dp_q30_to_double(r->skin_out.us_q30);
     }
@@ -394,6 +397,17 @@ void dp_run_set_external_us(dp_run_t *r, double us)
 {
     r->external = true;
     r->external_us = us > 1.0 ? 1.0 : (us > 0.0 ? us : 0.0); /* NaN fails both tests: 0 */
+}
+
+void dp_run_set_external_push(dp_run_t *r, int pushing, double angle)
+{
+    r->external_push = pushing && isfinite(angle);
+    r->external_push_angle = r->external_push ? angle : 0.0;
+}
+
+int dp_run_has_skin(const dp_run_t *r)
+{
+    return r->skin != NULL;
 }
 
 void dp_run_execute(dp_run_t *r, void (*progress)(void *ctx, long k), void *ctx)
