@@ -136,6 +136,8 @@ static void test_const_configs(void)
     CU_ASSERT_EQUAL(rc.explore_std_q24, g->explore_std_q24);
     CU_ASSERT_EQUAL(rc.move_iterations, g->move_iterations);
     CU_ASSERT_EQUAL(rc.seed, g->seed);
+    CU_ASSERT_EQUAL(rc.response, g->response);
+    CU_ASSERT_EQUAL(rc.correct_q24, g->correct_q24);
     /* Every field, padding included (both are zero-filled): a field added later cannot be missed. */
     CU_ASSERT(memcmp(&rc, g, sizeof rc) == 0);
 }

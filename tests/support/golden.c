@@ -150,6 +150,8 @@ const dp_reactive_config_t dp_golden_reactive_config = {
     .explore_std_q24 = 167772,
     .move_iterations = 25,
     .seed = 1,
+    .response = DP_RX_RESPONSE_HOME,
+    .correct_q24 = 503316, /* 3 cm: reactive.correct_distance's default, unused with response home */
 };
 
 #define GOLDEN_HALF_SIDE_Q24 838861 /* 5 cm: the square's half side */
