@@ -524,7 +524,7 @@ static void test_ctrl_directional(void)
     c.dirzones = &z;
     dp_ctrl_in_t in = {{0, 0}, 167772 * 3, DP_Q30_ONE, {0x40000000u, 1, 0}, 0u, 0};
     dp_ctrl_out_t out;
-    dp_ctrl_step(&c, &in, &out);
+    dp_ctrl_step_directional(&c, &in, &out);
     CU_ASSERT_EQUAL(out.mode, DP_RX_CORRECT);
     CU_ASSERT(out.dir.valid && out.dir.turn == 0x40000000u);
     CU_ASSERT_EQUAL(out.dir.back_q24, in.d_q24); /* outside: back in first */

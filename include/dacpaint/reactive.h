@@ -140,7 +140,7 @@ typedef struct {
     uint8_t adaptive; /* 1: the cerebellum runs; 0: the reactive condition, CR = 0 */
     /* The contextual layer, optional and the caller's: NULL (dp_ctrl_init's) is the controller without it. */
     dp_context_t *context;
-    /* The direction-tuned microzones (dirzones.h), optional and the caller's: with them they replace the cerebellum. */
+    /* The direction-tuned microzones (dirzones.h), optional and the caller's: dp_ctrl_step_directional's. */
     struct dp_dirzones *dirzones;
 } dp_ctrl_t;
 
@@ -166,6 +166,13 @@ typedef struct {
 
 dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem, const dp_reactive_config_t *rc,
                          int adaptive);
+/* One iteration of the controller; c->dirzones is not used here (a controller without them links none of their code). */
 void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out);
+/*
+ * The same with the direction-tuned microzones joined (c->dirzones set): in adaptive runs they take the
+ * cerebellum's place (its weights stay as they are) and give the direction of an anticipatory correction; in the
+ * reactive condition this is dp_ctrl_step.
+ */
+void dp_ctrl_step_directional(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out);
 
 #endif

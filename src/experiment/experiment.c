@@ -354,7 +354,10 @@ int dp_run_step(dp_run_t *r)
     in.outward_turn = turn_of(atan2(out_m[1], out_m[0]));
     in.inside = rd.inside;
     dp_ctrl_out_t out;
-    dp_ctrl_step(&r->ctrl, &in, &out);
+    if (r->dirzones)
+        dp_ctrl_step_directional(&r->ctrl, &in, &out);
+    else
+        dp_ctrl_step(&r->ctrl, &in, &out);
     const double target[2] = {dp_q24_to_double(out.target_q24[0]), dp_q24_to_double(out.target_q24[1])};
     if (out.new_target)
         (void)dp_mjc_set_target(&r->mjc, target); /* a target outside the area is clipped there */

@@ -62,8 +62,9 @@ static int32_t sane_position(int32_t v)
     return v < -lim ? -lim : (v > lim ? lim : v);
 }
 
-/* target = x + h (home - x): Q24 difference x Q30 h -> Q54, rounded half up to Q24, clipped to the area. */
-static void issue_home(dp_reactive_t *r, const int32_t x[2], int32_t h_q30)
+/* target = x + h (home - x): Q24 difference x Q30 h -> Q54, rounded half up to Q24, clipped to the area. Not
+   inlined into the response (its 64-bit products would widen the frame the correction's sine is called from). */
+static DP_NOINLINE void issue_home(dp_reactive_t *r, const int32_t x[2], int32_t h_q30)
 {
     for (unsigned a = 0; a < 2; ++a) {
         int32_t xa = sane_position(x[a]);
@@ -77,13 +78,16 @@ static void issue_home(dp_reactive_t *r, const int32_t x[2], int32_t h_q30)
     ++r->stats.go_home;
 }
 
-/* target = x + (back + h correct) (cos, sin)(dir): Q24 x Q30 -> Q24, times the Q30 cosine -> Q24, rounded. */
-static void issue_correct(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, const dp_rx_dir_t *dir)
+/*
+ * target = x + (back + h correct) c, c = (cos, sin)(dir) computed by the caller: Q24 x Q30 -> Q24, times the
+ * Q30 cosine -> Q24, rounded half up. Not inlined, and calling nothing that calls: the sine's polynomial is
+ * evaluated one level up, so that a response's deepest stack stays that of an exploration (docs/embedded.md).
+ */
+static DP_NOINLINE void issue_correct(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, const dp_rx_dir_t *dir,
+                                      const int32_t c[2])
 {
     const int32_t back = dir->back_q24 < 0 ? 0 : (dir->back_q24 > DP_Q24_ONE ? DP_Q24_ONE : dir->back_q24);
     const int64_t len = back + dp_asr_round_s64((int64_t)r->cfg.correct_q24 * h_q30, 30); /* <= 2 m */
-    const uint32_t turn = dir->turn;
-    const int32_t c[2] = {dp_cos_q30(turn), dp_sin_q30(turn)};
     for (unsigned a = 0; a < 2; ++a) {
         const int64_t t = (int64_t)sane_position(x[a]) + dp_asr_round_s64(len * c[a], 30);
         r->target_q24[a] = clip(t, r->cfg.area_min_q24[a], r->cfg.area_max_q24[a], &r->stats.home_clipped);
@@ -98,10 +102,12 @@ static void issue_correct(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, c
 /* The response to h: a correction along a confident direction when so configured, else the go_home. */
 static void issue_response(dp_reactive_t *r, const int32_t x[2], int32_t h_q30, const dp_rx_dir_t *dir)
 {
-    if (r->cfg.response == DP_RX_RESPONSE_CORRECT && dir && dir->valid)
-        issue_correct(r, x, h_q30, dir);
-    else
+    if (r->cfg.response == DP_RX_RESPONSE_CORRECT && dir && dir->valid) {
+        const int32_t c[2] = {dp_cos_q30(dir->turn), dp_sin_q30(dir->turn)};
+        issue_correct(r, x, h_q30, dir, c);
+    } else {
         issue_home(r, x, h_q30);
+    }
 }
 
 /* A step of length (mean + std z) in direction φ ~ U[0, 2π), clipped to the area (one clip counted per axis). */
