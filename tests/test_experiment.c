@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/trace.h"
 #include "support/cu_run.h"
@@ -39,6 +40,14 @@ static uint32_t file_hash(const char *path)
         h = fnv1a(h, buf, n);
     fclose(f);
     return h;
+}
+
+/* The metrics of a trace under a config, through the config's one mapping to the metrics' def. */
+static int metrics_of(const dp_trace_t *t, const dp_config_t *cfg, dp_metrics_t *m)
+{
+    dp_metrics_def_t def;
+    dp_config_map_metrics(cfg, &def);
+    return dp_metrics_compute(t, &def, m);
 }
 
 static void blank_trace(dp_trace_t *t, size_t n)
@@ -76,7 +85,7 @@ static void test_metrics_feedback(void)
     t.rows[18].issued = 1;
     t.rows[18].mode = DP_MODE_HOME_ANTICIP;
     dp_metrics_t m;
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     CU_ASSERT_EQUAL(m.iterations, 30);
     CU_ASSERT_EQUAL(m.us_episodes, 3);
     CU_ASSERT_DOUBLE_EQUAL(m.us_width_mean, 3.0, 1e-12);
@@ -90,7 +99,7 @@ static void test_metrics_feedback(void)
     dp_trace_free(&t);
 
     blank_trace(&t, 9);
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     CU_ASSERT_EQUAL(m.us_episodes, 0);
     CU_ASSERT_EQUAL(m.first_anticipation, -1);
     CU_ASSERT_DOUBLE_EQUAL(m.us_width_mean, 0.0, 0.0);
@@ -109,7 +118,7 @@ static void test_metrics_coverage(void)
         t.rows[k].y = 0.0001234;
     }
     dp_metrics_t m;
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     double expect = (0.08 * 0.005 + 3.141592653589793 * 0.0025 * 0.0025) / (0.1 * 0.1);
     printf("\n    inside stroke: coverage %.5f (expected %.5f), spill %.5f", m.coverage, expect, m.spill);
     CU_ASSERT(fabs(m.coverage / expect - 1.0) < 0.02);
@@ -118,7 +127,7 @@ static void test_metrics_coverage(void)
         t.rows[k].x = 0.06;
         t.rows[k].y = -0.1 + 0.002 * k; /* outside, parallel to the border at 1 cm */
     }
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     CU_ASSERT_DOUBLE_EQUAL(m.coverage, 0.0, 1e-12);
     CU_ASSERT_DOUBLE_EQUAL(m.spill, 1.0, 1e-12);
     /* Half in, half out: a stroke along the border. */
@@ -126,7 +135,7 @@ static void test_metrics_coverage(void)
         t.rows[k].x = 0.05;
         t.rows[k].y = -0.03 + 0.0006 * k;
     }
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     CU_ASSERT(fabs(m.spill - 0.5) < 0.03);
     dp_trace_free(&t);
 }
@@ -146,7 +155,7 @@ static void test_metrics_rim(void)
         t.rows[k].y = k == 400 ? -0.045 : xy[side][1];
     }
     dp_metrics_t m;
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     const double band = 0.1 * 0.1 - 0.08 * 0.08, painted = 0.095 * 0.095 - 0.085 * 0.085;
     printf("\n    a loop 5 mm inside: rim_coverage %.4f (expected %.4f), coverage %.4f", m.rim_coverage,
            painted / band, m.coverage);
@@ -157,7 +166,7 @@ static void test_metrics_rim(void)
         t.rows[k].x = -0.03 + 0.00015 * k;
         t.rows[k].y = 0.0;
     }
-    CU_ASSERT_EQUAL_FATAL(dp_metrics_compute(&t, &cfg, &m), 0);
+    CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     CU_ASSERT_DOUBLE_EQUAL(m.rim_coverage, 0.0, 1e-12);
     CU_ASSERT(m.coverage > 0.0);
     dp_trace_free(&t);
@@ -174,7 +183,7 @@ static void test_directional_runs(void)
     for (size_t i = 0; i < sizeof files / sizeof files[0]; ++i) {
         dp_config_t cfg;
         dp_config_default(&cfg);
-        dp_config_error_t err;
+        dp_error_t err;
         CU_ASSERT_FATAL(dp_config_load_file(&cfg, files[i], &err) == 0);
         cfg.iterations = 800;
         if (cfg.has_stop && cfg.stop_at > cfg.iterations)
@@ -188,8 +197,8 @@ static void test_directional_runs(void)
             dp_metrics_t m[2];
             long corrections = 0, confident = 0, grasped = 0;
             for (int rep = 0; rep < 2; ++rep) {
-                char why[256];
-                dp_run_t *r = dp_run_create(&cfg, (dp_condition_t)c, 5, why, sizeof why);
+                dp_error_t why;
+                dp_run_t *r = dp_run_create(&cfg, (dp_condition_t)c, 5, &why);
                 CU_ASSERT_FATAL(r != NULL);
                 dp_run_execute(r, NULL, NULL);
                 CU_ASSERT_FATAL(dp_run_metrics(r, &m[rep]) == 0);
@@ -213,8 +222,8 @@ static void test_directional_runs(void)
 
 static int run_to_csv(const dp_config_t *cfg, dp_condition_t c, uint32_t seed, const char *path, dp_trace_t *copy)
 {
-    char err[256];
-    dp_run_t *r = dp_run_create(cfg, c, seed, err, sizeof err);
+    dp_error_t err;
+    dp_run_t *r = dp_run_create(cfg, c, seed, &err);
     if (!r)
         return -1;
     dp_run_execute(r, NULL, NULL);
@@ -283,12 +292,12 @@ static void test_adaptive_learns(void)
     long ant = 0;
     for (int c = 0; c < 2; ++c)
         for (uint32_t s = 1; s <= 3; ++s) {
-            char err[256];
-            dp_run_t *r = dp_run_create(&cfg, (dp_condition_t)c, s, err, sizeof err);
+            dp_error_t err;
+            dp_run_t *r = dp_run_create(&cfg, (dp_condition_t)c, s, &err);
             CU_ASSERT_FATAL(r != NULL);
             dp_run_execute(r, NULL, NULL);
             dp_metrics_t m;
-            CU_ASSERT(dp_metrics_compute(dp_run_trace(r), &cfg, &m) == 0);
+            CU_ASSERT(metrics_of(dp_run_trace(r), &cfg, &m) == 0);
             us[c] += m.us_frac_last;
             if (c == 1)
                 ant += m.anticipations > 0;
@@ -305,16 +314,16 @@ static void test_bad_configs(void)
 {
     dp_config_t cfg;
     dp_config_default(&cfg);
-    char err[256] = "";
-    CU_ASSERT_EQUAL(dp_run_check(&cfg, err, sizeof err), 0);
+    dp_error_t err = {{0}, 0, 0, {0}};
+    CU_ASSERT_EQUAL(dp_run_check(&cfg, &err), 0);
     cfg.ws_origin[0] = 0.40; /* beyond the arm's reach */
-    CU_ASSERT_EQUAL(dp_run_check(&cfg, err, sizeof err), -1);
-    CU_ASSERT(strstr(err, "reachable") != NULL);
+    CU_ASSERT_EQUAL(dp_run_check(&cfg, &err), -1);
+    CU_ASSERT(strstr(err.message, "reachable") != NULL);
     dp_config_default(&cfg);
     cfg.tau_rise[0] = 1e-6;
-    CU_ASSERT_PTR_NULL(dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, err, sizeof err));
-    CU_ASSERT(strstr(err, "tau") != NULL);
-    CU_ASSERT_EQUAL(dp_run_check(&cfg, err, sizeof err), -1);
+    CU_ASSERT_PTR_NULL(dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, &err));
+    CU_ASSERT(strstr(err.message, "tau") != NULL);
+    CU_ASSERT_EQUAL(dp_run_check(&cfg, &err), -1);
 }
 
 /* ---- paint_sim, as a user runs it ---- */
@@ -460,8 +469,8 @@ static void test_paint_sim_pictures(void)
     }
     snprintf(path, sizeof path, "%s/trace_adaptive_0.csv", dir);
     dp_trace_t t = {0};
-    char err[128];
-    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&t, path, err, sizeof err), 0);
+    dp_error_t err;
+    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&t, path, &err), 0);
     CU_ASSERT_EQUAL(t.n, 3000u);
     dp_trace_free(&t);
     snprintf(cmd, sizeof cmd, "%s/render_trace --out %s/again %s/trace_reactive_0.csv %s/trace_adaptive_0.csv",
@@ -497,15 +506,16 @@ static void test_streamed_run_equals_kept(void)
         }
         char dir[400];
         dp_test_tmpsub(dir, sizeof dir, "stream");
-        char streamed[600], whole[600], err[256];
+        char streamed[600], whole[600];
+        dp_error_t err;
         snprintf(streamed, sizeof streamed, "%s/streamed.csv", dir);
         snprintf(whole, sizeof whole, "%s/whole.csv", dir);
         dp_run_opts_t o;
         dp_run_opts_default(&o);
         o.keep_trace = 0;
         o.trace_path = streamed;
-        dp_run_t *a = dp_run_create_ex(&cfg, DP_COND_ADAPTIVE, 11, &o, err, sizeof err);
-        dp_run_t *b = dp_run_create(&cfg, DP_COND_ADAPTIVE, 11, err, sizeof err);
+        dp_run_t *a = dp_run_create_ex(&cfg, DP_COND_ADAPTIVE, 11, &o, &err);
+        dp_run_t *b = dp_run_create(&cfg, DP_COND_ADAPTIVE, 11, &err);
         CU_ASSERT_FATAL(a != NULL && b != NULL);
         dp_metrics_t ma, mb, mc;
         CU_ASSERT_EQUAL(dp_run_metrics(a, &ma), -1); /* not over yet */
@@ -523,7 +533,7 @@ static void test_streamed_run_equals_kept(void)
         CU_ASSERT(dp_test_files_equal(streamed, whole));
         CU_ASSERT_EQUAL(dp_run_metrics(a, &ma), 0);
         CU_ASSERT_EQUAL(dp_run_metrics(b, &mb), 0);
-        CU_ASSERT_EQUAL(dp_metrics_compute(dp_run_trace(b), &cfg, &mc), 0);
+        CU_ASSERT_EQUAL(metrics_of(dp_run_trace(b), &cfg, &mc), 0);
         CU_ASSERT(memcmp(&ma, &mc, sizeof ma) == 0);
         CU_ASSERT(memcmp(&mb, &mc, sizeof mb) == 0);
         printf("\n    %s: coverage %.4f spill %.4f, streamed file = whole file", sw ? "switch" : "square", mc.coverage,
@@ -534,7 +544,7 @@ static void test_streamed_run_equals_kept(void)
         char cut[600];
         snprintf(cut, sizeof cut, "%s/cut.csv", dir);
         o.trace_path = cut;
-        a = dp_run_create_ex(&cfg, DP_COND_REACTIVE, 3, &o, err, sizeof err);
+        a = dp_run_create_ex(&cfg, DP_COND_REACTIVE, 3, &o, &err);
         CU_ASSERT_FATAL(a != NULL);
         for (int k = 0; k < 50; ++k)
             dp_run_step(a);

@@ -8,6 +8,10 @@
 #include "dacpaint/reactive.h"
 #include "dacpaint/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /*
  * DP_DIR_ZONES microzones, zone j preferring the correction direction j/4 turn (+x, +y, -x, -y of the
  * workspace). The CS of model.md §2.1 is split by where the border lies: sector s holds cs_i when the outward
@@ -56,5 +60,9 @@ void dp_dirzones_step(dp_dirzones_t *z, int32_t d_q24, uint32_t outward_turn, in
 /* The same with the gate's input: outside = the table sees the pen outside the shape. */
 void dp_dirzones_step_seen(dp_dirzones_t *z, int32_t d_q24, uint32_t outward_turn, int32_t us_q30,
                            const dp_rx_dir_t *push, uint8_t outside, int32_t *cr_q30, dp_rx_dir_t *dir, uint8_t *cs);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,10 @@
 
 #include "dacpaint/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /*
  * The skin: the iCub right forearm's two patches (robotology/icub-main, skinGui positions
  * right_forearm_V2.txt), 24 triangular modules of 12 sensing points each: 10 taxels and 2 thermal pads
@@ -77,5 +81,9 @@ dp_status_t dp_skin_config_check(const dp_skin_config_t *cfg);
  * at 1. Never fails.
  */
 void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, uint32_t forearm_turn, dp_skin_out_t *out);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -82,6 +82,8 @@ void dp_skin_sim_step(dp_skin_sim_t *s, double g, int push, double push_angle);
  * conf_min (the push's share β, [0, 1)) with half the modules touched. DP_E_RANGE when conf_min or d is out of range.
  */
 dp_status_t dp_skin_decoder_config(const dp_skin_def_t *d, double conf_min, dp_skin_config_t *out);
+/* The confidence threshold the experiment uses: a push whose share of the grasp (β) is at least this. */
+#define DP_SKIN_CONF_MIN_DEFAULT 0.15
 
 #ifdef __cplusplus
 }
