@@ -15,6 +15,7 @@
 #include "dacpaint/context.h"
 #include "dacpaint/core_math.h"
 #include "dacpaint/ctrl.h"
+#include "dacpaint/dirzones.h"
 #include "dacpaint/error.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/file_read.h"
@@ -29,6 +30,8 @@
 #include "dacpaint/rng.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
+#include "dacpaint/skin.h"
+#include "dacpaint/skin_sim.h"
 #include "dacpaint/status.h"
 #include "dacpaint/sweep.h"
 #include "dacpaint/teacher.h"
@@ -92,6 +95,23 @@ static void test_modules(void)
     dp_crng_seed(&cr, 1);
     CU_ASSERT_EQUAL(dp_isqrt_u64(81u), 9u);
     CU_ASSERT_EQUAL(dp_sin_q30(0), 0);
+    uint32_t turn = 1;
+    CU_ASSERT_EQUAL(dp_polar_q30(0, 0, &turn), 0);
+    /* the skin: its def, the decoder's config and one empty frame (issue #23) */
+    dp_skin_def_t sd = dp_skin_default_def();
+    dp_skin_config_t sc;
+    CU_ASSERT_EQUAL(dp_skin_decoder_config(&sd, 0.15, &sc), DP_OK);
+    static dp_skin_frame_t frame;
+    dp_skin_out_t so;
+    dp_skin_decode(&sc, &frame, 0u, &so);
+    CU_ASSERT_EQUAL(so.n_active, 0u);
+    static dp_dirzones_t z;
+    static dp_dirzones_storage_t zm;
+    dp_cereb_config_t zc;
+    dp_config_t zcfg;
+    dp_config_default(&zcfg);
+    CU_ASSERT_FATAL(dp_config_map_cereb(&zcfg, &zc, nullptr) == DP_OK);
+    CU_ASSERT_EQUAL(dp_dirzones_init(&z, &zc, &zm), DP_OK);
 }
 
 // The host helpers: error.h, num.h, replay.h, trace.h, file_read.h, atomic_file.h, sweep.h, live.h, render.h.
