@@ -1194,6 +1194,12 @@ static void test_row_format(void)
     CU_ASSERT_EQUAL(n, strlen(row));
     CU_ASSERT(strstr(row, "nan") == NULL && strstr(row, "inf") == NULL);
     CU_ASSERT_EQUAL(dp_live_format_row(row, n, &r[1]), 0u); /* no room for its NUL: nothing */
+    /* a row with a confident direction (issue #23) carries it last, in rad; without one the row is as before */
+    dp_trace_row_t d = r[0];
+    d.dir = 1.5;
+    d.dir_valid = 1;
+    (void)dp_live_format_row(row, sizeof row, &d);
+    CU_ASSERT_STRING_EQUAL(row, "[0,0.00000,0.00000,0,0,0.9000,0.0000,0.0000,0,0.0000,0.0000,0.0000,0,1.5000]");
     /* the largest finite values still make one whole row */
     dp_trace_row_t big = r[0];
     big.x = big.y = big.us = big.cr = big.h = big.q[0] = big.q[1] = big.q[2] = -1.7976931348623157e308;

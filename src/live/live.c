@@ -35,7 +35,7 @@
 #define TAB_MAX 32   /* a page's tab id: up to 32 of [0-9A-Za-z_-] (the page makes 16 hex digits) */
 #define COOKIE_NAME "dp_teacher"
 #define STREAM_BLOCK 32768 /* bytes: the event stream's write buffer */
-#define ROW_MAX 4096       /* bytes: a formatted row; 9 doubles of at most 317 characters (%.5f of 1e308) fit */
+#define ROW_MAX 4096       /* bytes: a formatted row; 10 doubles of at most 317 characters (%.5f of 1e308) fit */
 #define PING_S 1.0         /* s: an idle stream sends a comment this often (a dead peer shows up) */
 #define MAX_LAG_S 0.25     /* s (wall): beyond this the pacing drops its lag */
 #define SCENE_MAX 16384    /* bytes: /scene.json */
@@ -88,6 +88,8 @@ struct dp_live {
     int done_sent;         /* the open stream has sent the end of the run */
     double seat_until;     /* monotonic s: without a stream the seat stays taken until then */
     double grasp;          /* the person's grasp, [0, 1] */
+    int pushing;           /* the grasp comes with a push (teacher.push runs feel it through the skin) */
+    double push_deg;       /* its direction, degrees from the workspace's +x */
     double grasp_t;        /* monotonic s: when the page last confirmed it */
 };
 
@@ -273,7 +275,10 @@ size_t dp_live_format_row(char *buf, size_t cap, const dp_trace_row_t *r)
     n = put(buf, n, cap, ",%d", (int)r->mode);
     for (int i = 0; i < 3; ++i)
         n = put_num(buf, n, cap, ",", 4, r->q[i]);
-    n = put(buf, n, cap, ",%d]", r->shape_index);
+    n = put(buf, n, cap, ",%d", r->shape_index);
+    if (r->dir_valid) /* the direction the robot decoded or learned (issue #23), rad: only when there is one */
+        n = put_num(buf, n, cap, ",", 4, r->dir);
+    n = put(buf, n, cap, "]");
     return n < cap ? n : 0;
 }
 
@@ -471,12 +476,26 @@ static int same_origin(struct MHD_Connection *c, int strict)
     return sfs != NULL || !strict;
 }
 
-/* "0", "1", "0.9", ...: a plain decimal in [0, 1]. */
-static int parse_grasp(const char *s, size_t n, double *g)
+/*
+ * "0", "1", "0.9", ...: a plain decimal in [0, 1]; optionally a space and the person's push, degrees in
+ * (-360, 360), counter-clockwise from the workspace's +x (issue #23: felt through the skin with teacher.push).
+ */
+static int parse_grasp(const char *s, size_t n, double *g, int *pushing, double *push_deg)
 {
     while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == '\r'))
         --n;
-    return n > 0 && dp_num_parse_double(s, n, g) == DP_NUM_OK && *g >= 0.0 && *g <= 1.0 ? 0 : -1;
+    const char *sp = memchr(s, ' ', n);
+    const size_t gn = sp ? (size_t)(sp - s) : n;
+    *pushing = 0;
+    *push_deg = 0.0;
+    if (sp) {
+        const size_t pn = n - gn - 1;
+        if (pn == 0 || dp_num_parse_double(sp + 1, pn, push_deg) != DP_NUM_OK || !(*push_deg > -360.0) ||
+            !(*push_deg < 360.0))
+            return -1;
+        *pushing = 1;
+    }
+    return gn > 0 && dp_num_parse_double(s, gn, g) == DP_NUM_OK && *g >= 0.0 && *g <= 1.0 ? 0 : -1;
 }
 
 /* POST /grasp: the person's grasp, confirmed; it lasts DP_LIVE_GRASP_HOLD_S unless confirmed again. */
@@ -484,9 +503,11 @@ static enum MHD_Result post_grasp(dp_live_t *l, struct MHD_Connection *c, const 
 {
     if (u->too_big)
         return send_text(c, u->keep, MHD_HTTP_CONTENT_TOO_LARGE, "body too large\n");
-    double g;
-    if (parse_grasp(u->body, u->len, &g) != 0)
-        return send_text(c, u->keep, MHD_HTTP_BAD_REQUEST, "a grasp is a number in [0, 1]\n");
+    double g, push_deg;
+    int pushing;
+    if (parse_grasp(u->body, u->len, &g, &pushing, &push_deg) != 0)
+        return send_text(c, u->keep, MHD_HTTP_BAD_REQUEST,
+                         "a grasp is a number in [0, 1], optionally a space and a push direction in degrees\n");
     const char *tab = tab_of(c);
     pthread_mutex_lock(&l->mu);
     int ok = has_seat(l, c) && l->stream_gen != 0 && tab && !strcmp(tab, l->tab);
@@ -495,6 +516,8 @@ static enum MHD_Result post_grasp(dp_live_t *l, struct MHD_Connection *c, const 
     if (ok) {
         l->grasp = g;
         l->grasp_t = now_s();
+        l->pushing = pushing;
+        l->push_deg = push_deg;
     }
     pthread_mutex_unlock(&l->mu);
     if (!ok)
@@ -1104,12 +1127,17 @@ int dp_live_execute(dp_live_t *l, dp_run_t *r)
             return sig;
         pthread_mutex_lock(&l->mu);
         /* The dead-man rule: a grasp the page stopped confirming, or whose stream is gone, is let go. */
-        if (l->stream_gen == 0 || now_s() - l->grasp_t > DP_LIVE_GRASP_HOLD_S)
+        if (l->stream_gen == 0 || now_s() - l->grasp_t > DP_LIVE_GRASP_HOLD_S) {
             l->grasp = 0.0;
+            l->pushing = 0; /* the push stops with the grasp */
+        }
         double g = l->grasp;
+        const int pushing = l->pushing;
+        const double push_rad = l->push_deg * (3.14159265358979323846 / 180.0);
         l->next_k = k + 1;
         pthread_mutex_unlock(&l->mu);
         dp_run_set_external_us(r, g);
+        dp_run_set_external_push(r, pushing, push_rad);
         const dp_trace_row_t *row = dp_run_step(r) == 0 ? dp_run_last_row(r) : NULL;
         if (!row)
             break;

@@ -2,7 +2,7 @@
 'use strict';
 (function () {
   // A row, as the server formats it: [k, x, y, inside, cs, us, cr, h, mode, q0, q1, q2, shape].
-  const K = 0, X = 1, Y = 2, INSIDE = 3, CS = 4, US = 5, CR = 6, H = 7, MODE = 8, Q = 9, SHAPE = 12;
+  const K = 0, X = 1, Y = 2, INSIDE = 3, CS = 4, US = 5, CR = 6, H = 7, MODE = 8, Q = 9, SHAPE = 12, DIR = 13;
   const MODES = ['explore', 'home_grasp', 'home_anticipation'];
   const STRIP_S = 10; // s of US and CR in the strip chart
   const FADE_EVERY = 50, FADE = 0.02; // the trail's fading (paint())
@@ -15,6 +15,10 @@
   const rows = [];
   let done = false, live = false, source = null, seat = 'none'; // seat: none | asking | yours | tab | taken
   const held = { key: false, pointer: false, button: false };
+  // The person's push (issue #23, felt through the skin with teacher.push): degrees from the workspace's +x, or
+  // null. Drag from the pen while holding the pointer, or the arrow keys while holding space.
+  let push = null;
+  const arrows = {};
   let beatMs = 50; // how often a held grasp is confirmed (the server's hello says)
   let acked = 0;   // the last grasp the server acknowledged
   let logged = 0;  // the last grasp value in the log
@@ -94,7 +98,8 @@
     const t = performance.now();
     const ctl = new AbortController();
     const timer = setTimeout(() => ctl.abort(), 1000); // late is still useful: the beats go on meanwhile
-    fetch('/grasp?tab=' + tab, { method: 'POST', body: String(g), signal: ctl.signal })
+    const body = g > 0 && push !== null ? g + ' ' + push.toFixed(1) : String(g);
+    fetch('/grasp?tab=' + tab, { method: 'POST', body: body, signal: ctl.signal })
       .then((r) => (r.ok ? r.json() : Promise.reject(new Error('HTTP ' + r.status))))
       .then((j) => {
         // Logged when the run's grasp changes with it: the person's new value (press), or the same value
@@ -128,11 +133,37 @@
     if (!held.key) { held.key = true; grasp(); }
   });
   document.addEventListener('keyup', (e) => {
+    if (e.key in arrows) { delete arrows[e.key]; arrowPush(); return; }
     if (!isSpace(e)) return;
     e.preventDefault();
     held.key = false;
+    for (const k in arrows) delete arrows[k];
+    push = null;
     grasp();
   });
+  // Arrows while space is held: up = away from the robot (+x), left = the robot's left (+y), as on the table.
+  const ARROWS = { ArrowUp: [1, 0], ArrowDown: [-1, 0], ArrowLeft: [0, 1], ArrowRight: [0, -1] };
+  function arrowPush() {
+    let x = 0, y = 0;
+    for (const k in arrows) { x += ARROWS[k][0]; y += ARROWS[k][1]; }
+    push = x || y ? Math.atan2(y, x) * 180 / Math.PI : null;
+  }
+  document.addEventListener('keydown', (e) => {
+    if (!(e.key in ARROWS) || !held.key) return;
+    e.preventDefault();
+    arrows[e.key] = true;
+    arrowPush();
+  });
+  // A drag on the table while it is held: the push points from the pen to the pointer (beyond 5 mm).
+  table.addEventListener('pointermove', (e) => {
+    if (!held.pointer || !view || !rows.length) return;
+    const r = table.getBoundingClientRect(), k = table.width / r.width;
+    const cx = (e.clientX - r.left) * k, cy = (e.clientY - r.top) * k;
+    const wx = view.xc - (cy - view.cy) / view.s, wy = view.yc - (cx - view.cx) / view.s;
+    const pen = rows[rows.length - 1], dx = wx - pen[X], dy = wy - pen[Y];
+    push = Math.hypot(dx, dy) > 0.005 ? Math.atan2(dy, dx) * 180 / Math.PI : null;
+  });
+  table.addEventListener('pointerup', () => { push = null; });
   function holdOn(el, which) {
     el.addEventListener('pointerdown', (e) => {
       if (e.button !== 0) return;
@@ -351,6 +382,17 @@
     g.stroke();
     g.drawImage(trail, 0, 0);
     if (last) drawArm(g, last);
+    if (last && last.length > DIR) { // the direction the robot decoded (or learned): an arrow from the pen, 2 cm
+      const a = px(last[X], last[Y]), b = px(last[X] + 0.02 * Math.cos(last[DIR]), last[Y] + 0.02 * Math.sin(last[DIR]));
+      g.save();
+      g.strokeStyle = scene.colours.us;
+      g.lineWidth = Math.max(2, 0.002 * view.s);
+      g.beginPath();
+      g.moveTo(a[0], a[1]);
+      g.lineTo(b[0], b[1]);
+      g.stroke();
+      g.restore();
+    }
   }
 
   function drawStrip() {
@@ -407,7 +449,7 @@
                        warning: $('warn').hidden ? '' : $('warn').textContent };
       if (!r) return Object.assign({ k: -1, inside: false, x: null, y: null, us: 0, cr: 0, h: 0, mode: 'explore' }, common);
       return Object.assign({ k: r[K], inside: r[INSIDE] === 1, x: r[X], y: r[Y], us: r[US], cr: r[CR], h: r[H],
-                             mode: MODES[r[MODE]] }, common);
+                             mode: MODES[r[MODE]], dir: r.length > DIR ? r[DIR] : null, push: push }, common);
     },
     // The grasp changes the run applied from this page's posts, with the iteration each applies from.
     log: function () { return log.slice(); },
