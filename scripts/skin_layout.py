@@ -36,6 +36,7 @@ def main():
         f.write(" * %d modules of 12 points (10 taxels, thermal pads at 6 and 10), in the file's order.\n" % len(mods))
         f.write(" * Per point: distance along the axis from the wrist (m, the file's y), the angle of the outward normal\n")
         f.write(" * around the axis (rad, atan2(nz, nx)); pads are {0, 0}.\n */\n")
+        f.write("/* clang-format off */\n")
         f.write("const dp_skin_point_t dp_skin_layout[DP_SKIN_N_POINTS] = {\n")
         for b in mods:
             for i, p in enumerate(b):
@@ -43,7 +44,7 @@ def main():
                     f.write("    {0.0, 0.0},\n")
                 else:
                     f.write("    {%.4f, %.6f},\n" % (p[1], math.atan2(p[5], p[3])))
-        f.write("};\n\nconst double dp_skin_axial_centre_m = %.6f;\nconst double dp_skin_axial_half_m = %.6f;\n" % (yc, yh))
+        f.write("};\n/* clang-format on */\n\nconst double dp_skin_axial_centre_m = %.6f;\nconst double dp_skin_axial_half_m = %.6f;\n" % (yc, yh))
     vec = []
     for b in mods:
         t = [o(p) for i, p in enumerate(b) if i not in (6, 10)]
@@ -62,12 +63,13 @@ def main():
         f.write(" * normalised to [-1, 1] over the skin's extent, and l, the in-plane lateral component of the outward\n")
         f.write(" * normal; C their covariance over the 24 modules (caa %.4f, cal %.4f, cll %.4f). Q12, rounded to\n" % (caa, cal, cll))
         f.write(" * nearest. From robotology/icub-main %s,\n * %s.\n */\n" % (commit, PATH))
+        f.write("/* clang-format off */\n")
         f.write("const int16_t dp_skin_module_q12[DP_SKIN_N_MODULES][2] = {\n")
         for a, l in vec:
             wa = inv[0][0] * a + inv[0][1] * l
             wl = inv[1][0] * a + inv[1][1] * l
             f.write("    {%d, %d},\n" % (round(wa * 4096), round(wl * 4096)))
-        f.write("};\n")
+        f.write("};\n/* clang-format on */\n")
     print(len(mods), "modules", len(taxels), "taxels")
 
 

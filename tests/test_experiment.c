@@ -157,8 +157,8 @@ static void test_metrics_rim(void)
     dp_metrics_t m;
     CU_ASSERT_EQUAL_FATAL(metrics_of(&t, &cfg, &m), 0);
     const double band = 0.1 * 0.1 - 0.08 * 0.08, painted = 0.095 * 0.095 - 0.085 * 0.085;
-    printf("\n    a loop 5 mm inside: rim_coverage %.4f (expected %.4f), coverage %.4f", m.rim_coverage,
-           painted / band, m.coverage);
+    printf("\n    a loop 5 mm inside: rim_coverage %.4f (expected %.4f), coverage %.4f", m.rim_coverage, painted / band,
+           m.coverage);
     CU_ASSERT(fabs(m.rim_coverage - painted / band) < 0.02);
     CU_ASSERT(fabs(m.coverage - painted / 0.01) < 0.01);
     /* the centre line alone leaves the rim unpainted */
@@ -212,8 +212,8 @@ static void test_directional_runs(void)
                 dp_run_destroy(r);
             }
             CU_ASSERT(memcmp(&m[0], &m[1], sizeof m[0]) == 0);
-            printf("\n    %s %s: %ld of %ld grasped iterations with a confident push", files[i], c ? "adaptive" : "reactive",
-                   confident, grasped);
+            printf("\n    %s %s: %ld of %ld grasped iterations with a confident push", files[i],
+                   c ? "adaptive" : "reactive", confident, grasped);
             CU_ASSERT(confident * 10 >= grasped * 8); /* paper.yaml's weak grasps (g ~ N(0.4, 0.2)): 89 % */
             CU_ASSERT(corrections > 0);
         }
@@ -351,8 +351,7 @@ static void test_paint_sim_bad_usage(void)
     CU_ASSERT_FATAL(f != NULL);
     fputs("experiment:\n  runs: 2\ncerebellum:\n  eta: lots\n", f);
     fclose(f);
-    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out %s --config %s", dp_test_bin(), never,
-             bad_yaml);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out %s --config %s", dp_test_bin(), never, bad_yaml);
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
     char expect[1200];
     snprintf(expect, sizeof expect, "paint_sim: %s:4:8: ", bad_yaml);
@@ -423,9 +422,8 @@ static void test_paint_sim_outputs(void)
     CU_ASSERT_FATAL(y != NULL);
     fputs("cerebellum:\n  replicas: 4\n", y);
     fclose(y);
-    snprintf(cmd, sizeof cmd,
-             "%s/paint_sim --quiet --no-render --config %s --load-weights %s/w.bin --out %s/x", dp_test_bin(), other,
-             dir, dir);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --config %s --load-weights %s/w.bin --out %s/x",
+             dp_test_bin(), other, dir, dir);
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
     CU_ASSERT(strstr(line, "w.bin") != NULL);
     remove(other);
@@ -525,7 +523,7 @@ static void test_streamed_run_equals_kept(void)
         CU_ASSERT_EQUAL(dp_run_trace(b)->n, 900u);
         char tmpname[700];
         snprintf(tmpname, sizeof tmpname, "%s/streamed.csv.tmp.%ld", dir, (long)getpid());
-        CU_ASSERT(access(tmpname, F_OK) == 0); /* the rows are in the temporary, */
+        CU_ASSERT(access(tmpname, F_OK) == 0);  /* the rows are in the temporary, */
         CU_ASSERT(access(streamed, F_OK) != 0); /* the file appears only at the end */
         CU_ASSERT_EQUAL(dp_run_finish(a), 0);
         CU_ASSERT(access(tmpname, F_OK) != 0);

@@ -11,8 +11,8 @@
 #include "dacpaint/ctrl.h"
 #include "dacpaint/dirzones.h"
 #include "dacpaint/reactive.h"
-#include "support/golden.h"
 #include "support/cu_run.h"
+#include "support/golden.h"
 
 static const double TWO_PI = 6.283185307179586;
 
@@ -362,7 +362,7 @@ static dp_reactive_t rx_with(uint8_t response)
 static void test_corrective_primitive(void)
 {
     const int32_t x[2] = {838861, 335544}; /* (5, 2) cm */
-    const int32_t h = 805306368;          /* 0.75 */
+    const int32_t h = 805306368;           /* 0.75 */
     dp_reactive_out_t out;
     dp_reactive_t r = rx_with(DP_RX_RESPONSE_CORRECT);
     const dp_rx_dir_t west = {0x80000000u, 1, 167772}; /* -x, confident, 1 cm back in first */
@@ -529,7 +529,7 @@ static void test_ctrl_directional(void)
     dp_ctrl_step_directional(&c, &in, &out);
     CU_ASSERT_EQUAL(out.mode, DP_RX_CORRECT);
     CU_ASSERT(out.dir.valid && out.dir.turn == 0x40000000u);
-    CU_ASSERT_EQUAL(out.dir.back_q24, in.d_q24); /* outside: back in first */
+    CU_ASSERT_EQUAL(out.dir.back_q24, in.d_q24);         /* outside: back in first */
     CU_ASSERT(abs(out.target_q24[1] - 6 * 167772) <= 2); /* 3 cm back + 3 cm */
 }
 

@@ -77,7 +77,7 @@ static void test_decoder_reference(void)
     printf("\n    skin decoder vs double: direction %.3g turn, confidence %.3g, US %.3g over %u frames\n", e_dir,
            e_conf, e_us, checked);
     CU_ASSERT(checked >= DP_GOLDEN_SKIN_FRAMES / 2);
-    CU_ASSERT(e_dir < 2e-5);        /* 16 CORDIC steps: atan(2^-15) / 2π = 4.9e-6 turn, plus the truncations */
+    CU_ASSERT(e_dir < 2e-5);          /* 16 CORDIC steps: atan(2^-15) / 2π = 4.9e-6 turn, plus the truncations */
     CU_ASSERT(e_conf <= 2.0 / 32768); /* truncated to Q15, and the CORDIC gain's rounding */
     CU_ASSERT(e_us <= 1.0 / 1073741824.0 + 1e-12);
 }
@@ -240,8 +240,7 @@ static void test_dead_and_drift(void)
         dp_skin_decode(&c, &s.comp, 0, &o);
         worst = fmax(worst, turn_diff(o.dir_turn / 4294967296.0, psi / TWO_PI));
     }
-    printf("\n    10 %% dead, 60 s of drift: %u contact frames at rest, push within %.1f deg\n", contacts,
-           360 * worst);
+    printf("\n    10 %% dead, 60 s of drift: %u contact frames at rest, push within %.1f deg\n", contacts, 360 * worst);
     CU_ASSERT(360 * worst < 20.0);
 
     /* Without the compensation's tracking the same drift does read as contact. */
@@ -282,9 +281,9 @@ static void test_ranges(void)
     CU_ASSERT_EQUAL(dp_skin_decoder_config(&d, 1.5, &dc), DP_E_RANGE);
     /* the default mapping is the golden stream's config */
     CU_ASSERT_EQUAL(dp_skin_decoder_config(&d, 0.15, &dc), DP_OK);
-    CU_ASSERT(dc.active_min == dp_golden_skin_config.active_min && dc.us_gain_q30 == dp_golden_skin_config.us_gain_q30 &&
-              dc.conf_min_q15 == dp_golden_skin_config.conf_min_q15 &&
-              dc.modules_min == dp_golden_skin_config.modules_min);
+    CU_ASSERT(
+        dc.active_min == dp_golden_skin_config.active_min && dc.us_gain_q30 == dp_golden_skin_config.us_gain_q30 &&
+        dc.conf_min_q15 == dp_golden_skin_config.conf_min_q15 && dc.modules_min == dp_golden_skin_config.modules_min);
 }
 
 int main(void)

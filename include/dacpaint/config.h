@@ -134,8 +134,7 @@ typedef struct {
  * once, as dp_config_load_* does. Errors name file (the one the texts come from; NULL: "override")
  * with the line and column in it. Returns 0, or -1 with *err filled and *cfg unchanged.
  */
-int dp_config_override(dp_config_t *cfg, const dp_config_override_t *ov, size_t n, const char *file,
-                       dp_error_t *err);
+int dp_config_override(dp_config_t *cfg, const dp_config_override_t *ov, size_t n, const char *file, dp_error_t *err);
 
 /* Writes the effective configuration as YAML that dp_config_load_* reads back to the same values. */
 int dp_config_write(const dp_config_t *cfg, FILE *f);

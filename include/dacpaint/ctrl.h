@@ -48,7 +48,8 @@ typedef struct {
 
 dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem_t mem, const dp_reactive_config_t *rc,
                          int adaptive);
-/* One iteration of the controller; c->dirzones is not used here (a controller without them links none of their code). */
+/* One iteration of the controller; c->dirzones is not used here (a controller without them links none of their code).
+ */
 void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out);
 /*
  * The same with the direction-tuned microzones joined (c->dirzones set): in adaptive runs they take the

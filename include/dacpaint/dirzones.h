@@ -1,4 +1,5 @@
-/* Direction-tuned microzones (docs/model.md, "Directional learning"): the cerebellum learns where to correct, not only when. */
+/* Direction-tuned microzones (docs/model.md, "Directional learning"): the cerebellum learns where to correct, not only
+ * when. */
 #ifndef DACPAINT_DIRZONES_H
 #define DACPAINT_DIRZONES_H
 

@@ -87,8 +87,8 @@ dp_status_t dp_reactive_set_home(dp_reactive_t *r, const int32_t home_q24[2]);
 void dp_reactive_step(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30, dp_reactive_out_t *out);
 /*
  * The same with a direction (NULL: none). With response correct, each response that dp_reactive_step would
- * issue as a go_home is issued as a correction when dir is valid: target = x + (back + h correct) (cos, sin)(dir), rounded
- * half up, clipped to the area; without a valid dir it stays a go_home. With response home dir is ignored.
+ * issue as a go_home is issued as a correction when dir is valid: target = x + (back + h correct) (cos, sin)(dir),
+ * rounded half up, clipped to the area; without a valid dir it stays a go_home. With response home dir is ignored.
  */
 void dp_reactive_step_dir(dp_reactive_t *r, const int32_t x_q24[2], int32_t us_q30, int32_t cr_q30,
                           const dp_rx_dir_t *dir, dp_reactive_out_t *out);

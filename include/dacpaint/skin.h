@@ -1,4 +1,5 @@
-/* The forearm skin's decoder (docs/skin.md): taxel readings -> US intensity, a direction in the table plane, confidence. */
+/* The forearm skin's decoder (docs/skin.md): taxel readings -> US intensity, a direction in the table plane,
+ * confidence. */
 #ifndef DACPAINT_SKIN_H
 #define DACPAINT_SKIN_H
 
@@ -52,19 +53,19 @@ static inline uint8_t dp_skin_frame_get(const dp_skin_frame_t *f, unsigned point
 
 /* The decoder's configuration in the core's formats (the host's mapping: coeffs.h). */
 typedef struct {
-    uint16_t active_min;   /* a module is touched when the sum of its 10 taxels is >= this; 1..2550 */
-    uint32_t us_gain_q30;  /* US = min(1, T x us_gain) with T the touched modules' sum: 2^30 / T at a full grasp; >= 1 */
-    int32_t conf_min_q15;  /* confident when the confidence is >= this; 0..32767 */
-    uint8_t modules_min;   /* ... and at least this many modules are touched; 1..DP_SKIN_N_MODULES */
+    uint16_t active_min;  /* a module is touched when the sum of its 10 taxels is >= this; 1..2550 */
+    uint32_t us_gain_q30; /* US = min(1, T x us_gain) with T the touched modules' sum: 2^30 / T at a full grasp; >= 1 */
+    int32_t conf_min_q15; /* confident when the confidence is >= this; 0..32767 */
+    uint8_t modules_min;  /* ... and at least this many modules are touched; 1..DP_SKIN_N_MODULES */
 } dp_skin_config_t;
 
 typedef struct {
-    int32_t us_q30;     /* the grasp's intensity, Q30, [0, 1]; 0 when no module is touched */
-    uint32_t dir_turn;  /* the push's direction in the table plane, turns x 2^32 from the workspace's +x, counter-
-                           clockwise; 0 when there is no moment (n_active 0 or a perfectly even grasp) */
-    int32_t conf_q15;   /* the push's strength relative to the grasp (the β of docs/skin.md), Q15, [0, 32767] */
-    uint8_t confident;  /* 1: conf >= conf_min and modules_min modules touched */
-    uint8_t n_active;   /* modules touched */
+    int32_t us_q30;    /* the grasp's intensity, Q30, [0, 1]; 0 when no module is touched */
+    uint32_t dir_turn; /* the push's direction in the table plane, turns x 2^32 from the workspace's +x, counter-
+                          clockwise; 0 when there is no moment (n_active 0 or a perfectly even grasp) */
+    int32_t conf_q15;  /* the push's strength relative to the grasp (the β of docs/skin.md), Q15, [0, 32767] */
+    uint8_t confident; /* 1: conf >= conf_min and modules_min modules touched */
+    uint8_t n_active;  /* modules touched */
 } dp_skin_out_t;
 
 /* DP_OK, or DP_E_RANGE when a field is outside its range. */
@@ -80,7 +81,8 @@ dp_status_t dp_skin_config_check(const dp_skin_config_t *cfg);
  * the confidence |V| / (n T) by a 15-bit restoring division, truncated. US = T us_gain, truncated, saturated
  * at 1. Never fails.
  */
-void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, uint32_t forearm_turn, dp_skin_out_t *out);
+void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, uint32_t forearm_turn,
+                    dp_skin_out_t *out);
 
 #ifdef __cplusplus
 }

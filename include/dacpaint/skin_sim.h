@@ -60,8 +60,8 @@ typedef struct {
     double drift[DP_SKIN_N_POINTS];    /* raw units per s */
     double estimate[DP_SKIN_N_POINTS]; /* the skinManager's baseline estimate */
     double contact[DP_SKIN_N_POINTS][2];
-    uint8_t raw[DP_SKIN_N_POINTS];     /* the last step's raw readings (pads: rest) */
-    dp_skin_frame_t comp;              /* the last step's compensated readings (pads: 0) */
+    uint8_t raw[DP_SKIN_N_POINTS]; /* the last step's raw readings (pads: rest) */
+    dp_skin_frame_t comp;          /* the last step's compensated readings (pads: 0) */
 } dp_skin_sim_t;
 
 /* Draws the dead taxels and drifts from rng (which must outlive s). */

@@ -114,12 +114,13 @@ double dp_teacher_step(dp_teacher_t *t, const dp_teacher_obs_t *obs);
 typedef struct {
     double error_std; /* rad, >= 0 */
     dp_rng_t *rng;
-    double error;     /* rad, the grasp in progress's */
+    double error; /* rad, the grasp in progress's */
     bool grasping;
 } dp_push_t;
 
 void dp_push_init(dp_push_t *p, double error_std, dp_rng_t *rng);
-/* One iteration: inward is the unit inward normal; returns the push's angle (rad, the same frame), 0 when not grasping. */
+/* One iteration: inward is the unit inward normal; returns the push's angle (rad, the same frame), 0 when not grasping.
+ */
 double dp_push_step(dp_push_t *p, bool grasping, const double inward[2]);
 
 /* From the next step on, US = 0 for good (the person stops teaching); a grasp in progress ends. */

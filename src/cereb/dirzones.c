@@ -50,8 +50,8 @@ static void gate(dp_dirzones_t *z, int32_t us_q30, uint8_t outside)
     z->outside_run = outside ? z->outside_run + (z->outside_run != UINT32_MAX) : 0;
     if (z->absent && z->seen_iterations > 0 && z->outside_run == z->seen_iterations)
         z->recall = 1;
-    if (!z->absent && (z->quiet >= z->absence_iterations ||
-                       (z->seen_iterations > 0 && z->outside_run >= z->seen_iterations))) {
+    if (!z->absent &&
+        (z->quiet >= z->absence_iterations || (z->seen_iterations > 0 && z->outside_run >= z->seen_iterations))) {
         z->absent = 1;
         z->recall = 1;
         ++z->retrievals;

@@ -6,10 +6,10 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "dacpaint/num.h"
 #include "config_schema.h"
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
+#include "dacpaint/num.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
 
@@ -135,8 +135,8 @@ const dp_cfg_field_t dp_cfg_fields[] = {
         "the contextual layer against extinction (adaptive condition)"),
     NUM(DP_CFG_KEY_CONTEXT_ABSENCE, "context", "absence_after", DP_CFG_DOUBLE, context_absence_after, 1, 0, 3600, true,
         false, "s, no feedback for this long: the teacher is taken to be gone"),
-    NUM(DP_CFG_KEY_CONTEXT_ABSENCE_SEEN, "context", "absence_seen", DP_CFG_DOUBLE, context_absence_seen, 1, 0, 10, false,
-        false, "s, the pen seen outside this long with no grasp: the teacher is gone (0: off)"),
+    NUM(DP_CFG_KEY_CONTEXT_ABSENCE_SEEN, "context", "absence_seen", DP_CFG_DOUBLE, context_absence_seen, 1, 0, 10,
+        false, false, "s, the pen seen outside this long with no grasp: the teacher is gone (0: off)"),
     /* 4096: a 4096 x 4096 picture already peaks at 1.07 GB (4x multisampled target + OSMesa + frame; docs/config.md) */
     NUM(DP_CFG_KEY_RENDER_SIZE, "render", "size", DP_CFG_INT, render_size, 2, 64, 4096, false, false,
         "px, width, height"),
@@ -385,8 +385,8 @@ static double field_value(const dp_config_t *cfg, const dp_cfg_field_t *f, size_
 }
 
 /* The shape stays inside the working area: every vertex, or the circle's bounding box. */
-static int shape_inside(const dp_shape_def_t *s, const double half[2], const char *path,
-                        const dp_cfg_shape_marks_t *m, dp_cfg_mark_t fallback, dp_cfg_errctx_t *e)
+static int shape_inside(const dp_shape_def_t *s, const double half[2], const char *path, const dp_cfg_shape_marks_t *m,
+                        dp_cfg_mark_t fallback, dp_cfg_errctx_t *e)
 {
     if (s->type == DP_SHAPE_POLYGON) {
         for (size_t i = 0; i < s->n_vertices; i++) {
@@ -408,7 +408,8 @@ static int shape_inside(const dp_shape_def_t *s, const double half[2], const cha
             return dp_cfg_fail(e, at,
                                "%s: the %s of size %.10g m at [%.10g, %.10g] reaches outside the working area "
                                "(x within +-%.10g m, y within +-%.10g m)",
-                               path, dp_shape_type_name(s->type), s->size, s->center[0], s->center[1], half[0], half[1]);
+                               path, dp_shape_type_name(s->type), s->size, s->center[0], s->center[1], half[0],
+                               half[1]);
         }
     }
     return 0;
@@ -517,18 +518,18 @@ int dp_cfg_check(const dp_config_t *cfg, const dp_cfg_marks_t *marks, dp_cfg_err
             return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_WS_SIZE]),
                                "experiment.switch.home = [%.10g, %.10g] lies outside the working area", h2[0], h2[1]);
         if (!home_in_shape(&cfg->switch_shape, h2))
-            return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_SWITCH_SHAPE],
-                                             &k[DP_CFG_KEY_HOME]),
+            return dp_cfg_fail(e,
+                               FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_SWITCH_SHAPE], &k[DP_CFG_KEY_HOME]),
                                "the home after the switch, [%.10g, %.10g], is not inside experiment.switch.shape "
                                "(set experiment.switch.home)",
                                h2[0], h2[1]);
     }
 
     if (dp_arm2d_substeps(cfg->physics_rate, cfg->period) == 0)
-        return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_PHYSICS_RATE], &k[DP_CFG_KEY_PERIOD]),
-                           "arm.physics_rate * experiment.period = %.10g physics steps per iteration: "
-                           DP_ARM2D_SUBSTEPS_RULE,
-                           cfg->physics_rate * cfg->period);
+        return dp_cfg_fail(
+            e, FIRST_MARK(&k[DP_CFG_KEY_PHYSICS_RATE], &k[DP_CFG_KEY_PERIOD]),
+            "arm.physics_rate * experiment.period = %.10g physics steps per iteration: " DP_ARM2D_SUBSTEPS_RULE,
+            cfg->physics_rate * cfg->period);
     long delay = dp_coeffs_delay_iterations(cfg->delta, cfg->period);
     if (delay > DP_CEREB_MAX_DELAY)
         return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_DELTA], &k[DP_CFG_KEY_PERIOD]),

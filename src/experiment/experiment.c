@@ -13,8 +13,8 @@
 #include "dacpaint/config_map.h"
 #include "dacpaint/dirzones.h"
 #include "dacpaint/icub_kin.h"
-#include "dacpaint/rng.h"
 #include "dacpaint/reactable.h"
+#include "dacpaint/rng.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
 #include "dacpaint/skin_sim.h"
@@ -37,7 +37,7 @@ struct dp_run {
     dp_context_t context; /* joined to ctrl when the config enables it (adaptive runs) */
     dp_context_storage_t context_mem;
     int32_t switch_home_q24[2]; /* home from the switch on */
-    bool external; /* dp_run_set_external_us: US comes from outside, the simulated teacher is off */
+    bool external;              /* dp_run_set_external_us: US comes from outside, the simulated teacher is off */
     double external_us;
     bool external_push; /* dp_run_set_external_push: the outside person pushes toward external_push_angle */
     double external_push_angle;
@@ -46,15 +46,15 @@ struct dp_run {
     dp_push_t push;
     dp_skin_sim_t *skin; /* NULL without teacher.push */
     dp_skin_config_t skin_cfg;
-    dp_skin_out_t skin_out; /* the last step's decoding */
+    dp_skin_out_t skin_out;  /* the last step's decoding */
     dp_dirzones_t *dirzones; /* cerebellum.directional, adaptive runs */
     dp_dirzones_storage_t *dirzones_mem;
     dp_run_opts_t opts;
-    dp_trace_t trace;            /* every row with opts.keep_trace */
-    dp_trace_writer_t writer;    /* the streamed CSV with opts.trace_path */
-    dp_metrics_acc_t *metrics;   /* on the fly, always */
-    dp_trace_row_t last;         /* the latest row, kept or not (dp_run_last_row) */
-    long n_rows;                 /* rows recorded so far */
+    dp_trace_t trace;                          /* every row with opts.keep_trace */
+    dp_trace_writer_t writer;                  /* the streamed CSV with opts.trace_path */
+    dp_metrics_acc_t *metrics;                 /* on the fly, always */
+    dp_trace_row_t last;                       /* the latest row, kept or not (dp_run_last_row) */
+    long n_rows;                               /* rows recorded so far */
     double profile[DP_RUN_N_PARTS], profile_t; /* s per part, and the clock at the last stamp */
 };
 
@@ -176,7 +176,8 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
         r->skin = malloc(sizeof *r->skin);
         if (!r->skin)
             return fail(r, err, "out of memory");
-        if (dp_config_map_skin(cfg, &sd, &r->skin_cfg) != DP_OK || dp_skin_sim_init(r->skin, &sd, &r->skin_rng) != DP_OK)
+        if (dp_config_map_skin(cfg, &sd, &r->skin_cfg) != DP_OK ||
+            dp_skin_sim_init(r->skin, &sd, &r->skin_rng) != DP_OK)
             return fail(r, err, "skin: parameters out of range");
     }
     dp_teacher_params_t tp;
@@ -341,8 +342,9 @@ int dp_run_step(dp_run_t *r)
     row.us = us;
     row.cr = dp_q30_to_double(out.cr_q30);
     row.h = dp_q30_to_double(out.h_q30);
-    row.mode = out.mode != DP_RX_HOME && out.mode != DP_RX_CORRECT ? DP_MODE_EXPLORE
-                                      : (out.cause == DP_RX_CAUSE_ANTICIP ? DP_MODE_HOME_ANTICIP : DP_MODE_HOME_GRASP);
+    row.mode = out.mode != DP_RX_HOME && out.mode != DP_RX_CORRECT
+                   ? DP_MODE_EXPLORE
+                   : (out.cause == DP_RX_CAUSE_ANTICIP ? DP_MODE_HOME_ANTICIP : DP_MODE_HOME_GRASP);
     row.tx = target[0];
     row.ty = target[1];
     memcpy(row.q, q, sizeof row.q);

@@ -116,8 +116,8 @@ static int64_t neg_ln_q24(uint64_t n)
     /* The mantissa's fraction with 23 bits: (n / 2^e - 1) * 2^23, then Q30. */
     uint32_t frac23 = e >= 23 ? (uint32_t)((n >> (e - 23)) & 0x7FFFFFu) : (uint32_t)((n << (23 - e)) & 0x7FFFFFu);
     const int32_t x = (int32_t)(frac23 << 7);
-    const int32_t ln_m_q30 = horner_q30(ln_poly_q30, 9, x, x); /* in [0, ln 2) */
-    uint64_t v_q30 = (uint64_t)(32u - e) * (uint64_t)LN2_Q30 - (uint64_t)ln_m_q30;    /* >= 0: ln m < ln 2 */
+    const int32_t ln_m_q30 = horner_q30(ln_poly_q30, 9, x, x);                     /* in [0, ln 2) */
+    uint64_t v_q30 = (uint64_t)(32u - e) * (uint64_t)LN2_Q30 - (uint64_t)ln_m_q30; /* >= 0: ln m < ln 2 */
     return (int64_t)((v_q30 + (1u << 5)) >> 6);
 }
 

@@ -26,7 +26,8 @@ dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem
 
 /* The reactive layer on h = US + CR (or the contextual layer's recall), then the step's outputs. */
 /* Inlined into both steps: one frame less on the deepest path (the correction's sine, docs/embedded.md). */
-static DP_ALWAYS_INLINE void react(dp_ctrl_t *c, const dp_ctrl_in_t *in, uint8_t cs, dp_rx_dir_t *dir, dp_ctrl_out_t *out)
+static DP_ALWAYS_INLINE void react(dp_ctrl_t *c, const dp_ctrl_in_t *in, uint8_t cs, dp_rx_dir_t *dir,
+                                   dp_ctrl_out_t *out)
 {
     dp_cereb_out_t *co = &c->cereb_out;
     dp_reactive_out_t *ro = &c->reactive_out;

@@ -1,4 +1,5 @@
-/* The reactive layer: go_home (or a correction) on a grasp or its anticipation, random exploration otherwise (model.md §2.4). */
+/* The reactive layer: go_home (or a correction) on a grasp or its anticipation, random exploration otherwise (model.md
+ * §2.4). */
 #include "dacpaint/reactive.h"
 
 #include <string.h>

@@ -319,7 +319,8 @@ static long circle_flip(const dp_shape_t *s, double dy2, double x0, double dx, l
     return lo;
 }
 
-size_t dp_shape_row_spans(const dp_shape_t *s, double y, double x0, double dx, long n, long spans[2 * DP_SHAPE_MAX_SPANS])
+size_t dp_shape_row_spans(const dp_shape_t *s, double y, double x0, double dx, long n,
+                          long spans[2 * DP_SHAPE_MAX_SPANS])
 {
     DP_ASSERT(s->type == DP_SHAPE_CIRCLE || s->n >= 3);
     DP_ASSERT(dx > 0.0 && n >= 0);
@@ -327,7 +328,7 @@ size_t dp_shape_row_spans(const dp_shape_t *s, double y, double x0, double dx, l
         /* dp_shape_contains: ex^2 + dy^2 < r^2, ex = x - cx growing with i: true on one interval around ex = 0 */
         const double dy = y - s->center[1], dy2 = dy * dy;
         const long mid = first_at_or_after(x0, dx, n, s->center[0]); /* ex < 0 before, >= 0 from here */
-        const long lo = circle_flip(s, dy2, x0, dx, 0, mid, false); /* left part: outside, then inside */
+        const long lo = circle_flip(s, dy2, x0, dx, 0, mid, false);  /* left part: outside, then inside */
         const long hi = circle_flip(s, dy2, x0, dx, mid, n, true);   /* right part: inside, then outside */
         if (lo >= hi)
             return 0;
@@ -335,7 +336,8 @@ size_t dp_shape_row_spans(const dp_shape_t *s, double y, double x0, double dx, l
         spans[1] = hi;
         return 1;
     }
-    /* dp_shape_contains toggles once per edge crossed with x < crossing: inside where an odd number of cuts lie above i */
+    /* dp_shape_contains toggles once per edge crossed with x < crossing: inside where an odd number of cuts lie above i
+     */
     long cut[DP_SHAPE_MAX_VERTICES];
     size_t m = 0;
     for (size_t i = 0, j = s->n - 1; i < s->n; j = i++) {

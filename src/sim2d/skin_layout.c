@@ -7,6 +7,7 @@
  * Per point: distance along the axis from the wrist (m, the file's y), the angle of the outward normal
  * around the axis (rad, atan2(nz, nx)); pads are {0, 0}.
  */
+/* clang-format off */
 const dp_skin_point_t dp_skin_layout[DP_SKIN_N_POINTS] = {
     {0.0669, -3.001482},
     {0.0634, -3.001482},
@@ -297,6 +298,7 @@ const dp_skin_point_t dp_skin_layout[DP_SKIN_N_POINTS] = {
     {0.0, 0.0},
     {0.0259, 1.828183},
 };
+/* clang-format on */
 
 const double dp_skin_axial_centre_m = 0.061100;
 const double dp_skin_axial_half_m = 0.035300;

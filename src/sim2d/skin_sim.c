@@ -23,8 +23,8 @@ dp_skin_def_t dp_skin_default_def(void)
 dp_status_t dp_skin_def_check(const dp_skin_def_t *d)
 {
     DP_ASSERT(d);
-    const double v[] = {d->period, d->rest, d->full, d->push_gain, d->noise, d->dead, d->drift, d->threshold,
-                        d->track_rate};
+    const double v[] = {d->period, d->rest,  d->full,      d->push_gain, d->noise,
+                        d->dead,   d->drift, d->threshold, d->track_rate};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; ++i)
         if (!isfinite(v[i]))
             return DP_E_NOTFINITE;

@@ -8,9 +8,9 @@ static const uint32_t atan_turn[16] = {536870912u, 316933406u, 167458907u, 85004
                                        10679838u,  5340245u,   2670163u,   1335087u,  667544u,   333772u,
                                        166886u,    83443u,     41722u,     20861u};
 #define CORDIC_STEPS 16
-#define CORDIC_INV_GAIN_U16 39797u /* 2^16 / Π sqrt(1 + 2^-2i), i < 16, rounded */
+#define CORDIC_INV_GAIN_U16 39797u       /* 2^16 / Π sqrt(1 + 2^-2i), i < 16, rounded */
 #define CORDIC_LIMIT ((uint64_t)1 << 29) /* inputs below this: x grows by at most 1.65, stays below 2^31 */
-#define PAD_MASK 0xff00ffffu /* words 1 and 2 of a module: byte 2 is a thermal pad (points 6 and 10) */
+#define PAD_MASK 0xff00ffffu             /* words 1 and 2 of a module: byte 2 is a thermal pad (points 6 and 10) */
 
 dp_status_t dp_skin_config_check(const dp_skin_config_t *cfg)
 {
@@ -57,7 +57,8 @@ static inline int32_t scale_down(int64_t v, unsigned s)
     return v < 0 ? -(int32_t)m : (int32_t)m;
 }
 
-void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, uint32_t forearm_turn, dp_skin_out_t *out)
+void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, uint32_t forearm_turn,
+                    dp_skin_out_t *out)
 {
     DP_ASSERT(cfg && frame && out);
     uint32_t n = 0, t = 0;
@@ -89,7 +90,8 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
     /* The moment about the touched modules' centre, n Σ S v - T Σ v, negated: the push points away from it. */
     const int64_t ma = (int64_t)t * va - (int64_t)n * sva;
     const int64_t ml = (int64_t)t * vl - (int64_t)n * svl;
-    /* Into [2^28, 2^29) (the OR of both: the larger in [2^27, 2^29)) for the CORDIC's resolution: down by sh (truncating toward zero) or up by up (exact). */
+    /* Into [2^28, 2^29) (the OR of both: the larger in [2^27, 2^29)) for the CORDIC's resolution: down by sh
+     * (truncating toward zero) or up by up (exact). */
     const uint64_t big = (uint64_t)(ma < 0 ? -ma : ma) | (uint64_t)(ml < 0 ? -ml : ml);
     const unsigned bits = bit_length64(big); /* the prescaled magnitude has 29 bits */
     const unsigned sh = bits > 29u ? bits - 29u : 0u, up = big != 0 && bits < 29u ? 29u - bits : 0u;

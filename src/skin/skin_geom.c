@@ -8,6 +8,7 @@
  * nearest. From robotology/icub-main 24c1a0030f30a6fc82967527e0c39500a1f559f7,
  * app/skinGui/conf/positions/right_forearm_V2.txt.
  */
+/* clang-format off */
 const int16_t dp_skin_module_q12[DP_SKIN_N_MODULES][2] = {
     {-1126, -7247},
     {-6832, -6994},
@@ -34,3 +35,4 @@ const int16_t dp_skin_module_q12[DP_SKIN_N_MODULES][2] = {
     {6252, -4088},
     {12317, -1822},
 };
+/* clang-format on */
