@@ -13,3 +13,13 @@ study-direction: $(BUILD)/bin/paint_sim
 	$(Q)mkdir -p $(BUILD)/study-direction docs/img/direction
 	$(Q)nice -n 10 /usr/bin/python3 scripts/study_direction.py $(BUILD)/bin $(BUILD)/study-direction docs/comparison.md \
 	  docs/img --jobs $(STUDY_JOBS)
+
+# make study-fixed: issue #22's sensitivity and per-quantity error budget of the core's arithmetic, computed with a
+# double model that switches each rounding on alone (the tables of docs/fixed-point.md, "Sensitivity").
+.PHONY: study-fixed
+$(BUILD)/study/fixed_budget: study/fixed_budget.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC    $<")
+	$(Q)$(CC) $(OPT) -ffp-contract=off $(WARN) -std=c11 $(SANFLAGS) -o $@ $< -lm
+study-fixed: $(BUILD)/study/fixed_budget
+	$(Q)$<
