@@ -5,8 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dacpaint/config_map.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/link.h"
 #include "support/cu_run.h"
 
@@ -170,7 +170,7 @@ static void test_config(void)
 static void test_messages(void)
 {
     uint8_t p[DP_LINK_MAX_PAYLOAD];
-    dp_link_sensor_t s = {{{INT32_MIN, INT32_MAX}, -1, 1 << 30}, 1, {-5, 7}}, s2;
+    dp_link_sensor_t s = {{{INT32_MIN, INT32_MAX}, -1, 1 << 30, {0, 0, 0}, 0, 0}, 1, {-5, 7}}, s2;
     CU_ASSERT_EQUAL(dp_link_put_sensor(&s, p), DP_LINK_SENSOR_BYTES);
     CU_ASSERT_EQUAL_FATAL(dp_link_get_sensor(p, DP_LINK_SENSOR_BYTES, &s2), DP_OK);
     CU_ASSERT_EQUAL(s2.in.x_q24[0], INT32_MIN);

@@ -307,6 +307,13 @@ dp_status_t dp_link_get_sensor(const uint8_t *p, size_t len, dp_link_sensor_t *s
     s->in.x_q24[1] = get_s32(p + 4);
     s->in.d_q24 = get_s32(p + 8);
     s->in.us_q30 = get_s32(p + 12);
+    /* Issue #23's inputs (the skin's push, the border's side, inside) do not travel: a board runs the controller
+       of model.md, for which they are zero. */
+    s->in.push.turn = 0;
+    s->in.push.valid = 0;
+    s->in.push.back_q24 = 0;
+    s->in.outward_turn = 0;
+    s->in.inside = 0;
     s->set_home = p[16];
     s->home_q24[0] = get_s32(p + 17);
     s->home_q24[1] = get_s32(p + 21);
