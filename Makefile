@@ -1,7 +1,7 @@
 # dacpaint: one Makefile for the freestanding core, the host libraries, the programs, the tests and the cross builds.
 #
 # Layout it relies on (modules are discovered, not listed):
-#   src/cereb, src/reactive, src/context, src/link  freestanding core  -> build/lib/libdacpaint_core.a (strict C99 flags)
+#   src/cereb, src/reactive, src/context, src/skin, src/link  freestanding core  -> build/lib/libdacpaint_core.a (strict C99 flags)
 #   src/<other>/*.c|*.cpp        host modules       -> build/lib/libdacpaint.a
 #   apps/<name>.c                programs           -> build/bin/<name>
 #   tests/test_<module>.c|.cpp   one CUnit suite per module -> build/tests/test_<module>
@@ -47,7 +47,7 @@ HOST_PKGS := box2d osmesa yaml-0.1 libpng libmicrohttpd
 LINK_PKGS := $(filter-out osmesa,$(HOST_PKGS))
 TEST_PKGS := cunit eigen3
 
-CORE_DIRS := src/cereb src/reactive src/context src/link
+CORE_DIRS := src/cereb src/reactive src/context src/skin src/link
 HOST_DIRS := $(filter-out $(CORE_DIRS),$(patsubst %/,%,$(sort $(dir $(wildcard src/*/*.c src/*/*.cpp)))))
 
 CORE_SRCS := $(foreach d,$(CORE_DIRS),$(wildcard $(d)/*.c))
@@ -116,6 +116,10 @@ $(CORE_OBJS): $(BUILD)/obj/%.o: %.c
 	@$(if $(Q),echo "  CC    $<")
 	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
 $(BUILD)/obj/src/link/%.o: src/link/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC    $<")
+	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
+$(BUILD)/obj/src/skin/%.o: src/skin/%.c
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC    $<")
 	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@

@@ -20,6 +20,15 @@ study-fit: $(BUILD)/bin/paint_sim $(BUILD)/bin/paint_sweep
 	$(Q)nice -n 10 /usr/bin/python3 scripts/study_fit.py $(BUILD)/bin $(BUILD)/study-fit docs/comparison.md \
 	  configs/paper_fit.yaml
 
+# make study-direction: nonspecific against directional feedback (issue #23), docs/comparison.md's study-direction block,
+# docs/img/direction_curves.svg and docs/img/direction/ (about two minutes with --jobs 2 on this machine).
+.PHONY: study-direction
+STUDY_JOBS ?= $(shell nproc)
+study-direction: $(BUILD)/bin/paint_sim
+	$(Q)mkdir -p $(BUILD)/study-direction docs/img/direction
+	$(Q)nice -n 10 /usr/bin/python3 scripts/study_direction.py $(BUILD)/bin $(BUILD)/study-direction docs/comparison.md \
+	  docs/img --jobs $(STUDY_JOBS)
+
 # make study-fixed: issue #22's sensitivity and per-quantity error budget of the core's arithmetic, computed with a
 # double model that switches each rounding on alone (the tables of docs/fixed-point.md, "Sensitivity").
 .PHONY: study-fixed

@@ -14,7 +14,7 @@
 /* The header as docs/interfaces spells it, written out here rather than taken from the library. */
 static const char interface_header[] = "condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac,"
                                        "us_frac_first,us_frac_last,outside_frac,coverage,spill,anticipations,"
-                                       "first_anticipation";
+                                       "first_anticipation,rim_coverage"; /* rim_coverage: interfaces.md, issue #23 */
 
 static void small_config(dp_config_t *cfg)
 {
@@ -43,7 +43,8 @@ static void test_summary_row(void)
 {
     dp_metrics_t m = {.iterations = 3000, .us_episodes = 12, .us_width_mean = 7.25, .us_width_std = 1.0 / 3.0,
                       .us_frac = 0.5, .us_frac_first = 0.125, .us_frac_last = 0.0625, .outside_frac = 0.1,
-                      .coverage = 0.75, .spill = 0.2, .anticipations = 40, .first_anticipation = -1};
+                      .coverage = 0.75, .spill = 0.2, .anticipations = 40, .first_anticipation = -1,
+                      .rim_coverage = 0.625};
     char *text = NULL;
     size_t len = 0;
     FILE *f = open_memstream(&text, &len);
@@ -51,7 +52,7 @@ static void test_summary_row(void)
     CU_ASSERT_EQUAL(dp_summary_write_row(f, DP_COND_ADAPTIVE, 4, 5, &m), 0);
     fclose(f);
     CU_ASSERT_STRING_EQUAL(text, "adaptive,4,5,3000,12,7.250000,0.333333,0.500000,0.125000,0.062500,0.100000,"
-                                 "0.750000,0.200000,40,-1\n");
+                                 "0.750000,0.200000,40,-1,0.625000\n");
     free(text);
 }
 

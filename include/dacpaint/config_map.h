@@ -12,6 +12,7 @@
 #include "dacpaint/reactive.h"
 #include "dacpaint/render.h"
 #include "dacpaint/sim2d.h"
+#include "dacpaint/skin_sim.h"
 #include "dacpaint/status.h"
 #include "dacpaint/teacher.h"
 
@@ -52,6 +53,12 @@ dp_status_t dp_config_map_kin(const dp_config_t *cfg, dp_kin_arm_t *kin);
 
 /* The teacher section (and experiment.period) as the teacher's def. */
 void dp_config_map_teacher(const dp_config_t *cfg, dp_teacher_params_t *p);
+
+/*
+ * The skin section (and experiment.period) to the simulated skin's definition and, through the one conversion
+ * dp_skin_decoder_config, to the core decoder's config (confidence threshold DP_SKIN_CONF_MIN_DEFAULT).
+ */
+dp_status_t dp_config_map_skin(const dp_config_t *cfg, dp_skin_def_t *def, dp_skin_config_t *decoder);
 
 /* The scene of a painting: area, home, links, shape and (with a switch) the second shape. */
 void dp_config_map_scene(const dp_config_t *cfg, dp_render_scene_t *s);

@@ -36,7 +36,11 @@ typedef struct {
     double spill;            /* share of the painted area outside the shape shown at the time */
     long anticipations;      /* fresh go_home movements issued by the CR alone */
     long first_anticipation; /* iteration of the first; -1 when none */
+    double rim_coverage;     /* coverage of the (last) shape's band within DP_RIM_BAND_M inside its border */
 } dp_metrics_t;
+
+/* The rim: the band of the shape within this distance of its border, m. */
+#define DP_RIM_BAND_M 0.01
 
 /* What the metrics need to know of a run (dp_config_map_metrics fills it from a config). */
 typedef struct {
@@ -141,6 +145,14 @@ const dp_error_t *dp_run_error(const dp_run_t *r);
  * (clipped to [0, 1]; NaN counts as 0) until the next call. A live run calls it before every step.
  */
 void dp_run_set_external_us(dp_run_t *r, double us);
+/*
+ * An external person's push (a live run with teacher.push): while the external US is > 0 and pushing is 1, the
+ * hand on the simulated skin pushes toward angle (rad, workspace coordinates); the core decodes it like the
+ * simulated teacher's push. Without teacher.push there is no skin and this has no effect (dp_run_has_skin).
+ * The push stops with the grasp (US 0) or with pushing 0; a non-finite angle counts as no push.
+ */
+void dp_run_set_external_push(dp_run_t *r, int pushing, double angle);
+int dp_run_has_skin(const dp_run_t *r);
 /* All remaining iterations; progress(ctx, k) is called every 100 iterations when given. */
 void dp_run_execute(dp_run_t *r, void (*progress)(void *ctx, long k), void *ctx);
 

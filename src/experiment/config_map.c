@@ -87,6 +87,12 @@ dp_status_t dp_config_map_reactive(const dp_config_t *cfg, uint32_t seed, dp_rea
         return st != DP_OK ? st : DP_E_RANGE;
     }
     r.rehome_q30 = 107374182; /* 0.1 */
+    r.response = cfg->response_correct ? DP_RX_RESPONSE_CORRECT : DP_RX_RESPONSE_HOME;
+    if ((st = dp_q24_from_double(cfg->correct_distance, &r.correct_q24)) != DP_OK || r.correct_q24 < 0 ||
+        r.correct_q24 > (1 << 24)) {
+        *why = "reactive.correct_distance: outside [0, 1] m";
+        return st != DP_OK ? st : DP_E_RANGE;
+    }
     for (int a = 0; a < 2; ++a) {
         if ((st = dp_q24_from_double(-0.5 * cfg->ws_size[a], &r.area_min_q24[a])) != DP_OK ||
             (st = dp_q24_from_double(0.5 * cfg->ws_size[a], &r.area_max_q24[a])) != DP_OK || cfg->ws_size[a] <= 0.0 ||
@@ -137,6 +143,12 @@ dp_status_t dp_config_map_context(const dp_config_t *cfg, dp_context_config_t *o
         return DP_E_RANGE;
     }
     out->absence_iterations = (uint32_t)n;
+    const double seen = floor(cfg->context_absence_seen / cfg->period + 0.5);
+    if (!isfinite(cfg->context_absence_seen) || seen < 0 || seen > 2147483648.0) {
+        *why = "context.absence_seen: outside [0, 2^31 periods]";
+        return DP_E_RANGE;
+    }
+    out->seen_iterations = (uint32_t)seen;
     return DP_OK;
 }
 
@@ -175,6 +187,16 @@ void dp_config_map_teacher(const dp_config_t *cfg, dp_teacher_params_t *p)
     p->comply_speed = cfg->comply_speed;
     p->commit = cfg->teacher_commit;
     p->insist = cfg->insist;
+}
+
+dp_status_t dp_config_map_skin(const dp_config_t *cfg, dp_skin_def_t *def, dp_skin_config_t *decoder)
+{
+    *def = dp_skin_default_def();
+    def->period = cfg->period;
+    def->noise = cfg->skin_noise;
+    def->dead = cfg->skin_dead;
+    def->drift = cfg->skin_drift;
+    return dp_skin_decoder_config(def, DP_SKIN_CONF_MIN_DEFAULT, decoder);
 }
 
 void dp_config_map_scene(const dp_config_t *cfg, dp_render_scene_t *s)

@@ -144,6 +144,8 @@ const dp_reactive_config_t dp_golden_reactive_config = {
     .explore_std_q24 = 167772,
     .move_iterations = 25,
     .seed = 1,
+    .response = DP_RX_RESPONSE_HOME,
+    .correct_q24 = 503316, /* 3 cm: reactive.correct_distance's default, unused with response home */
 };
 
 #define GOLDEN_HALF_SIDE_Q24 838861 /* 5 cm: the square's half side */
@@ -175,6 +177,11 @@ static void plant_input(const golden_plant_t *p, dp_ctrl_in_t *in)
     in->x_q24[0] = p->x_q24[0];
     in->x_q24[1] = p->x_q24[1];
     in->d_q24 = abs_q24(GOLDEN_HALF_SIDE_Q24 - m);
+    in->push.turn = 0; /* the default controller reads none of these three */
+    in->push.valid = 0;
+    in->push.back_q24 = 0;
+    in->outward_turn = 0;
+    in->inside = (uint8_t)(m < GOLDEN_HALF_SIDE_Q24);
     in->us_q30 = p->outside >= GOLDEN_US_AFTER ? GOLDEN_US_Q30 : 0;
 }
 
