@@ -174,7 +174,8 @@ int main(int argc, char **argv)
         dp_error_print(stderr, PROG, &err);
         return 2;
     }
-    char paint_sim[PATH_MAX], why[1024];
+    char paint_sim[PATH_MAX];
+    dp_error_t why;
     if (!o.paint_sim) {
         if (beside_me(paint_sim, sizeof paint_sim) != 0) {
             fprintf(stderr, PROG ": cannot find the paint_sim beside this program: give --paint-sim\n");
@@ -195,7 +196,7 @@ int main(int argc, char **argv)
     }
     bool plots = dp_sweep_method(s) == DP_SWEEP_GRID; /* a sample's points are scattered: sweep.csv only */
     if (o.plan) {
-        rc = dp_sweep_plan(s, o.out, &plan, why, sizeof why);
+        rc = dp_sweep_plan(s, o.out, &plan, &why);
         if (rc == 0 && !o.quiet)
             fprintf(stderr, PROG ": %zu points planned: %s/jobs.txt, %s/slurm.sh\n", dp_sweep_n_points(s), o.out,
                     o.out);
@@ -205,20 +206,20 @@ int main(int argc, char **argv)
             clock_gettime(CLOCK_MONOTONIC, &p.start);
             dp_sweep_run_t run = {(int)o.jobs, o.quiet ? NULL : progress, &p, &stop_requested};
             catch_stops();
-            rc = dp_sweep_run_local(s, o.out, &plan, &run, why, sizeof why);
+            rc = dp_sweep_run_local(s, o.out, &plan, &run, &why);
             if (!o.quiet && p.tty)
                 fputc('\n', stderr);
         }
         if (rc == 0)
-            rc = dp_sweep_gather(s, o.out, why, sizeof why);
+            rc = dp_sweep_gather(s, o.out, &why);
         if (rc == 0 && plots)
-            rc = dp_sweep_plot(s, o.out, why, sizeof why);
+            rc = dp_sweep_plot(s, o.out, &why);
         if (rc == 0 && !o.quiet)
             fprintf(stderr, PROG ": %s/sweep.csv%s%s%s\n", o.out, plots ? " and " : "", plots ? o.out : "",
                     plots ? "/sweep_*.png" : "");
     }
     if (rc != 0)
-        fprintf(stderr, PROG ": %s\n", why);
+        dp_error_print(stderr, PROG, &why);
     dp_sweep_free(s);
     return rc ? 1 : 0;
 }

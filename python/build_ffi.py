@@ -32,7 +32,7 @@ typedef enum {
 const char *dp_summary_column(size_t i);
 
 typedef struct { long iterations; unsigned long seed; int render_size[2]; bool push; ...; } dp_config_t;
-typedef struct { char file[256]; unsigned long line; unsigned long column; char message[256]; } dp_error_t;
+typedef struct { char file[4096]; unsigned long line; unsigned long column; char message[1024]; } dp_error_t;
 void dp_config_default(dp_config_t *cfg);
 int dp_config_load_string(dp_config_t *cfg, const char *text, size_t len, const char *name, dp_error_t *err);
 int dp_config_load_file(dp_config_t *cfg, const char *path, dp_error_t *err);

@@ -288,7 +288,8 @@ static long long mtime_ns(const char *path)
 
 static void test_run_equals_paint_sim(void)
 {
-    char paint_sim[512], out[512], path[600], cmd[2048], why[1024];
+    char paint_sim[512], out[512], path[600], cmd[2048];
+    dp_error_t why;
     snprintf(paint_sim, sizeof paint_sim, "%s/paint_sim", dp_test_bin());
     snprintf(out, sizeof out, "%s/run", tmp);
     dp_error_t err;
@@ -300,14 +301,14 @@ static void test_run_equals_paint_sim(void)
     dp_sweep_plan_t plan = {paint_sim, 0};
     seen_t seen = {0};
     dp_sweep_run_t run = {2, on_progress, &seen, NULL};
-    int rc = dp_sweep_run_local(s, out, &plan, &run, why, sizeof why);
+    int rc = dp_sweep_run_local(s, out, &plan, &run, &why);
     if (rc)
-        fprintf(stderr, "\n  %s\n", why);
+        dp_error_print(stderr, NULL, &why);
     CU_ASSERT_EQUAL_FATAL(rc, 0);
     CU_ASSERT_EQUAL(seen.done, 4);
     CU_ASSERT_EQUAL(seen.skipped, 0);
     CU_ASSERT_EQUAL(seen.failed, 0);
-    CU_ASSERT_EQUAL(dp_sweep_gather(s, out, why, sizeof why), 0);
+    CU_ASSERT_EQUAL(dp_sweep_gather(s, out, &why), 0);
 
     /* Point 2 (k_noi 0.9, eta 0.002) against paint_sim on a config written by hand. */
     snprintf(path, sizeof path, "%s/direct.yaml", tmp);
@@ -347,7 +348,7 @@ static void test_run_equals_paint_sim(void)
     snprintf(sum0, sizeof sum0, "%s/summary.csv", path);
     long long t0 = mtime_ns(sum0);
     memset(&seen, 0, sizeof seen);
-    CU_ASSERT_EQUAL(dp_sweep_run_local(s, out, &plan, &run, why, sizeof why), 0);
+    CU_ASSERT_EQUAL(dp_sweep_run_local(s, out, &plan, &run, &why), 0);
     CU_ASSERT_EQUAL(seen.skipped, 4);
     CU_ASSERT_EQUAL(seen.done, 4);
     CU_ASSERT_EQUAL(seen.calls, 1);
@@ -363,14 +364,14 @@ static void test_run_equals_paint_sim(void)
     snprintf(b, sizeof b, "%s/summary.csv", path);
     CU_ASSERT_EQUAL(remove(b), 0);
     CU_ASSERT(!dp_sweep_point_done(s, out, 3));
-    CU_ASSERT_EQUAL(dp_sweep_gather(s, out, why, sizeof why), -1);
-    CU_ASSERT(strstr(why, "1 of 4 points are not done") != NULL);
+    CU_ASSERT_EQUAL(dp_sweep_gather(s, out, &why), -1);
+    CU_ASSERT(strstr(why.message, "1 of 4 points are not done") != NULL);
     memset(&seen, 0, sizeof seen);
-    CU_ASSERT_EQUAL(dp_sweep_run_local(s, out, &plan, &run, why, sizeof why), 0);
+    CU_ASSERT_EQUAL(dp_sweep_run_local(s, out, &plan, &run, &why), 0);
     CU_ASSERT_EQUAL(seen.skipped, 3);
     CU_ASSERT_EQUAL(seen.done, 4);
     CU_ASSERT_EQUAL(mtime_ns(sum0), t0);
-    CU_ASSERT_EQUAL(dp_sweep_gather(s, out, why, sizeof why), 0);
+    CU_ASSERT_EQUAL(dp_sweep_gather(s, out, &why), 0);
     CU_ASSERT(dp_test_files_equal(sweep_before, saved));
     dp_sweep_free(s);
 
@@ -380,8 +381,9 @@ static void test_run_equals_paint_sim(void)
                   "axes:\n  cerebellum.k_noi: [0.0, 0.9]\n  cerebellum.eta: [0.002, 0.01]\n",
                   &err);
     CU_ASSERT_PTR_NOT_NULL_FATAL(s);
-    CU_ASSERT_EQUAL(dp_sweep_plan(s, out, &plan, why, sizeof why), -1);
-    CU_ASSERT(strstr(why, "holds another config") != NULL);
+    CU_ASSERT_EQUAL(dp_sweep_plan(s, out, &plan, &why), -1);
+    CU_ASSERT(strstr(why.message, "holds another config") != NULL);
+    CU_ASSERT(strstr(why.file, "config.yaml") != NULL); /* the path is the position, not part of the message */
     dp_sweep_free(s);
 }
 
@@ -396,7 +398,8 @@ static void stop_after_first(void *ctx, size_t done, size_t total, size_t skippe
 
 static void test_stop(void)
 {
-    char paint_sim[512], out[512], why[1024];
+    char paint_sim[512], out[512];
+    dp_error_t why;
     snprintf(paint_sim, sizeof paint_sim, "%s/paint_sim", dp_test_bin());
     snprintf(out, sizeof out, "%s/stop", tmp);
     dp_error_t err;
@@ -409,15 +412,15 @@ static void test_stop(void)
     seen_t seen = {0};
     stop_flag = 0;
     dp_sweep_run_t run = {1, stop_after_first, &seen, &stop_flag};
-    CU_ASSERT_EQUAL(dp_sweep_run_local(s, out, &plan, &run, why, sizeof why), -1);
-    CU_ASSERT(strstr(why, "stopped with 1 of 3 points done") != NULL);
+    CU_ASSERT_EQUAL(dp_sweep_run_local(s, out, &plan, &run, &why), -1);
+    CU_ASSERT(strstr(why.message, "stopped with 1 of 3 points done") != NULL);
     CU_ASSERT(dp_sweep_point_done(s, out, 0));
     CU_ASSERT(!dp_sweep_point_done(s, out, 1));
     CU_ASSERT(!dp_sweep_point_done(s, out, 2));
     /* The next run finishes the rest. */
     memset(&seen, 0, sizeof seen);
     dp_sweep_run_t again = {1, on_progress, &seen, NULL};
-    CU_ASSERT_EQUAL(dp_sweep_run_local(s, out, &plan, &again, why, sizeof why), 0);
+    CU_ASSERT_EQUAL(dp_sweep_run_local(s, out, &plan, &again, &why), 0);
     CU_ASSERT_EQUAL(seen.skipped, 1);
     CU_ASSERT_EQUAL(seen.done, 3);
     dp_sweep_free(s);
@@ -425,14 +428,15 @@ static void test_stop(void)
 
 static void test_plan_files(void)
 {
-    char paint_sim[512], out[512], path[700], why[1024];
+    char paint_sim[512], out[512], path[700];
+    dp_error_t why;
     snprintf(paint_sim, sizeof paint_sim, "%s/paint_sim", dp_test_bin());
     snprintf(out, sizeof out, "%s/plan", tmp);
     dp_error_t err;
     dp_sweep_t *s = load_spec("plan.yaml", "axes:\n  cerebellum.k_noi: [0.1, 0.2, 0.3, 0.4, 0.5]\n", &err);
     CU_ASSERT_PTR_NOT_NULL_FATAL(s);
     dp_sweep_plan_t plan = {paint_sim, 2};
-    CU_ASSERT_EQUAL_FATAL(dp_sweep_plan(s, out, &plan, why, sizeof why), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_sweep_plan(s, out, &plan, &why), 0);
     snprintf(path, sizeof path, "%s/jobs.txt", out);
     FILE *f = fopen(path, "r");
     CU_ASSERT_PTR_NOT_NULL_FATAL(f);
@@ -611,7 +615,8 @@ static void test_sample_sobol_random(void)
 /* A sampled sweep runs and gathers as a grid does: sweep.csv has the drawn values; summaries only. */
 static void test_sample_run(void)
 {
-    char paint_sim[512], out[512], path[700], why[1024];
+    char paint_sim[512], out[512], path[700];
+    dp_error_t why;
     snprintf(paint_sim, sizeof paint_sim, "%s/paint_sim", dp_test_bin());
     snprintf(out, sizeof out, "%s/sampled", tmp);
     dp_error_t err;
@@ -623,8 +628,8 @@ static void test_sample_run(void)
     CU_ASSERT_PTR_NOT_NULL_FATAL(s);
     dp_sweep_plan_t plan = {paint_sim, 0};
     dp_sweep_run_t run = {2, NULL, NULL, NULL};
-    CU_ASSERT_EQUAL_FATAL(dp_sweep_run_local(s, out, &plan, &run, why, sizeof why), 0);
-    CU_ASSERT_EQUAL_FATAL(dp_sweep_gather(s, out, why, sizeof why), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_sweep_run_local(s, out, &plan, &run, &why), 0);
+    CU_ASSERT_EQUAL_FATAL(dp_sweep_gather(s, out, &why), 0);
     dp_sweep_point_dir(s, out, 1, path, sizeof path);
     strcat(path, "/trace_adaptive_0.csv");
     CU_ASSERT(access(path, F_OK) != 0); /* keep: summary by default */

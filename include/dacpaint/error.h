@@ -18,12 +18,16 @@ const char *dp_status_message(dp_status_t st);
  * What went wrong above the core, and where: everything host-side (config load and check, the
  * experiment, the sweep, replay and trace readers) reports through this value. file is "" when no
  * file is involved; line and column are 1-based, 0 when unknown (column 0 with a line: the whole line).
+ * file holds a whole path (PATH_MAX on Linux: the sweep's point folders nest deep); message a sentence
+ * that may quote one more path (python/build_ffi.py spells the same sizes).
  */
+#define DP_ERROR_FILE_LEN 4096
+#define DP_ERROR_MESSAGE_LEN 1024
 typedef struct {
-    char file[256];
+    char file[DP_ERROR_FILE_LEN];
     unsigned long line;
     unsigned long column;
-    char message[256];
+    char message[DP_ERROR_MESSAGE_LEN];
 } dp_error_t;
 
 /* Fills *err (when not NULL): no position, a printf-formatted message. Returns -1, for `return dp_error_set(...)`. */

@@ -68,7 +68,7 @@ typedef struct {
  * line a point: skip it when its summary.csv exists, else run paint_sim into its folder) and
  * slurm.sh (an sbatch array script, `chunk` lines of jobs.txt a task). 0, or -1 with err.
  */
-int dp_sweep_plan(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, char *err, size_t err_len);
+int dp_sweep_plan(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, dp_error_t *err);
 
 /* The point's folder, out_dir/points/<id> (id zero-padded to the width of the largest). */
 void dp_sweep_point_dir(const dp_sweep_t *s, const char *out_dir, size_t point, char *buf, size_t len);
@@ -92,21 +92,20 @@ typedef struct {
  * (the same command as jobs.txt, without a shell), at most `jobs` at a time. Plans first. 0 when
  * every point is done afterwards; -1 with err (how many failed, or stopped) otherwise.
  */
-int dp_sweep_run_local(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, const dp_sweep_run_t *run,
-                       char *err, size_t err_len);
+int dp_sweep_run_local(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, const dp_sweep_run_t *run, dp_error_t *err);
 
 /*
  * out_dir/sweep.csv from the points' summary.csv (all must be done): `point`, one column per axis,
  * then summary.csv's columns, a row per (point, condition, run), points in order. 0 or -1 with err.
  */
-int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, char *err, size_t err_len);
+int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, dp_error_t *err);
 
 /* The metrics plotted, one picture each: out_dir/sweep_<metric>.png. */
 #define DP_SWEEP_N_PLOTS 4
 extern const char *const dp_sweep_plot_metrics[DP_SWEEP_N_PLOTS];
 
 /* Draws the plots from out_dir/sweep.csv (after dp_sweep_gather). 0 or -1 with err. */
-int dp_sweep_plot(const dp_sweep_t *s, const char *out_dir, char *err, size_t err_len);
+int dp_sweep_plot(const dp_sweep_t *s, const char *out_dir, dp_error_t *err);
 
 #ifdef __cplusplus
 }

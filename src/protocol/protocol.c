@@ -19,7 +19,7 @@
 
 #define MAX_JOBS 256
 #define MAX_KEPT_ROWS 33554432.0 /* 2^25 rows of 120 B: 3.75 GiB of kept traces */
-#define ERR_LEN 600
+#define ERR_LEN DP_ERROR_MESSAGE_LEN
 
 /*
  * Set by SIGINT/SIGTERM while a protocol with def.signals runs: a signal handler reaches nothing but a

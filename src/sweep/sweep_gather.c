@@ -1,7 +1,6 @@
 /* sweep.csv from the points' summary.csv, and the plots of its metrics (mean +- standard error over runs). */
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,7 +34,7 @@ static void put_field(FILE *f, const char *s)
     fputc('"', f);
 }
 
-int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, char *err, size_t err_len)
+int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, dp_error_t *err)
 {
     char path[PATH_CAP];
     snprintf(path, sizeof path, "%s/sweep.csv", out_dir);
@@ -48,12 +47,12 @@ int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, char *err, size_t 
     if (missing) {
         char dir[PATH_CAP];
         dp_sweep_point_dir(s, out_dir, first_missing, dir, sizeof dir);
-        return dp_sweep_fail(err, err_len, "%zu of %zu points are not done (the first: %s): run them, then gather",
+        return dp_error_set(err, "%zu of %zu points are not done (the first: %s): run them, then gather",
                              missing, s->n_points, dir);
     }
     dp_atomic_file_t a;
     if (dp_atomic_open(&a, path) != 0)
-        return dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
     int rc = 0;
     fputs("point", a.f);
     for (size_t ax = 0; ax < s->n_axes; ax++) {
@@ -68,17 +67,17 @@ int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, char *err, size_t 
         size_t len;
         char *text = dp_file_read_all(sum, MAX_CSV_BYTES, &len);
         if (!text) {
-            rc = dp_sweep_fail(err, err_len, "%s: %s", sum, strerror(errno));
+            rc = dp_error_set_at(err, sum, 0, 0, "%s", strerror(errno));
             break;
         }
         char *nl = strchr(text, '\n');
         if (!nl || len == 0 || text[len - 1] != '\n') {
-            rc = dp_sweep_fail(err, err_len, "%s: not a summary.csv (no header line, or an unfinished last line)", sum);
+            rc = dp_error_set_at(err, sum, 0, 0, "not a summary.csv (no header line, or an unfinished last line)");
         } else {
             *nl = '\0';
             /* Every point has paint_sim's columns: the header of the library's one writer (protocol.h). */
             if (strcmp(text, dp_summary_header()) != 0)
-                rc = dp_sweep_fail(err, err_len, "%s: not paint_sim's summary.csv columns", sum);
+                rc = dp_error_set_at(err, sum, 0, 0, "not paint_sim's summary.csv columns");
             for (char *row = nl + 1; rc == 0 && *row;) {
                 char *end = strchr(row, '\n');
                 *end = '\0';
@@ -100,7 +99,7 @@ int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, char *err, size_t 
         return -1;
     }
     if (dp_atomic_commit(&a) != 0)
-        return dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
     return 0;
 }
 
@@ -172,12 +171,12 @@ typedef struct {
     double *value; /* per row and metric: value[row * N + m] */
 } table_t;
 
-static int read_sweep_csv(const dp_sweep_t *s, const char *path, table_t *t, char *err, size_t err_len)
+static int read_sweep_csv(const dp_sweep_t *s, const char *path, table_t *t, dp_error_t *err)
 {
     size_t len;
     char *text = dp_file_read_all(path, MAX_CSV_BYTES, &len);
     if (!text)
-        return dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
     size_t lines = 0;
     for (size_t i = 0; i < len; i++)
         lines += text[i] == '\n';
@@ -186,7 +185,7 @@ static int read_sweep_csv(const dp_sweep_t *s, const char *path, table_t *t, cha
     t->value = calloc((lines + 1) * DP_SWEEP_N_PLOTS, sizeof *t->value);
     if (!t->point || !t->cond || !t->value) {
         free(text);
-        return dp_sweep_fail(err, err_len, "out of memory");
+        return dp_error_set(err, "out of memory");
     }
     int col[DP_SWEEP_N_PLOTS], col_cond = -1, rc = 0;
     char *line = text, *fields[MAX_FIELDS];
@@ -207,14 +206,13 @@ static int read_sweep_csv(const dp_sweep_t *s, const char *path, table_t *t, cha
             }
             for (int m = 0; m < DP_SWEEP_N_PLOTS && rc == 0; m++)
                 if (col[m] < 0 || col_cond < 0)
-                    rc = dp_sweep_fail(err, err_len, "%s: no column '%s'", path,
-                                       col_cond < 0 ? "condition" : dp_sweep_plot_metrics[m]);
+                    rc = dp_error_set_at(err, path, 0, 0, "no column '%s'", col_cond < 0 ? "condition" : dp_sweep_plot_metrics[m]);
         } else {
             size_t r = t->n_rows;
             long long pt;
             if (nf == 0 || dp_num_parse_integer(fields[0], strlen(fields[0]), &pt) != DP_NUM_OK || pt < 0 ||
                 (size_t)pt >= s->n_points || nf <= (size_t)col_cond) {
-                rc = dp_sweep_fail(err, err_len, "%s:%zu: not a row of this sweep", path, ln + 1);
+                rc = dp_error_set_at(err, path, ln + 1, 0, "not a row of this sweep");
                 break;
             }
             t->point[r] = (size_t)pt;
@@ -223,8 +221,7 @@ static int read_sweep_csv(const dp_sweep_t *s, const char *path, table_t *t, cha
                 double v;
                 if ((size_t)col[m] >= nf ||
                     dp_num_parse_double(fields[col[m]], strlen(fields[col[m]]), &v) != DP_NUM_OK)
-                    rc = dp_sweep_fail(err, err_len, "%s:%zu: '%s' is not a number", path, ln + 1,
-                                       dp_sweep_plot_metrics[m]);
+                    rc = dp_error_set_at(err, path, ln + 1, 0, "'%s' is not a number", dp_sweep_plot_metrics[m]);
                 else
                     t->value[r * DP_SWEEP_N_PLOTS + (size_t)m] = v;
             }
@@ -327,25 +324,25 @@ out:
     return rc;
 }
 
-int dp_sweep_plot(const dp_sweep_t *s, const char *out_dir, char *err, size_t err_len)
+int dp_sweep_plot(const dp_sweep_t *s, const char *out_dir, dp_error_t *err)
 {
     char path[PATH_CAP];
     snprintf(path, sizeof path, "%s/sweep.csv", out_dir);
     table_t t = {0};
-    if (read_sweep_csv(s, path, &t, err, err_len) != 0) {
+    if (read_sweep_csv(s, path, &t, err) != 0) {
         table_free(&t);
         return -1;
     }
     dp_render_t *rr = dp_render_create(1200, 700);
     if (!rr) {
         table_free(&t);
-        return dp_sweep_fail(err, err_len, "the off-screen renderer could not start: %s", strerror(errno));
+        return dp_error_set(err, "the off-screen renderer could not start: %s", strerror(errno));
     }
     int rc = 0;
     for (int m = 0; m < DP_SWEEP_N_PLOTS && rc == 0; m++) {
         snprintf(path, sizeof path, "%s/sweep_%s.png", out_dir, dp_sweep_plot_metrics[m]);
         if (plot_metric(rr, s, &t, m, path) != 0)
-            rc = dp_sweep_fail(err, err_len, "%s: %s", path, dp_render_error(rr));
+            rc = dp_error_set_at(err, path, 0, 0, "%s", dp_render_error(rr));
     }
     dp_render_destroy(rr);
     table_free(&t);

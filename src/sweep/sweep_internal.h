@@ -66,7 +66,4 @@ int dp_sweep_unit_points(dp_sweep_method_t method, size_t n, size_t dims, uint32
 /* A range's value at unit coordinate t, as the spec's text would give it (sweep_sample.c). */
 void dp_sweep_range_value(const dp_sweep_range_t *rg, double t, char *buf, size_t cap);
 
-/* Formats a one-line reason into err (err_len bytes); returns -1. */
-int dp_sweep_fail(char *err, size_t err_len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-
 #endif

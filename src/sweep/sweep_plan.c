@@ -4,7 +4,6 @@
 #include <errno.h>
 #include <limits.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,15 +16,6 @@
 #include "sweep_internal.h"
 
 #define PATH_CAP DP_SWEEP_PATH_CAP
-
-int dp_sweep_fail(char *err, size_t len, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, len, fmt, ap);
-    va_end(ap);
-    return -1;
-}
 
 /* mkdir -p */
 static int make_dirs(const char *dir)
@@ -83,14 +73,14 @@ static char *config_text(const dp_config_t *cfg, size_t *len)
  * The point's config.yaml: written when absent; when present (a rerun) it must load to the same
  * config, or the folder holds another sweep's results and reusing them would be wrong.
  */
-static int write_point_config(const dp_sweep_t *s, size_t p, const char *dir, char *err, size_t err_len)
+static int write_point_config(const dp_sweep_t *s, size_t p, const char *dir, dp_error_t *err)
 {
     char path[PATH_CAP + 16];
     snprintf(path, sizeof path, "%s/config.yaml", dir);
     size_t want_len;
     char *want = config_text(&s->points[p], &want_len);
     if (!want)
-        return dp_sweep_fail(err, err_len, "point %zu: its config cannot be written", p);
+        return dp_error_set(err, "point %zu: its config cannot be written", p);
     struct stat st;
     int rc = 0;
     if (stat(path, &st) == 0) {
@@ -100,20 +90,20 @@ static int write_point_config(const dp_sweep_t *s, size_t p, const char *dir, ch
         size_t have_len = 0;
         char *have_text = dp_config_load_file(&have, path, &e) == 0 ? config_text(&have, &have_len) : NULL;
         if (!have_text || have_len != want_len || memcmp(have_text, want, want_len) != 0)
-            rc = dp_sweep_fail(err, err_len,
-                               "%s: holds another config than point %zu of this spec (another sweep's folder?): "
+            rc = dp_error_set_at(err, path, 0, 0,
+                               "holds another config than point %zu of this spec (another sweep's folder?): "
                                "use a new --out or remove it",
-                               path, p);
+                               p);
         free(have_text);
     } else {
         dp_atomic_file_t a;
         if (dp_atomic_open(&a, path) != 0)
-            rc = dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+            rc = dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
         else if (fwrite(want, 1, want_len, a.f) != want_len) {
             dp_atomic_abort(&a);
-            rc = dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+            rc = dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
         } else if (dp_atomic_commit(&a) != 0)
-            rc = dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+            rc = dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
     }
     free(want);
     return rc;
@@ -158,13 +148,13 @@ static void point_argv(const dp_sweep_t *s, const char *out_abs, const char *pai
     }
 }
 
-static int write_jobs(const dp_sweep_t *s, const char *out_abs, const char *paint_sim, char *err, size_t err_len)
+static int write_jobs(const dp_sweep_t *s, const char *out_abs, const char *paint_sim, dp_error_t *err)
 {
     char path[PATH_CAP + 16];
     snprintf(path, sizeof path, "%s/jobs.txt", out_abs);
     dp_atomic_file_t a;
     if (dp_atomic_open(&a, path) != 0)
-        return dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
     for (size_t p = 0; p < s->n_points; p++) {
         char bufs[2][PATH_CAP + 16], summary[PATH_CAP + 32];
         const char *argv[ARGV_N];
@@ -185,22 +175,22 @@ static int write_jobs(const dp_sweep_t *s, const char *out_abs, const char *pain
         fputc('\n', a.f);
     }
     if (dp_atomic_commit(&a) != 0)
-        return dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
     return 0;
 }
 
-static int write_slurm(const dp_sweep_t *s, const char *out_abs, size_t chunk, char *err, size_t err_len)
+static int write_slurm(const dp_sweep_t *s, const char *out_abs, size_t chunk, dp_error_t *err)
 {
     char path[PATH_CAP + 16], logs[PATH_CAP + 16], jobs[PATH_CAP + 16];
     snprintf(path, sizeof path, "%s/slurm.sh", out_abs);
     snprintf(logs, sizeof logs, "%s/slurm", out_abs);
     snprintf(jobs, sizeof jobs, "%s/jobs.txt", out_abs);
     if (make_dirs(logs) != 0)
-        return dp_sweep_fail(err, err_len, "%s: %s", logs, strerror(errno));
+        return dp_error_set_at(err, logs, 0, 0, "%s", strerror(errno));
     size_t tasks = (s->n_points + chunk - 1) / chunk;
     dp_atomic_file_t a;
     if (dp_atomic_open(&a, path) != 0)
-        return dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
     fprintf(a.f,
             "#!/bin/sh\n"
             "# dacpaint sweep (paint_sweep --plan): %zu points, %zu array tasks of %zu lines of jobs.txt each.\n"
@@ -219,48 +209,48 @@ static int write_slurm(const dp_sweep_t *s, const char *out_abs, size_t chunk, c
     fputs(" | sh -e\n", a.f);
     if (fflush(a.f) != 0 || fchmod(fileno(a.f), 0755) != 0) {
         dp_atomic_abort(&a);
-        return dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
     }
     if (dp_atomic_commit(&a) != 0)
-        return dp_sweep_fail(err, err_len, "%s: %s", path, strerror(errno));
+        return dp_error_set_at(err, path, 0, 0, "%s", strerror(errno));
     return 0;
 }
 
 /* out_dir made and absolute (the jobs run from anywhere, on other machines sharing the folder). */
-static int absolute_out(const char *out_dir, char *abs, char *err, size_t err_len)
+static int absolute_out(const char *out_dir, char *abs, dp_error_t *err)
 {
     if (make_dirs(out_dir) != 0)
-        return dp_sweep_fail(err, err_len, "%s: cannot create the folder: %s", out_dir, strerror(errno));
+        return dp_error_set_at(err, out_dir, 0, 0, "cannot create the folder: %s", strerror(errno));
     if (!realpath(out_dir, abs))
-        return dp_sweep_fail(err, err_len, "%s: %s", out_dir, strerror(errno));
+        return dp_error_set_at(err, out_dir, 0, 0, "%s", strerror(errno));
     return 0;
 }
 
 static int plan_abs(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, char *out_abs,
-                    char *paint_sim, char *err, size_t err_len)
+                    char *paint_sim, dp_error_t *err)
 {
-    if (absolute_out(out_dir, out_abs, err, err_len))
+    if (absolute_out(out_dir, out_abs, err))
         return -1;
     if (!plan->paint_sim || !realpath(plan->paint_sim, paint_sim) || access(paint_sim, X_OK) != 0)
-        return dp_sweep_fail(err, err_len, "%s: not an executable paint_sim (%s)",
-                             plan->paint_sim ? plan->paint_sim : "", strerror(errno));
+        return dp_error_set_at(err, plan->paint_sim ? plan->paint_sim : "(none given)", 0, 0, "not an executable paint_sim (%s)",
+                               strerror(errno));
     for (size_t p = 0; p < s->n_points; p++) {
         char dir[PATH_CAP];
         dp_sweep_point_dir(s, out_abs, p, dir, sizeof dir);
         if (make_dirs(dir) != 0)
-            return dp_sweep_fail(err, err_len, "%s: %s", dir, strerror(errno));
-        if (write_point_config(s, p, dir, err, err_len))
+            return dp_error_set_at(err, dir, 0, 0, "%s", strerror(errno));
+        if (write_point_config(s, p, dir, err))
             return -1;
     }
-    if (write_jobs(s, out_abs, paint_sim, err, err_len))
+    if (write_jobs(s, out_abs, paint_sim, err))
         return -1;
-    return write_slurm(s, out_abs, plan->chunk ? plan->chunk : 1, err, err_len);
+    return write_slurm(s, out_abs, plan->chunk ? plan->chunk : 1, err);
 }
 
-int dp_sweep_plan(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, char *err, size_t err_len)
+int dp_sweep_plan(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, dp_error_t *err)
 {
     char out_abs[PATH_MAX], paint_sim[PATH_MAX];
-    return plan_abs(s, out_dir, plan, out_abs, paint_sim, err, err_len);
+    return plan_abs(s, out_dir, plan, out_abs, paint_sim, err);
 }
 
 /* One child running paint_sim for point p; its pid, or -1. */
@@ -279,10 +269,10 @@ static pid_t start_point(const dp_sweep_t *s, const char *out_abs, const char *p
 }
 
 int dp_sweep_run_local(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, const dp_sweep_run_t *run,
-                       char *err, size_t err_len)
+                       dp_error_t *err)
 {
     char out_abs[PATH_MAX], paint_sim[PATH_MAX];
-    if (plan_abs(s, out_dir, plan, out_abs, paint_sim, err, err_len))
+    if (plan_abs(s, out_dir, plan, out_abs, paint_sim, err))
         return -1;
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     size_t jobs = run && run->jobs > 0 ? (size_t)run->jobs : (cores > 0 ? (size_t)cores : 1);
@@ -292,7 +282,7 @@ int dp_sweep_run_local(const dp_sweep_t *s, const char *out_dir, const dp_sweep_
     if (!pids || !which) {
         free(pids);
         free(which);
-        return dp_sweep_fail(err, err_len, "out of memory");
+        return dp_error_set(err, "out of memory");
     }
     for (size_t p = 0; p < total; p++)
         if (dp_sweep_point_done(s, out_abs, p))
@@ -363,12 +353,12 @@ int dp_sweep_run_local(const dp_sweep_t *s, const char *out_dir, const dp_sweep_
     free(pids);
     free(which);
     if (stopping)
-        return dp_sweep_fail(err, err_len, "stopped with %zu of %zu points done; rerun to finish the rest", done,
+        return dp_error_set(err, "stopped with %zu of %zu points done; rerun to finish the rest", done,
                              total);
     if (failed) {
         char dir[PATH_CAP];
         dp_sweep_point_dir(s, out_abs, first_failed, dir, sizeof dir);
-        return dp_sweep_fail(err, err_len, "%zu of %zu points failed (the first: %s); rerun to retry them", failed,
+        return dp_error_set(err, "%zu of %zu points failed (the first: %s); rerun to retry them", failed,
                              total, dir);
     }
     return 0;

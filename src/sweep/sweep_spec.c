@@ -636,7 +636,7 @@ static int merge_points(dp_sweep_t *sw, bool check, dp_error_t *err)
     size_t n = 1;
     for (size_t a = 0; a < sw->n_axes && sw->method == DP_SWEEP_GRID; a++) {
         if (n > DP_SWEEP_MAX_POINTS / sw->axes[a].n) {
-            snprintf(err->file, sizeof err->file, "%.255s", sw->spec);
+            snprintf(err->file, sizeof err->file, "%s", sw->spec);
             err->line = sw->axes[a].line;
             err->column = sw->axes[a].column;
             snprintf(err->message, sizeof err->message, "the grid has more than %d points", DP_SWEEP_MAX_POINTS);
@@ -678,7 +678,7 @@ static int merge_points(dp_sweep_t *sw, bool check, dp_error_t *err)
         else
             n_ov = sample_overrides(sw, p, &after_set, ov + sw->n_set, text);
         sw->points[p] = sw->base;
-        char where[200], msg[256];
+        char where[200], msg[sizeof err->message];
         describe_point(sw, p, where, sizeof where);
         if (dp_config_override(&sw->points[p], ov, sw->n_set + n_ov, sw->spec, err) != 0) {
             snprintf(msg, sizeof msg, "%s", err->message);
@@ -689,7 +689,7 @@ static int merge_points(dp_sweep_t *sw, bool check, dp_error_t *err)
         /* What a run needs beyond the config's own checks (a reachable area, ...): before any run. */
         if (check && check_run(&sw->points[p], &memo, err) != 0) {
             snprintf(msg, sizeof msg, "%s", err->message);
-            snprintf(err->file, sizeof err->file, "%.255s", sw->spec);
+            snprintf(err->file, sizeof err->file, "%s", sw->spec);
             const dp_sweep_value_t *v = sw->n_axes ? &sw->axes[0].v[dp_sweep_point_value(sw, p, 0)] : NULL;
             err->line = v ? v->ov.line : 0;
             err->column = v ? v->ov.column : 0;
