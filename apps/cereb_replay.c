@@ -92,9 +92,9 @@ int main(int argc, char **argv)
         return 2;
     }
     dp_cereb_config_t cc;
-    const char *why = NULL;
+    dp_error_t why;
     if (dp_config_map_cereb(&cfg, &cc, &why) != DP_OK) {
-        fprintf(stderr, PROG ": %s: %s\n", config ? config : "(built-in default)", why);
+        fprintf(stderr, PROG ": %s: %s\n", config ? config : "(built-in default)", why.message);
         return 2;
     }
     static dp_cereb_storage_t mem;

@@ -38,7 +38,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     (void)argv;
     dp_config_t cfg;
     dp_config_default(&cfg);
-    const char *why = NULL;
+    dp_error_t why;
     if (dp_config_map_cereb(&cfg, &cfgs[0], &why) != DP_OK)
         abort();
     cfg.delta = 0.0;

@@ -24,7 +24,7 @@ typedef struct {
 static void box_init(cereb_box_t *b, const dp_config_t *cfg)
 {
     dp_cereb_config_t fc;
-    const char *why = NULL;
+    dp_error_t why;
     CU_ASSERT_FATAL(dp_config_map_cereb(cfg, &fc, &why) == DP_OK);
     CU_ASSERT_FATAL(dp_cereb_init(&b->c, &fc, dp_cereb_storage_mem(&b->m)) == DP_OK);
 }
@@ -486,7 +486,7 @@ static void test_init_rejects(void)
     CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_RANGE);
 
     /* The host boundary refuses NaN, infinities and values that do not fit. */
-    const char *why = NULL;
+    dp_error_t why;
     dp_cereb_config_t out;
     cfg.eta = NAN;
     CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_NOTFINITE);
@@ -496,7 +496,7 @@ static void test_init_rejects(void)
     dp_config_default(&cfg);
     cfg.delta = 2.1; /* 105 periods */
     CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_RANGE);
-    CU_ASSERT_PTR_NOT_NULL(why);
+    CU_ASSERT(why.message[0] != 0);
     dp_config_default(&cfg);
     cfg.tau_rise[0] = 1e-6; /* gain rounds to 2^31 */
     CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_RANGE);
@@ -507,7 +507,7 @@ static void test_init_rejects(void)
     CU_ASSERT_EQUAL(out.k_noi_q30, DP_CEREB_K_NOI_MAX_Q30);
     cfg.k_noi = 1.9501;
     CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_RANGE);
-    CU_ASSERT(why != NULL && strstr(why, "[0, 1.95]") != NULL);
+    CU_ASSERT(strstr(why.message, "[0, 1.95]") != NULL);
 }
 
 /* Save mid-run, load into a fresh cerebellum, and both continue bit for bit; bad images are refused. */

@@ -649,7 +649,7 @@ static void test_config(void)
         int rc = dp_config_load_string(&cfg, bad[i].yaml, strlen(bad[i].yaml), "bad.yaml", &err);
         if (rc == 0)
             rc = dp_config_check(&cfg, &err); /* the cross check */
-        char line[600];
+        char line[sizeof err.file + sizeof err.message + 64];
         snprintf(line, sizeof line, "%s:%lu:%lu: %s", err.file, err.line, err.column, err.message);
         printf("\n    %s", line);
         CU_ASSERT_EQUAL(rc, -1);

@@ -358,7 +358,7 @@ static void soak_run(const dp_config_t *cfg, uint64_t seed, long steps, ctrl_box
     memset(t, 0, sizeof *t);
     dp_cereb_config_t cc;
     dp_reactive_config_t rc;
-    const char *why = NULL;
+    dp_error_t why;
     CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(cfg, &cc, &why), DP_OK);
     CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(cfg, (uint32_t)seed, &rc, &why), DP_OK);
     dp_cereb_mem_t mem = {box->basis, DP_CEREB_MAX_BASES, box->cs_ring, box->cr_ring, DP_CEREB_MAX_DELAY};
@@ -590,7 +590,7 @@ static void test_boundary_not_finite(void)
     dp_config_default(&base);
     dp_cereb_config_t cc0, cc;
     dp_reactive_config_t rc0, rc;
-    const char *why = NULL;
+    dp_error_t why;
     CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(&base, &cc0, &why), DP_OK);
     CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(&base, 1, &rc0, &why), DP_OK);
     long tried = 0, refused_c = 0, refused_r = 0, refused_check = 0, failures = 0;
@@ -608,20 +608,20 @@ static void test_boundary_not_finite(void)
                 memset(&rc, 0xA5, sizeof rc);
                 dp_cereb_config_t cc_fill = cc;
                 dp_reactive_config_t rc_fill = rc;
-                const char *why_c = NULL, *why_r = NULL;
+                dp_error_t why_c = {0}, why_r = {0};
                 dp_status_t sc = dp_config_map_cereb(&cfg, &cc, &why_c);
                 dp_status_t sr = dp_config_map_reactive(&cfg, 1, &rc, &why_r);
                 dp_error_t err;
                 int chk = dp_config_check(&cfg, &err);
                 int ok = 1;
                 if (used && (fd->use & U_CEREB)) {
-                    ok &= sc == DP_E_NOTFINITE && why_c && why_c[0] && memcmp(&cc, &cc_fill, sizeof cc) == 0;
+                    ok &= sc == DP_E_NOTFINITE && why_c.message[0] && memcmp(&cc, &cc_fill, sizeof cc) == 0;
                     refused_c += sc == DP_E_NOTFINITE;
                 } else {
                     ok &= sc == DP_OK && memcmp(&cc, &cc0, sizeof cc) == 0;
                 }
                 if (used && (fd->use & U_REACT)) {
-                    ok &= sr == DP_E_NOTFINITE && why_r && why_r[0] && memcmp(&rc, &rc_fill, sizeof rc) == 0;
+                    ok &= sr == DP_E_NOTFINITE && why_r.message[0] && memcmp(&rc, &rc_fill, sizeof rc) == 0;
                     refused_r += sr == DP_E_NOTFINITE;
                 } else {
                     ok &= sr == DP_OK && memcmp(&rc, &rc0, sizeof rc) == 0;
@@ -633,7 +633,7 @@ static void test_boundary_not_finite(void)
                 if (!ok) {
                     ++failures;
                     printf("\n    %s[%zu] = %g: coeffs_cereb %d (%s), coeffs_reactive %d (%s), check %d (%s)", fd->name,
-                           i, bad[v], (int)sc, why_c ? why_c : "-", (int)sr, why_r ? why_r : "-", chk,
+                           i, bad[v], (int)sc, why_c.message[0] ? why_c.message : "-", (int)sr, why_r.message[0] ? why_r.message : "-", chk,
                            chk ? err.message : "-");
                 }
             }
@@ -866,7 +866,7 @@ static void test_programs_bad_configs(void)
     snprintf(out, sizeof out, "%s/never", tmp_root);
     int refused = 0, accepted = 0, failures = 0;
     for (int i = 0; i < n; ++i) {
-        char path[300], args[800], expect[700];
+        char path[300], args[800], expect[DP_ERROR_MESSAGE_LEN + 2];
         snprintf(path, sizeof path, "%.40s/%.127s", dir, names[i]);
         dp_config_t cfg;
         dp_config_default(&cfg);

@@ -32,9 +32,9 @@ OUTSIDE(outside_full_code, static int outside_full(FILE *out) {
     dp_config_t cfg;
     dp_config_default(&cfg);
     dp_cereb_config_t cc;
-    const char *why = "";
+    dp_error_t why;
     if (dp_config_map_cereb(&cfg, &cc, &why) != DP_OK) {
-        fprintf(out, "coeffs: %s\n", why);
+        fprintf(out, "coeffs: %s\n", why.message);
         return 1;
     }
     static dp_cereb_basis_t basis[DP_CEREB_MAX_BASES];

@@ -140,7 +140,7 @@ static void test_config(void)
     dp_config_default(&cfg);
     dp_cereb_config_t cc, cc2;
     dp_reactive_config_t rc, rc2;
-    const char *why = NULL;
+    dp_error_t why;
     CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(&cfg, &cc, &why), DP_OK);
     CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(&cfg, 4242u, &rc, &why), DP_OK);
     rc.home_q24[0] = -123456; /* negative values through the two's complement packing */

@@ -28,18 +28,18 @@ extern "C" {
 
 /*
  * The cerebellum section of cfg (with experiment.period) in the core's formats, through coeffs.h's
- * conversions. Returns DP_OK, or a status with a one-line reason in why (why may be NULL).
+ * conversions. Returns DP_OK, or a status with the one-line reason (naming the key) in err (err may be NULL).
  */
-dp_status_t dp_config_map_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, const char **why);
+dp_status_t dp_config_map_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, dp_error_t *err);
 
 /*
  * The reactive section of cfg (with the working area, home and the period) in the core's formats;
  * positions in workspace coordinates, the area centred on 0. The re-issue rise is model.md's 0.1.
  */
-dp_status_t dp_config_map_reactive(const dp_config_t *cfg, uint32_t seed, dp_reactive_config_t *out, const char **why);
+dp_status_t dp_config_map_reactive(const dp_config_t *cfg, uint32_t seed, dp_reactive_config_t *out, dp_error_t *err);
 
 /* The context section: absence_iterations = round(absence_after / period), 1..2^31. */
-dp_status_t dp_config_map_context(const dp_config_t *cfg, dp_context_config_t *out, const char **why);
+dp_status_t dp_config_map_context(const dp_config_t *cfg, dp_context_config_t *out, dp_error_t *err);
 
 /*
  * The arm's def: defaults, then links, masses, kp, period and substeps = dp_arm2d_substeps(physics_rate,

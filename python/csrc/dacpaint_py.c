@@ -15,10 +15,10 @@
 dp_status_t pydp_cereb_init(pydp_cereb_t *p, const dp_config_t *cfg, char *err, size_t err_len)
 {
     dp_cereb_config_t cc;
-    const char *why = NULL;
+    dp_error_t why;
     dp_status_t st = dp_config_map_cereb(cfg, &cc, &why);
     if (st != DP_OK) {
-        snprintf(err, err_len, "%s", why ? why : dp_status_message(st));
+        snprintf(err, err_len, "%s", why.message);
         return st;
     }
     st = dp_cereb_init(&p->c, &cc, dp_cereb_storage_mem(&p->mem));
@@ -64,9 +64,9 @@ int pydp_ctrl_init(pydp_ctrl_t *p, const dp_config_t *cfg, uint32_t seed, int ad
     }
     dp_cereb_config_t cc;
     dp_reactive_config_t rc;
-    const char *why = NULL;
+    dp_error_t why;
     if (dp_config_map_cereb(cfg, &cc, &why) != DP_OK || dp_config_map_reactive(cfg, seed, &rc, &why) != DP_OK) {
-        snprintf(err, err_len, "%s", why ? why : "controller config refused");
+        snprintf(err, err_len, "%s", why.message);
         return -1;
     }
     dp_status_t st = dp_ctrl_init(&p->ctrl, &cc, dp_cereb_storage_mem(&p->mem), &rc, adaptive);

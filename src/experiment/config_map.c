@@ -7,7 +7,14 @@
 #include "dacpaint/coeffs.h"
 #include "dacpaint/trace.h"
 
-dp_status_t dp_config_map_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, const char **why)
+/* The status, with the reason in err (when not NULL): no position, the config key names the place. */
+static dp_status_t refuse(dp_error_t *err, dp_status_t st, const char *why)
+{
+    dp_error_set(err, "%s", why);
+    return st;
+}
+
+dp_status_t dp_config_map_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, dp_error_t *err)
 {
     static const char *const reasons[] = {
         "cerebellum.thresholds: not a distance the core can hold",
@@ -21,19 +28,14 @@ dp_status_t dp_config_map_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, 
     dp_cereb_config_t c;
     memset(&c, 0, sizeof c);
     dp_status_t st;
-    const char *dummy;
-    if (!why)
-        why = &dummy;
     for (int i = 0; i < DP_CEREB_N_CS; ++i) {
         st = dp_q24_from_double(cfg->thresholds[i], &c.threshold_q24[i]);
         if (st != DP_OK || c.threshold_q24[i] < 0) {
-            *why = reasons[0];
-            return st != DP_OK ? st : DP_E_RANGE;
+            return refuse(err, st != DP_OK ? st : DP_E_RANGE, reasons[0]);
         }
     }
     if (cfg->replicas < 1 || cfg->replicas > DP_CEREB_MAX_REPLICAS) {
-        *why = reasons[1];
-        return DP_E_RANGE;
+        return refuse(err, DP_E_RANGE, reasons[1]);
     }
     c.n_replicas = (uint8_t)cfg->replicas;
     for (int j = 0; j < cfg->replicas; ++j) {
@@ -41,86 +43,70 @@ dp_status_t dp_config_map_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, 
         if (st == DP_OK)
             st = dp_q31_gain_from_tau(cfg->period, cfg->tau_decay[j], &c.c_decay_q31[j]);
         if (st != DP_OK) {
-            *why = reasons[2];
-            return st;
+            return refuse(err, st, reasons[2]);
         }
     }
     if (!isfinite(cfg->delta) || !isfinite(cfg->period)) {
-        *why = reasons[3];
-        return DP_E_NOTFINITE;
+        return refuse(err, DP_E_NOTFINITE, reasons[3]);
     }
     long D = dp_coeffs_delay_iterations(cfg->delta, cfg->period);
     if (D < 0 || D > DP_CEREB_MAX_DELAY) {
-        *why = reasons[3];
-        return DP_E_RANGE;
+        return refuse(err, DP_E_RANGE, reasons[3]);
     }
     c.delay = (uint16_t)D;
     st = dp_q31_from_double(cfg->eta, &c.eta_q31);
     if (st != DP_OK || c.eta_q31 < 0 || c.eta_q31 > (1 << 30)) {
-        *why = reasons[4];
-        return st != DP_OK ? st : DP_E_RANGE;
+        return refuse(err, st != DP_OK ? st : DP_E_RANGE, reasons[4]);
     }
     st = dp_q30_from_double(cfg->k_noi, &c.k_noi_q30);
     if (st != DP_OK || c.k_noi_q30 < 0 || c.k_noi_q30 > DP_CEREB_K_NOI_MAX_Q30) {
-        *why = reasons[5];
-        return st != DP_OK ? st : DP_E_RANGE;
+        return refuse(err, st != DP_OK ? st : DP_E_RANGE, reasons[5]);
     }
     st = dp_q28_from_double(cfg->weight_limit, &c.w_max_q28);
     if (st != DP_OK || c.w_max_q28 < 1 || c.w_max_q28 == INT32_MAX) {
-        *why = reasons[6];
-        return st != DP_OK ? st : DP_E_RANGE;
+        return refuse(err, st != DP_OK ? st : DP_E_RANGE, reasons[6]);
     }
     *out = c;
     return DP_OK;
 }
 
-dp_status_t dp_config_map_reactive(const dp_config_t *cfg, uint32_t seed, dp_reactive_config_t *out, const char **why)
+dp_status_t dp_config_map_reactive(const dp_config_t *cfg, uint32_t seed, dp_reactive_config_t *out, dp_error_t *err)
 {
-    const char *dummy;
-    if (!why)
-        why = &dummy;
     dp_reactive_config_t r;
     memset(&r, 0, sizeof r);
     dp_status_t st = dp_q30_from_double(cfg->epsilon, &r.epsilon_q30);
     if (st != DP_OK || r.epsilon_q30 < 0 || r.epsilon_q30 >= (1 << 30)) {
-        *why = "reactive.epsilon: outside [0, 1)";
-        return st != DP_OK ? st : DP_E_RANGE;
+        return refuse(err, st != DP_OK ? st : DP_E_RANGE, "reactive.epsilon: outside [0, 1)");
     }
     r.rehome_q30 = 107374182; /* 0.1 */
     r.response = cfg->response_correct ? DP_RX_RESPONSE_CORRECT : DP_RX_RESPONSE_HOME;
     if ((st = dp_q24_from_double(cfg->correct_distance, &r.correct_q24)) != DP_OK || r.correct_q24 < 0 ||
         r.correct_q24 > (1 << 24)) {
-        *why = "reactive.correct_distance: outside [0, 1] m";
-        return st != DP_OK ? st : DP_E_RANGE;
+        return refuse(err, st != DP_OK ? st : DP_E_RANGE, "reactive.correct_distance: outside [0, 1] m");
     }
     for (int a = 0; a < 2; ++a) {
         if ((st = dp_q24_from_double(-0.5 * cfg->ws_size[a], &r.area_min_q24[a])) != DP_OK ||
             (st = dp_q24_from_double(0.5 * cfg->ws_size[a], &r.area_max_q24[a])) != DP_OK || cfg->ws_size[a] <= 0.0 ||
             cfg->ws_size[a] > 1.0) {
-            *why = "workspace.size: outside (0, 1] m";
-            return st != DP_OK ? st : DP_E_RANGE;
+            return refuse(err, st != DP_OK ? st : DP_E_RANGE, "workspace.size: outside (0, 1] m");
         }
         if ((st = dp_q24_from_double(cfg->home[a], &r.home_q24[a])) != DP_OK || r.home_q24[a] < r.area_min_q24[a] ||
             r.home_q24[a] > r.area_max_q24[a]) {
-            *why = "workspace.home: outside the working area";
-            return st != DP_OK ? st : DP_E_RANGE;
+            return refuse(err, st != DP_OK ? st : DP_E_RANGE, "workspace.home: outside the working area");
         }
     }
     if ((st = dp_q24_from_double(cfg->explore_distance[0] * cfg->explore_scale, &r.explore_mean_q24)) != DP_OK ||
         (st = dp_q24_from_double(cfg->explore_distance[1] * cfg->explore_scale, &r.explore_std_q24)) != DP_OK ||
         r.explore_std_q24 < 0 || r.explore_mean_q24 > (1 << 24) || r.explore_mean_q24 < -(1 << 24) ||
         r.explore_std_q24 > (1 << 24)) {
-        *why = "reactive.explore_distance x explore_scale: not within [-1, 1] m (std >= 0)";
-        return st != DP_OK ? st : DP_E_RANGE;
+        return refuse(err, st != DP_OK ? st : DP_E_RANGE, "reactive.explore_distance x explore_scale: not within [-1, 1] m (std >= 0)");
     }
     if (!isfinite(cfg->move_time) || !isfinite(cfg->period) || cfg->period <= 0) {
-        *why = "reactive.move_time: not a number";
-        return DP_E_NOTFINITE;
+        return refuse(err, DP_E_NOTFINITE, "reactive.move_time: not a number");
     }
     long m = lround(cfg->move_time / cfg->period);
     if (m < 1 || m > 65535) {
-        *why = "reactive.move_time: less than one period or more than 65535";
-        return DP_E_RANGE;
+        return refuse(err, DP_E_RANGE, "reactive.move_time: less than one period or more than 65535");
     }
     r.move_iterations = (uint16_t)m;
     r.seed = seed;
@@ -128,25 +114,19 @@ dp_status_t dp_config_map_reactive(const dp_config_t *cfg, uint32_t seed, dp_rea
     return DP_OK;
 }
 
-dp_status_t dp_config_map_context(const dp_config_t *cfg, dp_context_config_t *out, const char **why)
+dp_status_t dp_config_map_context(const dp_config_t *cfg, dp_context_config_t *out, dp_error_t *err)
 {
-    const char *dummy;
-    if (!why)
-        why = &dummy;
     if (!isfinite(cfg->context_absence_after) || !isfinite(cfg->period) || cfg->period <= 0) {
-        *why = "context.absence_after: not a number";
-        return DP_E_NOTFINITE;
+        return refuse(err, DP_E_NOTFINITE, "context.absence_after: not a number");
     }
     double n = floor(cfg->context_absence_after / cfg->period + 0.5);
     if (n < 1 || n > 2147483648.0) {
-        *why = "context.absence_after: less than one period or more than 2^31 periods";
-        return DP_E_RANGE;
+        return refuse(err, DP_E_RANGE, "context.absence_after: less than one period or more than 2^31 periods");
     }
     out->absence_iterations = (uint32_t)n;
     const double seen = floor(cfg->context_absence_seen / cfg->period + 0.5);
     if (!isfinite(cfg->context_absence_seen) || seen < 0 || seen > 2147483648.0) {
-        *why = "context.absence_seen: outside [0, 2^31 periods]";
-        return DP_E_RANGE;
+        return refuse(err, DP_E_RANGE, "context.absence_seen: outside [0, 2^31 periods]");
     }
     out->seen_iterations = (uint32_t)seen;
     return DP_OK;

@@ -82,6 +82,13 @@ static dp_run_t *fail(dp_run_t *r, dp_error_t *err, const char *what)
     return NULL;
 }
 
+/* The same when err already says why (a config_map call filled it). */
+static dp_run_t *drop(dp_run_t *r)
+{
+    dp_run_destroy(r);
+    return NULL;
+}
+
 void dp_run_opts_default(dp_run_opts_t *o)
 {
     o->backend = NULL;
@@ -133,9 +140,8 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     /* The core: cerebellum and reactive layer through the one host boundary. */
     dp_cereb_config_t cc;
     dp_reactive_config_t rc;
-    const char *reason = NULL;
-    if (dp_config_map_cereb(cfg, &cc, &reason) != DP_OK || dp_config_map_reactive(cfg, seed, &rc, &reason) != DP_OK)
-        return fail(r, err, reason ? reason : "controller config refused");
+    if (dp_config_map_cereb(cfg, &cc, err) != DP_OK || dp_config_map_reactive(cfg, seed, &rc, err) != DP_OK)
+        return drop(r);
     const double *h2 = cfg->has_switch_home ? cfg->switch_home : cfg->home;
     if (dp_q24_from_double(h2[0], &r->switch_home_q24[0]) != DP_OK ||
         dp_q24_from_double(h2[1], &r->switch_home_q24[1]) != DP_OK)
@@ -155,17 +161,18 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
         r->ctrl.dirzones = r->dirzones;
         if (cfg->context_enabled) { /* the contextual layer's gate, on the zones */
             dp_context_config_t xc;
-            if (dp_config_map_context(cfg, &xc, &reason) != DP_OK)
-                return fail(r, err, reason ? reason : "context: config refused");
+            if (dp_config_map_context(cfg, &xc, err) != DP_OK)
+                return drop(r);
             r->dirzones->absence_iterations = xc.absence_iterations;
             r->dirzones->seen_iterations = xc.seen_iterations;
         }
     }
     if (cfg->context_enabled && cond == DP_COND_ADAPTIVE && !r->dirzones) {
         dp_context_config_t xc;
-        if (dp_config_map_context(cfg, &xc, &reason) != DP_OK ||
-            dp_context_init(&r->context, &xc, dp_context_storage_mem(&r->context_mem), &r->ctrl.cereb) != DP_OK)
-            return fail(r, err, reason ? reason : "context: config refused by the core");
+        if (dp_config_map_context(cfg, &xc, err) != DP_OK)
+            return drop(r);
+        if (dp_context_init(&r->context, &xc, dp_context_storage_mem(&r->context_mem), &r->ctrl.cereb) != DP_OK)
+            return fail(r, err, "context: config refused by the core");
         r->ctrl.context = &r->context;
     }
 
