@@ -6,7 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/num.h"
 #include "dacpaint/replay.h"
 #include "support/cereb_ref.h"
@@ -212,12 +214,74 @@ static void test_bad_input(void)
     CU_ASSERT(strncmp(line, expect, strlen(expect)) == 0);
 }
 
+/* dp_replay_run on text: rc, and the output or the formatted error in got. */
+static int run_text(const char *text, unsigned long max_rows, char *got, size_t cap)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_cereb_config_t cc;
+    CU_ASSERT_FATAL(dp_config_map_cereb(&cfg, &cc, NULL) == DP_OK);
+    static dp_cereb_storage_t mem;
+    static dp_cereb_t c;
+    CU_ASSERT_FATAL(dp_cereb_init(&c, &cc, dp_cereb_storage_mem(&mem)) == DP_OK);
+    FILE *in = fmemopen((void *)text, strlen(text), "r");
+    CU_ASSERT_PTR_NOT_NULL_FATAL(in);
+    char *out = NULL;
+    size_t len = 0;
+    dp_error_t err;
+    int rc = dp_replay_run(in, &c, max_rows, &out, &len, &err);
+    fclose(in);
+    if (rc == 0) {
+        snprintf(got, cap, "%.*s", (int)len, out);
+        free(out);
+    } else {
+        dp_error_format(&err, got, cap);
+    }
+    return rc;
+}
+
+/* The library's run: the rows stepped through the cerebellum in order, and each bad input named by its line. */
+static void test_run(void)
+{
+    char got[4096], want[4096];
+    const char *rows = DP_REPLAY_HEADER "\n0,1,0,0,0,0,0\n1,0,0,0,0,0,0.5\n2,0,1,0,0,0,1\n";
+    CU_ASSERT_EQUAL(run_text(rows, 10, got, sizeof got), 0);
+    /* The same rows stepped by hand. */
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_cereb_config_t cc;
+    CU_ASSERT_FATAL(dp_config_map_cereb(&cfg, &cc, NULL) == DP_OK);
+    static dp_cereb_storage_t mem;
+    static dp_cereb_t c;
+    CU_ASSERT_FATAL(dp_cereb_init(&c, &cc, dp_cereb_storage_mem(&mem)) == DP_OK);
+    const uint8_t cs[3] = {0x01, 0x00, 0x02};
+    const double us[3] = {0, 0.5, 1};
+    size_t n = (size_t)snprintf(want, sizeof want, "%s\n", DP_REPLAY_OUT_HEADER);
+    for (int k = 0; k < 3; ++k) {
+        dp_cereb_out_t o;
+        dp_cereb_step(&c, cs[k], dp_q30_from_double_sat(us[k]), &o);
+        n += (size_t)snprintf(want + n, sizeof want - n, "%d,%.12f,%.12f\n", k, dp_q30_to_double(o.cr_q30),
+                              dp_q30_to_double(o.e_q30));
+    }
+    CU_ASSERT_STRING_EQUAL(got, want);
+    CU_ASSERT_EQUAL(run_text("", 10, got, sizeof got), DP_REPLAY_BAD_INPUT);
+    CU_ASSERT_STRING_EQUAL(got, "line 1: no header (empty input)");
+    CU_ASSERT_EQUAL(run_text("k,cs0\n", 10, got, sizeof got), DP_REPLAY_BAD_INPUT);
+    CU_ASSERT(strncmp(got, "line 1: header must be", 22) == 0);
+    CU_ASSERT_EQUAL(run_text(DP_REPLAY_HEADER "\n0,0,0,0,0,0,0\n1,0,0,0,0,0,2\n", 10, got, sizeof got),
+                    DP_REPLAY_BAD_INPUT);
+    CU_ASSERT(strncmp(got, "line 3: ", 8) == 0);
+    CU_ASSERT_EQUAL(run_text(rows, 2, got, sizeof got), DP_REPLAY_BAD_INPUT);
+    CU_ASSERT_STRING_EQUAL(got, "line 4: more than 2 rows (the output is held until the input ends)");
+}
+
 int main(void)
 {
     if (CU_initialize_registry() != CUE_SUCCESS)
         return 1;
     CU_pSuite s = CU_add_suite("replay", NULL, NULL);
     CU_add_test(s, "row parser", test_parser);
+    CU_add_test(s, "dp_replay_run: rows in order, bad lines named", test_run);
     CU_add_test(s, "cereb_replay against the double reference, 3 configs", test_against_reference);
     CU_add_test(s, "bad input exits 2 with the line", test_bad_input);
     return dp_cu_run();
