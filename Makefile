@@ -1,7 +1,7 @@
 # dacpaint: one Makefile for the freestanding core, the host libraries, the programs, the tests and the cross builds.
 #
 # Layout it relies on (modules are discovered, not listed):
-#   src/cereb, src/reactive, src/context  freestanding core  -> build/lib/libdacpaint_core.a (strict C99 flags)
+#   src/cereb, src/reactive, src/context, src/vision  freestanding core  -> build/lib/libdacpaint_core.a (strict C99 flags)
 #   src/<other>/*.c|*.cpp        host modules       -> build/lib/libdacpaint.a
 #   apps/<name>.c                programs           -> build/bin/<name>
 #   tests/test_<module>.c|.cpp   one CUnit suite per module -> build/tests/test_<module>
@@ -44,7 +44,7 @@ HOST_PKGS := box2d osmesa yaml-0.1 libpng libmicrohttpd
 LINK_PKGS := $(filter-out osmesa,$(HOST_PKGS))
 TEST_PKGS := cunit eigen3
 
-CORE_DIRS := src/cereb src/reactive src/context
+CORE_DIRS := src/cereb src/reactive src/context src/vision
 HOST_DIRS := $(filter-out $(CORE_DIRS),$(patsubst %/,%,$(sort $(dir $(wildcard src/*/*.c src/*/*.cpp)))))
 
 CORE_SRCS := $(foreach d,$(CORE_DIRS),$(wildcard $(d)/*.c))
@@ -102,6 +102,10 @@ $(BUILD)/obj/src/reactive/%.o: src/reactive/%.c
 	@$(if $(Q),echo "  CC    $<")
 	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
 $(BUILD)/obj/src/context/%.o: src/context/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC    $<")
+	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
+$(BUILD)/obj/src/vision/%.o: src/vision/%.c
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC    $<")
 	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@

@@ -1,0 +1,636 @@
+/* The head camera: pinhole projection of the table, its frame drawn through the renderer, grey levels, calibration. */
+#include "dacpaint/camera.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dacpaint/rng.h"
+#include "render_internal.h"
+
+#define PI 3.14159265358979323846
+#define RNG_STREAM_CAMERA 7u
+/* Reflectances of what the table shows (docs/vision.md, "The picture"): grey levels are these times light, gain. */
+#define REFL_TABLE 0.70
+#define REFL_INK 0.08
+#define REFL_PAINT 0.55
+#define REFL_ARM 0.50
+#define REFL_MARKER 1.00
+#define JOIN_SIDES 10
+#define MARKER_SIDES 20
+/* The calibration pattern: a grid of dark dots, inset from the area's edges, and two level patches. */
+#define CAL_NX 4
+#define CAL_NY 5
+#define CAL_DOT_R 0.005
+#define CAL_INSET 0.015
+#define CAL_PATCH 0.016
+
+struct dp_camera {
+    dp_camera_def_t def;
+    double rot[3][3]; /* rows: image right, image down, optical axis (shoulder frame) */
+    dp_render_t *r;
+    dp_rng_t rng;
+};
+
+dp_camera_def_t dp_camera_default_def(void)
+{
+    dp_camera_def_t d;
+    memset(&d, 0, sizeof d);
+    d.width = 160;
+    d.height = 120;
+    /* iCub eye (docs/vision.md): 320 x 240 with fx = fy = 257.34 px, halved for 160 x 120. */
+    d.fx = d.fy = 257.34 / 2.0;
+    d.cx = (d.width - 1) / 2.0;
+    d.cy = (d.height - 1) / 2.0;
+    /* The eyes: on the body's midline (11 cm left of the right shoulder), 5 cm behind it, 35 cm over the table. */
+    d.position[0] = -0.05;
+    d.position[1] = 0.11;
+    d.position[2] = 0.35;
+    d.look_at[0] = 0.235;
+    d.look_at[1] = 0.0;
+    d.look_at[2] = 0.0;
+    d.rate = 30.0;
+    d.ink_width = 0.003;
+    d.marker_radius = 0.004;
+    d.light = 1.0;
+    d.gain = 1.0;
+    d.noise = 2.0;
+    d.arm_height = 0.02;
+    d.arm_width[0] = 0.06;
+    d.arm_width[1] = 0.05;
+    d.arm_width[2] = 0.04;
+    d.pen_reach = 0.035;
+    d.seed = 1;
+    return d;
+}
+
+int dp_camera_def_check(const dp_camera_def_t *d, char *err, size_t n)
+{
+#define BAD(cond, ...)                                                                                                 \
+    if (cond) {                                                                                                        \
+        snprintf(err, n, __VA_ARGS__);                                                                                 \
+        return -1;                                                                                                     \
+    }
+    BAD(d->width < 64 || d->width > DP_VISION_MAX_W || d->height < 64 || d->height > DP_VISION_MAX_H,
+        "camera.size: %d x %d is outside 64..%d x 64..%d px", d->width, d->height, DP_VISION_MAX_W, DP_VISION_MAX_H)
+    BAD(!(d->fx > 1.0 && d->fy > 1.0 && d->fx < 1e4 && d->fy < 1e4), "camera.focal: must be in (1, 10000) px")
+    BAD(!(d->rate > 0.0 && d->rate <= 1000.0), "camera.rate: must be in (0, 1000] Hz")
+    BAD(!(d->position[2] > 0.05 && d->position[2] < 5.0), "camera.position: the height must be in (0.05, 5) m")
+    BAD(!(d->ink_width >= 0.0005 && d->ink_width <= 0.02), "camera.ink_width: must be in [0.0005, 0.02] m")
+    BAD(!(d->marker_radius >= 0.001 && d->marker_radius <= 0.02), "camera.marker_radius: must be in [0.001, 0.02] m")
+    BAD(!(d->light > 0.0 && d->light <= 2.0), "camera.light: must be in (0, 2]")
+    BAD(!(d->gain > 0.0 && d->gain <= 4.0), "camera.gain: must be in (0, 4]")
+    BAD(!(d->noise >= 0.0 && d->noise <= 50.0), "camera.noise: must be in [0, 50] grey levels")
+    BAD(!(d->arm_height >= 0.0 && d->arm_height < 0.5 * d->position[2]), "camera.arm_height: must be in [0, half the eye's height)")
+    double f[3] = {d->look_at[0] - d->position[0], d->look_at[1] - d->position[1], d->look_at[2] - d->position[2]};
+    BAD(!(sqrt(f[0] * f[0] + f[1] * f[1]) > 1e-3 && f[2] < 0.0), "camera.look_at: the camera must look down and forward")
+#undef BAD
+    return 0;
+}
+
+static void normalise(double v[3])
+{
+    const double n = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    v[0] /= n;
+    v[1] /= n;
+    v[2] /= n;
+}
+
+static void cross3(const double a[3], const double b[3], double c[3])
+{
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* The camera's axes: optical axis toward look_at, image right horizontal, image down completing the frame. */
+static void camera_axes(const dp_camera_def_t *d, double rot[3][3])
+{
+    double f[3] = {d->look_at[0] - d->position[0], d->look_at[1] - d->position[1], d->look_at[2] - d->position[2]};
+    normalise(f);
+    const double up[3] = {0.0, 0.0, 1.0};
+    double r[3], dn[3];
+    cross3(f, up, r);
+    normalise(r);
+    cross3(f, r, dn);
+    memcpy(rot[0], r, sizeof r);
+    memcpy(rot[1], dn, sizeof dn);
+    memcpy(rot[2], f, sizeof f);
+}
+
+int dp_camera_project(const dp_camera_def_t *d, const double p[3], double uv[2])
+{
+    double rot[3][3], c[3];
+    camera_axes(d, rot);
+    const double q[3] = {p[0] - d->position[0], p[1] - d->position[1], p[2] - d->position[2]};
+    for (int i = 0; i < 3; ++i)
+        c[i] = rot[i][0] * q[0] + rot[i][1] * q[1] + rot[i][2] * q[2];
+    if (c[2] <= 1e-6)
+        return -1;
+    uv[0] = d->cx + d->fx * c[0] / c[2];
+    uv[1] = d->cy + d->fy * c[1] / c[2];
+    return 0;
+}
+
+static int project_ws(const dp_camera_t *c, const double ws_origin[2], const double ws[2], double z, double uv[2])
+{
+    const double p[3] = {ws[0] + ws_origin[0], ws[1] + ws_origin[1], z};
+    (void)c;
+    return dp_camera_project(&c->def, p, uv);
+}
+
+dp_camera_t *dp_camera_create(const dp_camera_def_t *def, char *err, size_t err_len)
+{
+    if (dp_camera_def_check(def, err, err_len) != 0)
+        return NULL;
+    dp_camera_t *c = calloc(1, sizeof *c);
+    if (!c) {
+        snprintf(err, err_len, "out of memory");
+        return NULL;
+    }
+    c->def = *def;
+    camera_axes(def, c->rot);
+    dp_rng_seed(&c->rng, def->seed, RNG_STREAM_CAMERA);
+    c->r = dp_render_create(def->width, def->height);
+    if (!c->r) {
+        snprintf(err, err_len, "camera: no %d x %d off-screen GL context (OSMesa)", def->width, def->height);
+        free(c);
+        return NULL;
+    }
+    return c;
+}
+
+void dp_camera_destroy(dp_camera_t *c)
+{
+    if (!c)
+        return;
+    dp_render_destroy(c->r);
+    free(c);
+}
+
+/* The reflectance as the canvas's grey colour (light, gain and noise come after, on the read-back). */
+static dp_rgba_t refl(double v)
+{
+    const int g = (int)lround(v * 255.0);
+    const uint8_t b = (uint8_t)(g > 255 ? 255 : g);
+    return (dp_rgba_t){b, b, b, 255};
+}
+
+/* A convex polygon of table points (z over the table) as a fan of triangles; skipped when a point is behind. */
+static void fill_convex(dp_camera_t *c, dp_canvas_t *cv, const double ws_origin[2], const double (*pts)[2], int n,
+                        double z, dp_rgba_t col)
+{
+    double uv[64][2];
+    if (n > 64)
+        n = 64;
+    for (int i = 0; i < n; ++i)
+        if (project_ws(c, ws_origin, pts[i], z, uv[i]) != 0)
+            return;
+    for (int i = 1; i + 1 < n; ++i)
+        dp_cv_tri(cv, uv[0][0], uv[0][1], uv[i][0], uv[i][1], uv[i + 1][0], uv[i + 1][1], col);
+}
+
+static void fill_disc(dp_camera_t *c, dp_canvas_t *cv, const double ws_origin[2], const double ctr[2], double r,
+                      int sides, double z, dp_rgba_t col)
+{
+    double pts[64][2];
+    for (int i = 0; i < sides; ++i) {
+        const double a = 2.0 * PI * i / sides;
+        pts[i][0] = ctr[0] + r * cos(a);
+        pts[i][1] = ctr[1] + r * sin(a);
+    }
+    fill_convex(c, cv, ws_origin, (const double(*)[2])pts, sides, z, col);
+}
+
+/* A band of width wd along a -> b on the table, square ends. */
+static void fill_band(dp_camera_t *c, dp_canvas_t *cv, const double ws_origin[2], const double a[2], const double b[2],
+                      double wd, double z, dp_rgba_t col)
+{
+    const double dx = b[0] - a[0], dy = b[1] - a[1], l = sqrt(dx * dx + dy * dy);
+    if (!(l > 1e-9))
+        return;
+    const double nx = -dy / l * wd / 2.0, ny = dx / l * wd / 2.0;
+    const double q[4][2] = {{a[0] + nx, a[1] + ny}, {b[0] + nx, b[1] + ny}, {b[0] - nx, b[1] - ny}, {a[0] - nx, a[1] - ny}};
+    fill_convex(c, cv, ws_origin, q, 4, z, col);
+}
+
+/* The read-back to grey: reflectance x light x gain, plus N(0, noise^2), rounded and clipped to 0..255. */
+static void to_grey(dp_camera_t *c, uint8_t *gray)
+{
+    const dp_camera_def_t *d = &c->def;
+    const uint8_t *rgb = c->r->rgb;
+    const size_t n = (size_t)d->width * (size_t)d->height;
+    const double k = d->light * d->gain;
+    for (size_t i = 0; i < n; ++i) {
+        double g = k * (0.299 * rgb[3 * i] + 0.587 * rgb[3 * i + 1] + 0.114 * rgb[3 * i + 2]);
+        if (d->noise > 0.0)
+            g += d->noise * dp_rng_normal(&c->rng);
+        const long v = lround(g);
+        gray[i] = (uint8_t)(v < 0 ? 0 : (v > 255 ? 255 : v));
+    }
+}
+
+int dp_camera_render(dp_camera_t *c, const dp_camera_scene_t *s, uint8_t *gray)
+{
+    const dp_camera_def_t *d = &c->def;
+    dp_canvas_t *cv = dp_render_begin(c->r);
+    if (!cv)
+        return -1;
+    dp_cv_rect(cv, 0, 0, d->width, d->height, refl(REFL_TABLE));
+    /* The paint first: the border's ink stays visible on top (the table shows it, as the Reactable does). */
+    for (size_t i = 1; i < s->n_paint; ++i)
+        if (!isnan(s->paint[i - 1][0]) && !isnan(s->paint[i][0]))
+            fill_band(c, cv, s->ws_origin, s->paint[i - 1], s->paint[i], s->paint_width, 0.0, refl(REFL_PAINT));
+    for (size_t i = 0; i < s->n_border; ++i) {
+        const double *a = s->border[i], *b = s->border[(i + 1) % s->n_border];
+        fill_band(c, cv, s->ws_origin, a, b, d->ink_width, 0.0, refl(REFL_INK));
+        fill_disc(c, cv, s->ws_origin, a, d->ink_width / 2.0, JOIN_SIDES, 0.0, refl(REFL_INK));
+    }
+    fill_disc(c, cv, s->ws_origin, s->pen, d->marker_radius, MARKER_SIDES, 0.0, refl(REFL_MARKER));
+    if (s->show_arm) {
+        /* The links over the table, in the shoulder frame: to workspace coordinates by the origin. */
+        double j[4][2];
+        for (int i = 0; i < 4; ++i) {
+            j[i][0] = s->joints[i][0] - s->ws_origin[0];
+            j[i][1] = s->joints[i][1] - s->ws_origin[1];
+        }
+        const double hx = j[3][0] - j[2][0], hy = j[3][1] - j[2][1], hl = sqrt(hx * hx + hy * hy);
+        double hand_end[2] = {j[2][0], j[2][1]};
+        if (hl > d->pen_reach) {
+            hand_end[0] = j[3][0] - hx / hl * d->pen_reach;
+            hand_end[1] = j[3][1] - hy / hl * d->pen_reach;
+        }
+        fill_band(c, cv, s->ws_origin, j[0], j[1], d->arm_width[0], d->arm_height, refl(REFL_ARM));
+        fill_disc(c, cv, s->ws_origin, j[1], d->arm_width[0] / 2.0, JOIN_SIDES, d->arm_height, refl(REFL_ARM));
+        fill_band(c, cv, s->ws_origin, j[1], j[2], d->arm_width[1], d->arm_height, refl(REFL_ARM));
+        fill_disc(c, cv, s->ws_origin, j[2], d->arm_width[1] / 2.0, JOIN_SIDES, d->arm_height, refl(REFL_ARM));
+        fill_band(c, cv, s->ws_origin, j[2], hand_end, d->arm_width[2], d->arm_height, refl(REFL_ARM));
+    }
+    if (dp_render_end(c->r, NULL) != 0)
+        return -1;
+    to_grey(c, gray);
+    return 0;
+}
+
+const uint8_t *dp_camera_rgb(const dp_camera_t *c)
+{
+    return c->r->rgb;
+}
+
+/* The pattern's dots, row-major over X then Y: dot (ix, iy) is point ix * CAL_NY + iy. */
+size_t dp_camera_calibration_points(const double lo[2], const double hi[2], double (*pts)[2], size_t cap)
+{
+    size_t n = 0;
+    for (int ix = 0; ix < CAL_NX; ++ix)
+        for (int iy = 0; iy < CAL_NY; ++iy) {
+            if (n < cap) {
+                pts[n][0] = lo[0] + CAL_INSET + (hi[0] - lo[0] - 2 * CAL_INSET) * ix / (CAL_NX - 1);
+                pts[n][1] = lo[1] + CAL_INSET + (hi[1] - lo[1] - 2 * CAL_INSET) * iy / (CAL_NY - 1);
+            }
+            ++n;
+        }
+    return n;
+}
+
+/* The level patches: an ink square and a marker-white square, between the middle dots. */
+static void patch_centres(const double lo[2], const double hi[2], double ink[2], double white[2])
+{
+    const double mx = 0.5 * (lo[0] + hi[0]), my = 0.5 * (lo[1] + hi[1]);
+    const double gy = (hi[1] - lo[1] - 2 * CAL_INSET) / (CAL_NY - 1);
+    ink[0] = white[0] = mx;
+    ink[1] = my - 0.5 * gy;
+    white[1] = my + 0.5 * gy;
+}
+
+int dp_camera_render_calibration(dp_camera_t *c, const double ws_origin[2], const double lo[2], const double hi[2],
+                                 uint8_t *gray)
+{
+    const dp_camera_def_t *d = &c->def;
+    dp_canvas_t *cv = dp_render_begin(c->r);
+    if (!cv)
+        return -1;
+    dp_cv_rect(cv, 0, 0, d->width, d->height, refl(REFL_TABLE));
+    double pts[CAL_NX * CAL_NY][2], ink[2], white[2];
+    const size_t n = dp_camera_calibration_points(lo, hi, pts, CAL_NX * CAL_NY);
+    for (size_t i = 0; i < n; ++i)
+        fill_disc(c, cv, ws_origin, pts[i], CAL_DOT_R, MARKER_SIDES, 0.0, refl(REFL_INK));
+    patch_centres(lo, hi, ink, white);
+    const double h = CAL_PATCH / 2;
+    const double qi[4][2] = {{ink[0] - h, ink[1] - h}, {ink[0] + h, ink[1] - h}, {ink[0] + h, ink[1] + h}, {ink[0] - h, ink[1] + h}};
+    const double qw[4][2] = {{white[0] - h, white[1] - h}, {white[0] + h, white[1] - h}, {white[0] + h, white[1] + h},
+                             {white[0] - h, white[1] + h}};
+    fill_convex(c, cv, ws_origin, qi, 4, 0.0, refl(REFL_INK));
+    fill_convex(c, cv, ws_origin, qw, 4, 0.0, refl(REFL_MARKER));
+    if (dp_render_end(c->r, NULL) != 0)
+        return -1;
+    to_grey(c, gray);
+    return 0;
+}
+
+/* Solves the n x n system a x = b in place (partial pivoting); 0, or -1 when singular. */
+static int solve(double *a, double *b, int n)
+{
+    for (int k = 0; k < n; ++k) {
+        int p = k;
+        for (int i = k + 1; i < n; ++i)
+            if (fabs(a[i * n + k]) > fabs(a[p * n + k]))
+                p = i;
+        if (fabs(a[p * n + k]) < 1e-300)
+            return -1;
+        if (p != k) {
+            for (int j = 0; j < n; ++j) {
+                const double t = a[k * n + j];
+                a[k * n + j] = a[p * n + j];
+                a[p * n + j] = t;
+            }
+            const double t = b[k];
+            b[k] = b[p];
+            b[p] = t;
+        }
+        for (int i = k + 1; i < n; ++i) {
+            const double f = a[i * n + k] / a[k * n + k];
+            for (int j = k; j < n; ++j)
+                a[i * n + j] -= f * a[k * n + j];
+            b[i] -= f * b[k];
+        }
+    }
+    for (int k = n - 1; k >= 0; --k) {
+        double s = b[k];
+        for (int j = k + 1; j < n; ++j)
+            s -= a[k * n + j] * b[j];
+        b[k] = s / a[k * n + k];
+    }
+    return 0;
+}
+
+/* Least squares of the homography p -> q (h22 = 1) over n pairs, each side normalised (centroid, scale) first. */
+static int fit_homography(const double (*p)[2], const double (*q)[2], size_t n, double h[9])
+{
+    double mp[2] = {0, 0}, mq[2] = {0, 0}, sp = 0, sq = 0;
+    for (size_t i = 0; i < n; ++i)
+        for (int a = 0; a < 2; ++a) {
+            mp[a] += p[i][a] / (double)n;
+            mq[a] += q[i][a] / (double)n;
+        }
+    for (size_t i = 0; i < n; ++i) {
+        sp += hypot(p[i][0] - mp[0], p[i][1] - mp[1]) / (double)n;
+        sq += hypot(q[i][0] - mq[0], q[i][1] - mq[1]) / (double)n;
+    }
+    const double kp = sqrt(2.0) / sp, kq = sqrt(2.0) / sq;
+    double ata[64] = {0}, atb[8] = {0};
+    for (size_t i = 0; i < n; ++i) {
+        const double x = (p[i][0] - mp[0]) * kp, y = (p[i][1] - mp[1]) * kp;
+        const double X = (q[i][0] - mq[0]) * kq, Y = (q[i][1] - mq[1]) * kq;
+        const double r1[8] = {x, y, 1, 0, 0, 0, -x * X, -y * X}, r2[8] = {0, 0, 0, x, y, 1, -x * Y, -y * Y};
+        for (int a = 0; a < 8; ++a) {
+            atb[a] += r1[a] * X + r2[a] * Y;
+            for (int b = 0; b < 8; ++b)
+                ata[a * 8 + b] += r1[a] * r1[b] + r2[a] * r2[b];
+        }
+    }
+    if (solve(ata, atb, 8) != 0)
+        return -1;
+    /* Undo the normalisations: H = Tq^-1 Hn Tp. */
+    const double hn[9] = {atb[0], atb[1], atb[2], atb[3], atb[4], atb[5], atb[6], atb[7], 1.0};
+    const double tp[9] = {kp, 0, -kp * mp[0], 0, kp, -kp * mp[1], 0, 0, 1};
+    const double tqi[9] = {1 / kq, 0, mq[0], 0, 1 / kq, mq[1], 0, 0, 1};
+    double t[9], r[9];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            t[i * 3 + j] = 0;
+            for (int k = 0; k < 3; ++k)
+                t[i * 3 + j] += hn[i * 3 + k] * tp[k * 3 + j];
+        }
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            r[i * 3 + j] = 0;
+            for (int k = 0; k < 3; ++k)
+                r[i * 3 + j] += tqi[i * 3 + k] * t[k * 3 + j];
+        }
+    for (int i = 0; i < 9; ++i)
+        h[i] = r[i] / r[8];
+    return 0;
+}
+
+static void apply_h(const double h[9], const double p[2], double q[2])
+{
+    const double w = h[6] * p[0] + h[7] * p[1] + h[8];
+    q[0] = (h[0] * p[0] + h[1] * p[1] + h[2]) / w;
+    q[1] = (h[3] * p[0] + h[4] * p[1] + h[5]) / w;
+}
+
+static void invert3(const double m[9], double r[9])
+{
+    const double det = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
+                       m[2] * (m[3] * m[7] - m[4] * m[6]);
+    r[0] = (m[4] * m[8] - m[5] * m[7]) / det;
+    r[1] = (m[2] * m[7] - m[1] * m[8]) / det;
+    r[2] = (m[1] * m[5] - m[2] * m[4]) / det;
+    r[3] = (m[5] * m[6] - m[3] * m[8]) / det;
+    r[4] = (m[0] * m[8] - m[2] * m[6]) / det;
+    r[5] = (m[2] * m[3] - m[0] * m[5]) / det;
+    r[6] = (m[3] * m[7] - m[4] * m[6]) / det;
+    r[7] = (m[1] * m[6] - m[0] * m[7]) / det;
+    r[8] = (m[0] * m[4] - m[1] * m[3]) / det;
+    for (int i = 0; i < 9; ++i)
+        r[i] /= r[8] == 0 ? 1 : r[8];
+}
+
+static int q_fit(double v, double scale, int32_t *out)
+{
+    const double x = v * scale;
+    if (!(fabs(x) < 2147483647.0))
+        return -1;
+    *out = (int32_t)lround(x);
+    return 0;
+}
+
+typedef struct {
+    double u, v;
+} blob_t;
+
+static int cmp_v_desc(const void *a, const void *b)
+{
+    const blob_t *x = a, *y = b;
+    return x->v < y->v ? 1 : (x->v > y->v ? -1 : 0);
+}
+
+static int cmp_u_asc(const void *a, const void *b)
+{
+    const blob_t *x = a, *y = b;
+    return x->u < y->u ? -1 : (x->u > y->u ? 1 : 0);
+}
+
+/* Dark blobs (4-connected, below thr) of at least 2 pixels: their darkness-weighted centroids, at most cap. */
+static size_t find_blobs(const uint8_t *g, int w, int h, int thr, blob_t *out, size_t cap, int *too_many)
+{
+    uint8_t *seen = calloc((size_t)w * (size_t)h, 1);
+    int *stack = malloc(sizeof(int) * (size_t)w * (size_t)h);
+    size_t n = 0;
+    *too_many = 0;
+    if (!seen || !stack) {
+        free(seen);
+        free(stack);
+        return 0;
+    }
+    for (int i = 0; i < w * h; ++i) {
+        if (seen[i] || g[i] >= thr)
+            continue;
+        int top = 0, count = 0;
+        double sw = 0, su = 0, sv = 0;
+        stack[top++] = i;
+        seen[i] = 1;
+        while (top) {
+            const int k = stack[--top], x = k % w, y = k / w;
+            const double wt = thr - g[k];
+            sw += wt;
+            su += wt * x;
+            sv += wt * y;
+            ++count;
+            const int nb[4] = {x > 0 ? k - 1 : -1, x + 1 < w ? k + 1 : -1, y > 0 ? k - w : -1, y + 1 < h ? k + w : -1};
+            for (int j = 0; j < 4; ++j)
+                if (nb[j] >= 0 && !seen[nb[j]] && g[nb[j]] < thr) {
+                    seen[nb[j]] = 1;
+                    stack[top++] = nb[j];
+                }
+        }
+        if (count < 2)
+            continue;
+        if (n < cap)
+            out[n] = (blob_t){su / sw, sv / sw};
+        else
+            *too_many = 1;
+        ++n;
+    }
+    free(seen);
+    free(stack);
+    return n < cap ? n : cap;
+}
+
+/* The median grey level in a square of half side r px around an image point. */
+static double patch_level(const uint8_t *g, int w, int h, const double uv[2], int r)
+{
+    int hist[256] = {0}, n = 0;
+    const int cu = (int)lround(uv[0]), cv = (int)lround(uv[1]);
+    for (int y = cv - r; y <= cv + r; ++y)
+        for (int x = cu - r; x <= cu + r; ++x)
+            if (x >= 0 && y >= 0 && x < w && y < h) {
+                ++hist[g[y * w + x]];
+                ++n;
+            }
+    for (int i = 0, acc = 0; i < 256; ++i)
+        if ((acc += hist[i]) * 2 >= n)
+            return i;
+    return 0;
+}
+
+int dp_camera_calibrate(const dp_camera_def_t *def, const uint8_t *gray, const double lo[2], const double hi[2],
+                        const int32_t threshold_q24[DP_VISION_N_CS], dp_vision_config_t *out, double *rms_px, char *err,
+                        size_t err_len)
+{
+    const int w = def->width, h = def->height;
+    /* The table's level: the histogram's mode (most of the frame is bare table). */
+    int hist[256] = {0};
+    for (int i = 0; i < w * h; ++i)
+        ++hist[gray[i]];
+    int mode = 0;
+    for (int i = 1; i < 256; ++i)
+        if (hist[i] > hist[mode])
+            mode = i;
+    enum { N = CAL_NX * CAL_NY };
+    blob_t b[N + 4];
+    int too_many = 0;
+    const size_t nb = find_blobs(gray, w, h, mode / 2, b, N + 4, &too_many);
+    /* The dots and the ink patch: N + 1 blobs; the patch is the largest, found as the one nearest the middle row. */
+    if (nb != N + 1 || too_many) {
+        snprintf(err, err_len, "camera calibration: %zu dark blobs found, %d expected (pattern out of view?)", nb, N + 1);
+        return -1;
+    }
+    /*
+     * Order: by v descending (near rows first); a new row where v jumps by more than a quarter of the rows' mean
+     * spacing. The ink patch lies half way between the two middle rows: the one row of a single blob, dropped.
+     * Within a row, u ascending is Y descending (the image's right is the robot's right).
+     */
+    qsort(b, nb, sizeof b[0], cmp_v_desc);
+    double pts[N][2], img[N][2], tab[N][2];
+    dp_camera_calibration_points(lo, hi, pts, N);
+    const double gap = 0.25 * (b[0].v - b[nb - 1].v) / (CAL_NX - 1);
+    size_t nd = 0, start = 0;
+    int row = 0;
+    for (size_t i = 1; i <= nb; ++i) {
+        if (i < nb && b[i - 1].v - b[i].v <= gap)
+            continue;
+        const size_t len = i - start;
+        if (len != 1) {
+            if (len != CAL_NY || row >= CAL_NX) {
+                snprintf(err, err_len, "camera calibration: a row of the pattern shows %zu dots, %d expected", len, CAL_NY);
+                return -1;
+            }
+            qsort(b + start, len, sizeof b[0], cmp_u_asc);
+            for (size_t k = 0; k < len; ++k) {
+                const size_t iy = CAL_NY - 1 - k;
+                img[nd][0] = b[start + k].u;
+                img[nd][1] = b[start + k].v;
+                tab[nd][0] = pts[(size_t)row * CAL_NY + iy][0];
+                tab[nd][1] = pts[(size_t)row * CAL_NY + iy][1];
+                ++nd;
+            }
+            ++row;
+        }
+        start = i;
+    }
+    double hm[9], g[9];
+    if (nd != N || fit_homography((const double(*)[2])img, (const double(*)[2])tab, nd, hm) != 0) {
+        snprintf(err, err_len, "camera calibration: the dots do not give a homography");
+        return -1;
+    }
+    invert3(hm, g);
+    double ss = 0;
+    for (size_t i = 0; i < nd; ++i) {
+        double uv[2];
+        apply_h(g, tab[i], uv);
+        ss += (uv[0] - img[i][0]) * (uv[0] - img[i][0]) + (uv[1] - img[i][1]) * (uv[1] - img[i][1]);
+    }
+    *rms_px = sqrt(ss / (double)nd);
+    /* The levels, sampled at the patches through the fitted map. */
+    double pi[2], pw[2], ui[2], uw[2];
+    patch_centres(lo, hi, pi, pw);
+    apply_h(g, pi, ui);
+    apply_h(g, pw, uw);
+    const double ink = patch_level(gray, w, h, ui, 1), white = patch_level(gray, w, h, uw, 1), table = mode;
+    if (!(white > table + 10 && table > ink + 20)) {
+        snprintf(err, err_len, "camera calibration: levels ink %.0f, table %.0f, white %.0f do not separate", ink, table,
+                 white);
+        return -1;
+    }
+    memset(out, 0, sizeof *out);
+    out->width = (uint16_t)w;
+    out->height = (uint16_t)h;
+    out->ink_max = (uint8_t)lround(0.5 * (ink + table));
+    out->marker_min = (uint8_t)lround(0.5 * (table + white));
+    out->marker_min_pixels = 2;
+    out->cell_q24 = (int32_t)lround(0.001 * 16777216.0);
+    out->ink_half_width_q24 = (int32_t)lround(0.5 * def->ink_width * 16777216.0);
+    memcpy(out->threshold_q24, threshold_q24, sizeof out->threshold_q24);
+    const double hs[8] = {hm[0], hm[1], hm[2], hm[3], hm[4], hm[5], hm[6], hm[7]};
+    int bad = 0;
+    for (int i = 0; i < 8; ++i)
+        bad |= q_fit(hs[i], 1073741824.0, &out->h_q30[i]);
+    for (int i = 0; i < 6; ++i)
+        bad |= q_fit(g[i], 65536.0, &out->g_num_q16[i]);
+    bad |= q_fit(g[6], 16777216.0, &out->g_den_q24[0]);
+    bad |= q_fit(g[7], 16777216.0, &out->g_den_q24[1]);
+    if (bad) {
+        snprintf(err, err_len, "camera calibration: the homography does not fit the core's formats");
+        return -1;
+    }
+    return 0;
+}
+
+void dp_camera_config_h(const dp_vision_config_t *cfg, double h[9])
+{
+    for (int i = 0; i < 8; ++i)
+        h[i] = cfg->h_q30[i] / 1073741824.0;
+    h[8] = 1.0;
+}
