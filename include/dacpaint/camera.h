@@ -16,20 +16,21 @@ extern "C" {
  * frame (x forward, y left, m) with z up from the table's surface. dp_camera_default_def fills it.
  */
 typedef struct {
-    int width, height;       /* px; 160 x 120 by default, the iCub's 320 x 240 halved */
-    double fx, fy, cx, cy;   /* intrinsics at this resolution, px */
-    double position[3];      /* the eye, m */
-    double look_at[3];       /* the point on the optical axis, m */
-    double rate;             /* frames per second, > 0 */
-    double ink_width;        /* the border's ink line, m */
-    double marker_radius;    /* the pen tip's marker disc, m */
-    double light;            /* the table's grey level under the light, 0..1 of full scale */
-    double gain;             /* sensor gain, > 0 (the image is light * reflectance * gain, clipped) */
-    double noise;            /* pixel noise, standard deviation in grey levels (0..255 scale) */
-    double arm_height;       /* height of the arm's links over the table, m (they occlude from there) */
-    double arm_width[3];     /* upper arm, forearm, hand, m */
-    double pen_reach;        /* the pen sticks out of the hand by this much, m (the hand ends short of the tip) */
-    uint32_t seed;           /* the noise's stream */
+    int width, height;     /* px; 160 x 120 by default, the iCub's 320 x 240 halved */
+    double fx, fy, cx, cy; /* intrinsics at this resolution, px */
+    double position[3];    /* the eye, m */
+    double look_at[3];     /* the point on the optical axis, m */
+    double rate;           /* frames per second, > 0 */
+    double ink_width;      /* the border's ink line, m */
+    double marker_radius;  /* the pen tip's marker disc, m */
+    double marker_radiance; /* its brightness in units of a white surface's (> 1: it saturates its pixels) */
+    double light;          /* the table's grey level under the light, 0..1 of full scale */
+    double gain;           /* sensor gain, > 0 (the image is light * reflectance * gain, clipped) */
+    double noise;          /* pixel noise, standard deviation in grey levels (0..255 scale) */
+    double arm_height;     /* height of the arm's links over the table, m (they occlude from there) */
+    double arm_width[3];   /* upper arm, forearm, hand, m */
+    double pen_reach;      /* the pen sticks out of the hand by this much, m (the hand ends short of the tip) */
+    uint32_t seed;         /* the noise's stream */
 } dp_camera_def_t;
 
 dp_camera_def_t dp_camera_default_def(void);
@@ -70,18 +71,23 @@ int dp_camera_project(const dp_camera_def_t *def, const double p[3], double uv[2
  * The calibration: a pattern of dark dots on the table at known workspace points, and one white disc (the
  * marker's level), shown once with the arm away. dp_camera_calibration_points gives the dots (at most cap; the
  * count); dp_camera_render_calibration draws the frame. dp_camera_calibrate finds the dots in the frame (dark
- * blobs, centroids), orders them as the pattern is laid out, fits the image -> table homography by least squares
- * (double precision, host side: docs/vision.md) and fills the core's config: both homographies, the grey
- * thresholds half way between the table's and the ink's and the table's and the marker's levels, the ink's half
- * width and the CS thresholds. 0, or -1 with a reason (dots missing or merged). rms_px: the fit's residual.
+ * blobs, centroids), tells them apart by where the camera's nominal pose (def) puts them, fits the image -> table
+ * homography by least squares (double precision, host side: docs/vision.md) and fills the core's config: both
+ * homographies, the grey thresholds half way between the table's and the ink's and the table's and the marker's levels,
+ * the ink's half width and the CS thresholds. 0, or -1 with a reason (dots missing or merged). rms_px: the fit's
+ * residual.
  */
 size_t dp_camera_calibration_points(const double area_lo[2], const double area_hi[2], double (*pts)[2], size_t cap);
 int dp_camera_render_calibration(dp_camera_t *c, const double ws_origin[2], const double area_lo[2],
                                  const double area_hi[2], uint8_t *gray);
-int dp_camera_calibrate(const dp_camera_def_t *def, const uint8_t *gray, const double area_lo[2],
-                        const double area_hi[2], const int32_t threshold_q24[DP_VISION_N_CS], dp_vision_config_t *out,
-                        double *rms_px, char *err, size_t err_len);
+int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], const uint8_t *gray,
+                        const double area_lo[2], const double area_hi[2], const int32_t threshold_q24[DP_VISION_N_CS],
+                        dp_vision_config_t *out, double *rms_px, char *err, size_t err_len);
 
+/* The true table -> image homography of a camera (workspace coordinates, g22 = 1): what calibration estimates. */
+void dp_camera_homography(const dp_camera_def_t *def, const double ws_origin[2], double g[9]);
+/* The core's two homographies from G (table -> image, g22 = 1); 0, or -1 when a coefficient leaves its format. */
+int dp_camera_fill_homographies(const double g[9], dp_vision_config_t *out);
 /* The homography image -> table (workspace coordinates) of a config, as doubles (h22 = 1). */
 void dp_camera_config_h(const dp_vision_config_t *cfg, double h[9]);
 

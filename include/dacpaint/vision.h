@@ -25,8 +25,8 @@ extern "C" {
 #define DP_VISION_MAX_W 160 /* image capacity, pixels */
 #define DP_VISION_MAX_H 120
 #define DP_VISION_N_CS 5
-#define DP_VISION_ROI_HALF 32                          /* cells from the pen to the window's edge */
-#define DP_VISION_ROI (2 * DP_VISION_ROI_HALF + 1)     /* cells per side, odd: the pen is the centre cell */
+#define DP_VISION_ROI_HALF 32                      /* cells from the pen to the window's edge */
+#define DP_VISION_ROI (2 * DP_VISION_ROI_HALF + 1) /* cells per side, odd: the pen is the centre cell */
 #define DP_VISION_ROI_CELLS (DP_VISION_ROI * DP_VISION_ROI)
 /* The distance transform's "no feature": 255^2, above any squared distance in a 160 x 120 grid (39442). */
 #define DP_VISION_EDT_FAR 65025u
@@ -40,16 +40,17 @@ extern "C" {
  *     X, Y m (workspace coordinates); g00 g01 g10 g11 px/m and g02 g12 px in Q16, g20 g21 1/m in Q24.
  */
 typedef struct {
-    uint16_t width, height;            /* pixels, 8..DP_VISION_MAX_W, 8..DP_VISION_MAX_H */
-    uint8_t ink_max;                   /* grey level: a bilinear sample below it is ink, 1..254 */
-    uint8_t marker_min;                /* grey level: a pixel at or above it is the pen's marker, > ink_max */
-    uint16_t marker_min_pixels;        /* fewer marker pixels: the pen is not seen, >= 1 */
-    int32_t cell_q24;                  /* the window's cell, m, Q24; 2^14..2^18 (0.06..16 mm) */
-    int32_t ink_half_width_q24;        /* half the ink line's width, m, Q24, >= 0 */
+    uint16_t width, height;                /* pixels, 8..DP_VISION_MAX_W, 8..DP_VISION_MAX_H */
+    uint8_t ink_max;                       /* grey level: a bilinear sample below it is ink, 1..254 */
+    uint8_t marker_min;                    /* grey level: a pixel at or above it is the pen's marker, > ink_max */
+    uint8_t marker_low;  /* grey level: near the marker the centroid weighs p - marker_low, ink_max < it <= marker_min */
+    uint16_t marker_min_pixels;            /* fewer marker pixels: the pen is not seen, >= 1 */
+    int32_t cell_q24;                      /* the window's cell, m, Q24; 2^14..2^18 (0.06..16 mm) */
+    int32_t ink_half_width_q24;            /* half the ink line's width, m, Q24, >= 0 */
     int32_t threshold_q24[DP_VISION_N_CS]; /* θ_i, m, Q24 (the cerebellum's), each >= 0 */
-    int32_t h_q30[8];                  /* image -> table: h00 h01 h02 h10 h11 h12 h20 h21 */
-    int32_t g_num_q16[6];              /* table -> image numerators: g00 g01 g02 g10 g11 g12 */
-    int32_t g_den_q24[2];              /* table -> image denominator: g20 g21 */
+    int32_t h_q30[8];                      /* image -> table: h00 h01 h02 h10 h11 h12 h20 h21 */
+    int32_t g_num_q16[6];                  /* table -> image numerators: g00 g01 g02 g10 g11 g12 */
+    int32_t g_den_q24[2];                  /* table -> image denominator: g20 g21 */
 } dp_vision_config_t;
 
 /* What one frame gave; held (seen = 0) when the pen was not found. */

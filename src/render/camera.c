@@ -16,7 +16,7 @@
 #define REFL_INK 0.08
 #define REFL_PAINT 0.55
 #define REFL_ARM 0.50
-#define REFL_MARKER 1.00
+#define REFL_MARKER 1.00 /* the calibration's white patch */
 #define JOIN_SIDES 10
 #define MARKER_SIDES 20
 /* The calibration pattern: a grid of dark dots, inset from the area's edges, and two level patches. */
@@ -52,7 +52,8 @@ dp_camera_def_t dp_camera_default_def(void)
     d.look_at[2] = 0.0;
     d.rate = 30.0;
     d.ink_width = 0.003;
-    d.marker_radius = 0.004;
+    d.marker_radius = 0.003;
+    d.marker_radiance = 3.0;
     d.light = 1.0;
     d.gain = 1.0;
     d.noise = 2.0;
@@ -79,12 +80,15 @@ int dp_camera_def_check(const dp_camera_def_t *d, char *err, size_t n)
     BAD(!(d->position[2] > 0.05 && d->position[2] < 5.0), "camera.position: the height must be in (0.05, 5) m")
     BAD(!(d->ink_width >= 0.0005 && d->ink_width <= 0.02), "camera.ink_width: must be in [0.0005, 0.02] m")
     BAD(!(d->marker_radius >= 0.001 && d->marker_radius <= 0.02), "camera.marker_radius: must be in [0.001, 0.02] m")
+    BAD(!(d->marker_radiance >= 0.5 && d->marker_radiance <= 20.0), "camera.marker_radiance: must be in [0.5, 20]")
     BAD(!(d->light > 0.0 && d->light <= 2.0), "camera.light: must be in (0, 2]")
     BAD(!(d->gain > 0.0 && d->gain <= 4.0), "camera.gain: must be in (0, 4]")
     BAD(!(d->noise >= 0.0 && d->noise <= 50.0), "camera.noise: must be in [0, 50] grey levels")
-    BAD(!(d->arm_height >= 0.0 && d->arm_height < 0.5 * d->position[2]), "camera.arm_height: must be in [0, half the eye's height)")
+    BAD(!(d->arm_height >= 0.0 && d->arm_height < 0.5 * d->position[2]),
+        "camera.arm_height: must be in [0, half the eye's height)")
     double f[3] = {d->look_at[0] - d->position[0], d->look_at[1] - d->position[1], d->look_at[2] - d->position[2]};
-    BAD(!(sqrt(f[0] * f[0] + f[1] * f[1]) > 1e-3 && f[2] < 0.0), "camera.look_at: the camera must look down and forward")
+    BAD(!(sqrt(f[0] * f[0] + f[1] * f[1]) > 1e-3 && f[2] < 0.0),
+        "camera.look_at: the camera must look down and forward")
 #undef BAD
     return 0;
 }
@@ -211,19 +215,26 @@ static void fill_band(dp_camera_t *c, dp_canvas_t *cv, const double ws_origin[2]
     if (!(l > 1e-9))
         return;
     const double nx = -dy / l * wd / 2.0, ny = dx / l * wd / 2.0;
-    const double q[4][2] = {{a[0] + nx, a[1] + ny}, {b[0] + nx, b[1] + ny}, {b[0] - nx, b[1] - ny}, {a[0] - nx, a[1] - ny}};
+    const double q[4][2] = {
+        {a[0] + nx, a[1] + ny}, {b[0] + nx, b[1] + ny}, {b[0] - nx, b[1] - ny}, {a[0] - nx, a[1] - ny}};
     fill_convex(c, cv, ws_origin, q, 4, z, col);
 }
 
-/* The read-back to grey: reflectance x light x gain, plus N(0, noise^2), rounded and clipped to 0..255. */
+/*
+ * The read-back to grey. The scene is drawn in grey (r = g = b), the marker in pure red over it, so a pixel's
+ * marker coverage is (r - g) / 255 and the grey behind it g / (1 - coverage): the sensor sees the surfaces'
+ * reflectance times light and gain, plus the marker's radiance (an LED, brighter than any surface) over its
+ * coverage, plus N(0, noise^2), rounded and clipped to 0..255.
+ */
 static void to_grey(dp_camera_t *c, uint8_t *gray)
 {
     const dp_camera_def_t *d = &c->def;
     const uint8_t *rgb = c->r->rgb;
     const size_t n = (size_t)d->width * (size_t)d->height;
-    const double k = d->light * d->gain;
+    const double k = d->light * d->gain, led = 255.0 * d->marker_radiance * k;
     for (size_t i = 0; i < n; ++i) {
-        double g = k * (0.299 * rgb[3 * i] + 0.587 * rgb[3 * i + 1] + 0.114 * rgb[3 * i + 2]);
+        const double cov = rgb[3 * i] > rgb[3 * i + 1] ? (rgb[3 * i] - rgb[3 * i + 1]) / 255.0 : 0.0;
+        double g = k * rgb[3 * i + 1] + led * cov;
         if (d->noise > 0.0)
             g += d->noise * dp_rng_normal(&c->rng);
         const long v = lround(g);
@@ -247,7 +258,7 @@ int dp_camera_render(dp_camera_t *c, const dp_camera_scene_t *s, uint8_t *gray)
         fill_band(c, cv, s->ws_origin, a, b, d->ink_width, 0.0, refl(REFL_INK));
         fill_disc(c, cv, s->ws_origin, a, d->ink_width / 2.0, JOIN_SIDES, 0.0, refl(REFL_INK));
     }
-    fill_disc(c, cv, s->ws_origin, s->pen, d->marker_radius, MARKER_SIDES, 0.0, refl(REFL_MARKER));
+    fill_disc(c, cv, s->ws_origin, s->pen, d->marker_radius, MARKER_SIDES, 0.0, (dp_rgba_t){255, 0, 0, 255});
     if (s->show_arm) {
         /* The links over the table, in the shoulder frame: to workspace coordinates by the origin. */
         double j[4][2];
@@ -317,8 +328,11 @@ int dp_camera_render_calibration(dp_camera_t *c, const double ws_origin[2], cons
         fill_disc(c, cv, ws_origin, pts[i], CAL_DOT_R, MARKER_SIDES, 0.0, refl(REFL_INK));
     patch_centres(lo, hi, ink, white);
     const double h = CAL_PATCH / 2;
-    const double qi[4][2] = {{ink[0] - h, ink[1] - h}, {ink[0] + h, ink[1] - h}, {ink[0] + h, ink[1] + h}, {ink[0] - h, ink[1] + h}};
-    const double qw[4][2] = {{white[0] - h, white[1] - h}, {white[0] + h, white[1] - h}, {white[0] + h, white[1] + h},
+    const double qi[4][2] = {
+        {ink[0] - h, ink[1] - h}, {ink[0] + h, ink[1] - h}, {ink[0] + h, ink[1] + h}, {ink[0] - h, ink[1] + h}};
+    const double qw[4][2] = {{white[0] - h, white[1] - h},
+                             {white[0] + h, white[1] - h},
+                             {white[0] + h, white[1] + h},
                              {white[0] - h, white[1] + h}};
     fill_convex(c, cv, ws_origin, qi, 4, 0.0, refl(REFL_INK));
     fill_convex(c, cv, ws_origin, qw, 4, 0.0, refl(REFL_MARKER));
@@ -422,8 +436,8 @@ static void apply_h(const double h[9], const double p[2], double q[2])
 
 static void invert3(const double m[9], double r[9])
 {
-    const double det = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
-                       m[2] * (m[3] * m[7] - m[4] * m[6]);
+    const double det =
+        m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
     r[0] = (m[4] * m[8] - m[5] * m[7]) / det;
     r[1] = (m[2] * m[7] - m[1] * m[8]) / det;
     r[2] = (m[1] * m[5] - m[2] * m[4]) / det;
@@ -449,18 +463,6 @@ static int q_fit(double v, double scale, int32_t *out)
 typedef struct {
     double u, v;
 } blob_t;
-
-static int cmp_v_desc(const void *a, const void *b)
-{
-    const blob_t *x = a, *y = b;
-    return x->v < y->v ? 1 : (x->v > y->v ? -1 : 0);
-}
-
-static int cmp_u_asc(const void *a, const void *b)
-{
-    const blob_t *x = a, *y = b;
-    return x->u < y->u ? -1 : (x->u > y->u ? 1 : 0);
-}
 
 /* Dark blobs (4-connected, below thr) of at least 2 pixels: their darkness-weighted centroids, at most cap. */
 static size_t find_blobs(const uint8_t *g, int w, int h, int thr, blob_t *out, size_t cap, int *too_many)
@@ -525,9 +527,9 @@ static double patch_level(const uint8_t *g, int w, int h, const double uv[2], in
     return 0;
 }
 
-int dp_camera_calibrate(const dp_camera_def_t *def, const uint8_t *gray, const double lo[2], const double hi[2],
-                        const int32_t threshold_q24[DP_VISION_N_CS], dp_vision_config_t *out, double *rms_px, char *err,
-                        size_t err_len)
+int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], const uint8_t *gray, const double lo[2],
+                        const double hi[2], const int32_t threshold_q24[DP_VISION_N_CS], dp_vision_config_t *out,
+                        double *rms_px, char *err, size_t err_len)
 {
     const int w = def->width, h = def->height;
     /* The table's level: the histogram's mode (most of the frame is bare table). */
@@ -544,41 +546,46 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const uint8_t *gray, const d
     const size_t nb = find_blobs(gray, w, h, mode / 2, b, N + 4, &too_many);
     /* The dots and the ink patch: N + 1 blobs; the patch is the largest, found as the one nearest the middle row. */
     if (nb != N + 1 || too_many) {
-        snprintf(err, err_len, "camera calibration: %zu dark blobs found, %d expected (pattern out of view?)", nb, N + 1);
+        snprintf(err, err_len, "camera calibration: %zu dark blobs found, %d expected (pattern out of view?)", nb,
+                 N + 1);
         return -1;
     }
     /*
-     * Order: by v descending (near rows first); a new row where v jumps by more than a quarter of the rows' mean
-     * spacing. The ink patch lies half way between the two middle rows: the one row of a single blob, dropped.
-     * Within a row, u ascending is Y descending (the image's right is the robot's right).
+     * Which dot is which: each blob goes to the nearest of the pattern's points as the camera's nominal pose
+     * (def) predicts them, the ink patch among them; every point must get exactly one blob, within half the
+     * smallest spacing of the predictions. The fit then replaces the nominal pose by what the image shows.
      */
-    qsort(b, nb, sizeof b[0], cmp_v_desc);
-    double pts[N][2], img[N][2], tab[N][2];
+    double pts[N + 1][2], img[N][2], tab[N][2], pred[N + 1][2], white_at[2];
     dp_camera_calibration_points(lo, hi, pts, N);
-    const double gap = 0.25 * (b[0].v - b[nb - 1].v) / (CAL_NX - 1);
-    size_t nd = 0, start = 0;
-    int row = 0;
-    for (size_t i = 1; i <= nb; ++i) {
-        if (i < nb && b[i - 1].v - b[i].v <= gap)
-            continue;
-        const size_t len = i - start;
-        if (len != 1) {
-            if (len != CAL_NY || row >= CAL_NX) {
-                snprintf(err, err_len, "camera calibration: a row of the pattern shows %zu dots, %d expected", len, CAL_NY);
-                return -1;
-            }
-            qsort(b + start, len, sizeof b[0], cmp_u_asc);
-            for (size_t k = 0; k < len; ++k) {
-                const size_t iy = CAL_NY - 1 - k;
-                img[nd][0] = b[start + k].u;
-                img[nd][1] = b[start + k].v;
-                tab[nd][0] = pts[(size_t)row * CAL_NY + iy][0];
-                tab[nd][1] = pts[(size_t)row * CAL_NY + iy][1];
-                ++nd;
-            }
-            ++row;
+    patch_centres(lo, hi, pts[N], white_at);
+    double g0[9];
+    dp_camera_homography(def, ws_origin, g0);
+    for (int i = 0; i <= N; ++i)
+        apply_h(g0, pts[i], pred[i]);
+    double spacing = 1e300;
+    for (int i = 0; i <= N; ++i)
+        for (int j = i + 1; j <= N; ++j)
+            spacing = fmin(spacing, hypot(pred[i][0] - pred[j][0], pred[i][1] - pred[j][1]));
+    int owner[N + 1];
+    for (int i = 0; i <= N; ++i)
+        owner[i] = -1;
+    for (size_t k = 0; k < nb; ++k) {
+        int best = 0;
+        for (int i = 1; i <= N; ++i)
+            if (hypot(b[k].u - pred[i][0], b[k].v - pred[i][1]) < hypot(b[k].u - pred[best][0], b[k].v - pred[best][1]))
+                best = i;
+        if (owner[best] >= 0 || hypot(b[k].u - pred[best][0], b[k].v - pred[best][1]) > 0.5 * spacing) {
+            snprintf(err, err_len, "camera calibration: a dot is not where the camera's nominal pose puts one");
+            return -1;
         }
-        start = i;
+        owner[best] = (int)k;
+    }
+    size_t nd = 0;
+    for (int i = 0; i < N; ++i, ++nd) {
+        img[nd][0] = b[owner[i]].u;
+        img[nd][1] = b[owner[i]].v;
+        tab[nd][0] = pts[i][0];
+        tab[nd][1] = pts[i][1];
     }
     double hm[9], g[9];
     if (nd != N || fit_homography((const double(*)[2])img, (const double(*)[2])tab, nd, hm) != 0) {
@@ -600,32 +607,72 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const uint8_t *gray, const d
     apply_h(g, pw, uw);
     const double ink = patch_level(gray, w, h, ui, 1), white = patch_level(gray, w, h, uw, 1), table = mode;
     if (!(white > table + 10 && table > ink + 20)) {
-        snprintf(err, err_len, "camera calibration: levels ink %.0f, table %.0f, white %.0f do not separate", ink, table,
-                 white);
+        snprintf(err, err_len, "camera calibration: levels ink %.0f, table %.0f, white %.0f do not separate", ink,
+                 table, white);
         return -1;
     }
     memset(out, 0, sizeof *out);
     out->width = (uint16_t)w;
     out->height = (uint16_t)h;
-    out->ink_max = (uint8_t)lround(0.5 * (ink + table));
+    out->ink_max = (uint8_t)lround(table - 0.3 * (table - ink)); /* a thin line straddling two pixels stays found */
     out->marker_min = (uint8_t)lround(0.5 * (table + white));
-    out->marker_min_pixels = 2;
+    out->marker_low = (uint8_t)lround(table + 0.25 * (white - table));
+    out->marker_min_pixels = 1;
     out->cell_q24 = (int32_t)lround(0.001 * 16777216.0);
-    out->ink_half_width_q24 = (int32_t)lround(0.5 * def->ink_width * 16777216.0);
+    /*
+     * The ink as the window sees it: thresholded at 30 % of the contrast, a line thinner than a pixel looks wider
+     * by the blur, measured at 0.45 px on each side (docs/vision.md); the pixel's size on the table at the area's
+     * middle, from the fitted map, turns that into metres.
+     */
+    const double mid[2] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])};
+    double mid_px[2], q0[2], q1[2], q2[2];
+    apply_h(g, mid, mid_px);
+    apply_h(hm, mid_px, q0);
+    apply_h(hm, (double[2]){mid_px[0] + 1.0, mid_px[1]}, q1);
+    apply_h(hm, (double[2]){mid_px[0], mid_px[1] + 1.0}, q2);
+    const double px_m = sqrt(fabs((q1[0] - q0[0]) * (q2[1] - q0[1]) - (q1[1] - q0[1]) * (q2[0] - q0[0])));
+    out->ink_half_width_q24 = (int32_t)lround((0.5 * def->ink_width + 0.45 * px_m) * 16777216.0);
     memcpy(out->threshold_q24, threshold_q24, sizeof out->threshold_q24);
-    const double hs[8] = {hm[0], hm[1], hm[2], hm[3], hm[4], hm[5], hm[6], hm[7]};
-    int bad = 0;
-    for (int i = 0; i < 8; ++i)
-        bad |= q_fit(hs[i], 1073741824.0, &out->h_q30[i]);
-    for (int i = 0; i < 6; ++i)
-        bad |= q_fit(g[i], 65536.0, &out->g_num_q16[i]);
-    bad |= q_fit(g[6], 16777216.0, &out->g_den_q24[0]);
-    bad |= q_fit(g[7], 16777216.0, &out->g_den_q24[1]);
+    const int bad = dp_camera_fill_homographies(g, out);
     if (bad) {
         snprintf(err, err_len, "camera calibration: the homography does not fit the core's formats");
         return -1;
     }
     return 0;
+}
+
+void dp_camera_homography(const dp_camera_def_t *d, const double ws_origin[2], double g[9])
+{
+    double rot[3][3];
+    camera_axes(d, rot);
+    const double rows[3][3] = {{d->fx * rot[0][0] + d->cx * rot[2][0], d->fx * rot[0][1] + d->cx * rot[2][1],
+                                d->fx * rot[0][2] + d->cx * rot[2][2]},
+                               {d->fy * rot[1][0] + d->cy * rot[2][0], d->fy * rot[1][1] + d->cy * rot[2][1],
+                                d->fy * rot[1][2] + d->cy * rot[2][2]},
+                               {rot[2][0], rot[2][1], rot[2][2]}};
+    const double off[3] = {ws_origin[0] - d->position[0], ws_origin[1] - d->position[1], -d->position[2]};
+    double m[9];
+    for (int i = 0; i < 3; ++i) {
+        m[3 * i] = rows[i][0];
+        m[3 * i + 1] = rows[i][1];
+        m[3 * i + 2] = rows[i][0] * off[0] + rows[i][1] * off[1] + rows[i][2] * off[2];
+    }
+    for (int i = 0; i < 9; ++i)
+        g[i] = m[i] / m[8];
+}
+
+int dp_camera_fill_homographies(const double g[9], dp_vision_config_t *out)
+{
+    double hm[9];
+    invert3(g, hm);
+    int bad = 0;
+    for (int i = 0; i < 8; ++i)
+        bad |= q_fit(hm[i], 1073741824.0, &out->h_q30[i]);
+    for (int i = 0; i < 6; ++i)
+        bad |= q_fit(g[i], 65536.0, &out->g_num_q16[i]);
+    bad |= q_fit(g[6], 16777216.0, &out->g_den_q24[0]);
+    bad |= q_fit(g[7], 16777216.0, &out->g_den_q24[1]);
+    return bad ? -1 : 0;
 }
 
 void dp_camera_config_h(const dp_vision_config_t *cfg, double h[9])

@@ -75,7 +75,8 @@ dp_status_t dp_vision_init(dp_vision_t *v, const dp_vision_config_t *cfg)
 {
     if (cfg->width < 8 || cfg->width > DP_VISION_MAX_W || cfg->height < 8 || cfg->height > DP_VISION_MAX_H)
         return DP_E_RANGE;
-    if (cfg->ink_max < 1 || cfg->ink_max > 254 || cfg->marker_min <= cfg->ink_max || cfg->marker_min_pixels < 1)
+    if (cfg->ink_max < 1 || cfg->ink_max > 254 || cfg->marker_min <= cfg->ink_max || cfg->marker_min_pixels < 1 ||
+        cfg->marker_low > cfg->marker_min || cfg->marker_low <= cfg->ink_max)
         return DP_E_RANGE;
     if (cfg->cell_q24 < ((int32_t)1 << 14) || cfg->cell_q24 > ((int32_t)1 << 18) || cfg->ink_half_width_q24 < 0 ||
         cfg->ink_half_width_q24 > DP_VISION_D_FAR_Q24)
@@ -99,8 +100,8 @@ dp_status_t dp_vision_image_to_table(const dp_vision_config_t *cfg, const int32_
     if (den <= 0)
         return DP_E_RANGE;
     for (int a = 0; a < 2; ++a) {
-        const int64_t num = (int64_t)h[3 * a] * px_q8[0] + (int64_t)h[3 * a + 1] * px_q8[1] +
-                            (int64_t)h[3 * a + 2] * 256;
+        const int64_t num =
+            (int64_t)h[3 * a] * px_q8[0] + (int64_t)h[3 * a + 1] * px_q8[1] + (int64_t)h[3 * a + 2] * 256;
         /* X = num / den in Q24: num Q38 taken to Q32 (rounded), times 2^16 over den taken to Q24 (rounded). */
         const int64_t n32 = shr_round_s64(num, 6), d24 = shr_round_s64(den, 14);
         if (d24 <= 0 || n32 > ((int64_t)1 << 46) || n32 < -((int64_t)1 << 46))
@@ -119,10 +120,10 @@ static void g_eval(const dp_vision_config_t *cfg, int32_t x_q24, int32_t y_q24, 
     const int32_t *g = cfg->g_num_q16;
     /* Q16 x Q24 = Q40 -> Q20; Q24 x Q24 = Q48 -> Q20; both rounded half up. */
     for (int a = 0; a < 2; ++a)
-        nw[a] = shr_round_s64((int64_t)g[3 * a] * x_q24 + (int64_t)g[3 * a + 1] * y_q24, 20) +
-                (int64_t)g[3 * a + 2] * 16;
-    nw[2] = shr_round_s64((int64_t)cfg->g_den_q24[0] * x_q24 + (int64_t)cfg->g_den_q24[1] * y_q24, 28) +
-            ((int64_t)1 << 20);
+        nw[a] =
+            shr_round_s64((int64_t)g[3 * a] * x_q24 + (int64_t)g[3 * a + 1] * y_q24, 20) + (int64_t)g[3 * a + 2] * 16;
+    nw[2] =
+        shr_round_s64((int64_t)cfg->g_den_q24[0] * x_q24 + (int64_t)cfg->g_den_q24[1] * y_q24, 28) + ((int64_t)1 << 20);
 }
 
 dp_status_t dp_vision_table_to_image(const dp_vision_config_t *cfg, const int32_t xy_q24[2], int32_t px_q8[2])
@@ -209,8 +210,9 @@ void dp_vision_edt_u16(uint16_t *field, int w, int h, dp_vision_line_t *line)
 
 /*
  * The marker: the centroid of the pixels at or above marker_min, weighted by how far above they are (sub-pixel),
- * first over the whole image, then again within MARKER_REFINE pixels of the first estimate (a stray bright pixel
- * far away moves the first, not the second). 0 when fewer than marker_min_pixels are found either time.
+ * first over the whole image; then again within MARKER_REFINE pixels of the first estimate (a stray bright pixel
+ * far away moves the first, not the second), there weighing every pixel above marker_low by p - marker_low, so that
+ * the pixels the small marker only partly covers place it too. 0 when fewer than marker_min_pixels are found.
  */
 static int find_marker(const dp_vision_config_t *cfg, const uint8_t *img, int32_t px_q8[2], uint16_t *count)
 {
@@ -231,15 +233,18 @@ static int find_marker(const dp_vision_config_t *cfg, const uint8_t *img, int32_
     if (n < cfg->marker_min_pixels)
         return 0;
     const int c0 = (int)div_s64((int64_t)su + sw / 2, sw), r0 = (int)div_s64((int64_t)sv + sw / 2, sw);
-    const int ca = c0 > MARKER_REFINE ? c0 - MARKER_REFINE : 0, cb = c0 + MARKER_REFINE < w ? c0 + MARKER_REFINE : w - 1;
-    const int ra = r0 > MARKER_REFINE ? r0 - MARKER_REFINE : 0, rb = r0 + MARKER_REFINE < h ? r0 + MARKER_REFINE : h - 1;
+    const int ca = c0 > MARKER_REFINE ? c0 - MARKER_REFINE : 0,
+              cb = c0 + MARKER_REFINE < w ? c0 + MARKER_REFINE : w - 1;
+    const int ra = r0 > MARKER_REFINE ? r0 - MARKER_REFINE : 0,
+              rb = r0 + MARKER_REFINE < h ? r0 + MARKER_REFINE : h - 1;
     n = sw = su = sv = 0;
+    const uint32_t low = cfg->marker_low;
     for (int r = ra; r <= rb; ++r)
         for (int c = ca; c <= cb; ++c) {
             const uint32_t p = img[r * w + c];
-            if (p >= thr) {
-                const uint32_t wt = p - thr + 1;
-                ++n;
+            if (p > low) {
+                const uint32_t wt = p - low;
+                n += p >= thr;
                 sw += wt;
                 su += wt * (uint32_t)c;
                 sv += wt * (uint32_t)r;
@@ -279,7 +284,8 @@ static int sample_window(const dp_vision_config_t *cfg, const uint8_t *img, cons
         if (n > ((int64_t)1 << 30) || n < -((int64_t)1 << 30))
             return 0;
         /* u = n / w in Q16; its change per cell (n' w - n w') / w^2, n' and w' the Q20 changes per cell. */
-        const int64_t na = shr_round_s64(cfg->g_num_q16[3 * i] * s, 20), nb = shr_round_s64(cfg->g_num_q16[3 * i + 1] * s, 20);
+        const int64_t na = shr_round_s64(cfg->g_num_q16[3 * i] * s, 20),
+                      nb = shr_round_s64(cfg->g_num_q16[3 * i + 1] * s, 20);
         const int64_t w2 = shr_round_s64(w * w, 16);
         u0[i] = (int32_t)div_s64(n * 65536, w);
         du_a[i] = (int32_t)div_s64(na * w - n * dwa, w2);
@@ -356,8 +362,8 @@ void dp_vision_step(dp_vision_t *v, const uint8_t *img, dp_vision_work_t *work, 
     uint16_t count = 0;
     const int found = find_marker(cfg, img, px, &count);
     o.marker_pixels = count;
-    if (!found || dp_vision_image_to_table(cfg, px, pen) != DP_OK ||
-        pen[0] > (INT32_MAX / 2) || pen[0] < -(INT32_MAX / 2) || pen[1] > (INT32_MAX / 2) || pen[1] < -(INT32_MAX / 2) ||
+    if (!found || dp_vision_image_to_table(cfg, px, pen) != DP_OK || pen[0] > (INT32_MAX / 2) ||
+        pen[0] < -(INT32_MAX / 2) || pen[1] > (INT32_MAX / 2) || pen[1] < -(INT32_MAX / 2) ||
         !sample_window(cfg, img, pen, work->field, &outside)) {
         ++v->unseen;
         *out = o;
