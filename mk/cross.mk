@@ -183,3 +183,36 @@ tests: cross-firmware
 bench: cross-bench
 
 -include $(shell find $(XC) -name '*.d' 2>/dev/null)
+
+# The perception images (issue #24): the golden stream of camera frames, and the bench of one frame's cost. They
+# link with 64 KiB of RAM (firmware/cortexm_vision.ld; RISC-V: __ram_size) for the 160 x 120 frame and its work.
+XC_VISION_LD_arm := -nostartfiles --specs=nano.specs -T firmware/cortexm_vision.ld -Wl,--gc-sections
+XC_VISION_LD_rv := $(subst __ram_size=0x4000,__ram_size=0x10000,$(XC_LD_rv))
+xc_vision_ld = $(if $(filter rv32,$(1)),$(XC_VISION_LD_rv),$(XC_VISION_LD_arm))
+XC_VISION_K := 2 6
+define XC_VISION_RULES
+$(XC)/$(1)-$(2)/vision.elf: $$(call xc_objs,$(1),$(2),firmware/vision_main.c tests/support/golden_vision.c \
+    firmware/fw_util.c $$(call xc_board,$(1))) $$(XC_CORE_OBJS_$(1)_$(2)) firmware/cortexm_vision.ld
+	@$$(if $$(Q),echo "  XLD   $$@")
+	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_vision_ld,$(1)) -Wl,-Map=$$(@:.elf=.map) -o $$@ $$(filter %.o,$$^)
+XC_VISION_ELFS += $(XC)/$(1)-$(2)/vision.elf
+endef
+$(foreach t,$(XC_TARGETS),$(foreach o,$(XC_OPTS),$(eval $(call XC_VISION_RULES,$(t),$(o)))))
+define XC_VISION_BENCH_RULES
+$(XC)/$(1)-$(2)/obj/bench-vision-$(3).o: firmware/vision_main.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  XCC   $$@")
+	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(XC_CFLAGS_FW) -DDP_BENCH_FRAMES=$(3) -c $$< -o $$@
+$(XC)/$(1)-$(2)/bench-vision-$(3).elf: $(XC)/$(1)-$(2)/obj/bench-vision-$(3).o $$(call xc_objs,$(1),$(2),\
+    tests/support/golden_vision.c firmware/fw_util.c $$(call xc_board,$(1))) $$(XC_CORE_OBJS_$(1)_$(2)) \
+    firmware/cortexm_vision.ld
+	@$$(if $$(Q),echo "  XLD   $$@")
+	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_vision_ld,$(1)) -Wl,-Map=$$(@:.elf=.map) -o $$@ $$(filter %.o,$$^)
+XC_BENCH_ELFS += $(XC)/$(1)-$(2)/bench-vision-$(3).elf
+endef
+$(foreach t,$(XC_TARGETS),$(foreach k,$(XC_VISION_K),$(eval $(call XC_VISION_BENCH_RULES,$(t),O2,$(k)))))
+$(XC)/bench/manifest-vision: mk/cross.mk
+	@mkdir -p $(@D)
+	$(Q)rm -f $@.tmp; $(foreach t,$(XC_TARGETS),echo "$(t) O2 vision $(XC_VISION_K)" >> $@.tmp;) mv $@.tmp $@
+cross-firmware: $(XC_VISION_ELFS)
+cross-bench: $(XC)/bench/manifest-vision

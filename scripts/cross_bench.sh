@@ -1,7 +1,8 @@
 #!/bin/sh
 # Executed instructions per step on each emulated target (make bench): every line of build/cross/bench/manifest
 # names a target, a level, a mode (ctrl: dp_ctrl_step, cereb: dp_cereb_step, f32: the float32 cerebellum,
-# context: dp_ctrl_step with the contextual layer) and two run lengths; both images run under QEMU with one
+# context: dp_ctrl_step with the contextual layer; vision: dp_vision_step on a 160 x 120 frame, from
+# build/cross/bench/manifest-vision) and two run lengths; both images run under QEMU with one
 # "Trace" line per executed instruction (scripts/cross_qemu.sh), and the difference of the counts over the
 # difference of the lengths is one step's cost (start-up, the recording of the inputs and the output cancel).
 # Per basis: divided by the 50 bases.
@@ -53,12 +54,16 @@ while read -r target opt mode k1 k2; do
     context)
       echo "BENCH ${name}_ctrl_with_context_step_instructions $per instr/step"
       echo "$name $per" >> "$tmp/context" ;;
+    vision)
+      echo "BENCH ${name}_vision_frame_instructions $per instr/frame" ;;
     f32)
       echo "BENCH ${name}_f32_cereb_step_instructions $per instr/step"
       echo "BENCH ${name}_f32_instructions_per_basis $basis instr/basis"
       echo "$target $per" >> "$tmp/float" ;;
   esac
-done < "$manifest"
+done <<EOF_MANIFEST
+$(cat "$manifest"; [ -n "${1:-}" ] || [ ! -f "$XC/bench/manifest-vision" ] || cat "$XC/bench/manifest-vision")
+EOF_MANIFEST
 
 # The contextual layer's own cost: the controller step with it minus the one without, same target and level.
 if [ -f "$tmp/context" ]; then

@@ -9,8 +9,9 @@ target=$1 elf=$2 trace=${3:-}
 [ -f "$elf" ] || { echo "cross_qemu.sh: no image $elf (run make cross-firmware)" >&2; exit 2; }
 semi="-nographic -monitor none -serial none -semihosting-config enable=on,target=native"
 case $target in
-  # Cortex-M0: the MPS2 boards refuse it; the micro:bit's nRF51 (16 KiB RAM, 256 KiB flash) is an M0.
-  m0plus) set -- qemu-system-arm -M microbit $semi -device loader,file="$elf" ;;
+  # Cortex-M0: the MPS2 boards refuse it; the micro:bit's nRF51 is an M0 (16 KiB RAM, given 2 MiB here so that
+  # the perception images, linked for 64 KiB, run; the others are linked for 16 KiB and use no more).
+  m0plus) set -- qemu-system-arm -M microbit -global nrf51-soc.sram-size=2097152 $semi -device loader,file="$elf" ;;
   m3)     set -- qemu-system-arm -M mps2-an385 -cpu cortex-m3 $semi -device loader,file="$elf",cpu-num=0 ;;
   m4)     set -- qemu-system-arm -M mps2-an386 -cpu cortex-m4 $semi -device loader,file="$elf",cpu-num=0 ;;
   m7)     set -- qemu-system-arm -M mps2-an500 -cpu cortex-m7 $semi -device loader,file="$elf",cpu-num=0 ;;

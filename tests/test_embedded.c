@@ -12,6 +12,7 @@
 #include "support/tmpdir.h"
 #include "support/golden.h"
 #include "support/golden_context.h"
+#include "support/golden_vision.h"
 
 /* What mk/cross.mk builds: every target at both levels, each a golden and a deployment image. */
 static const char *const targets[] = {"m0plus", "m3", "m4", "m7", "rv32"};
@@ -244,6 +245,31 @@ static void test_targets_golden(void)
     }
 }
 
+/* The perception's golden stream: every image under QEMU prints the host's hash (itself the committed one). */
+static void test_targets_vision(void)
+{
+    static uint8_t img[DP_VISION_MAX_W * DP_VISION_MAX_H];
+    static dp_vision_work_t work;
+    const uint32_t want = dp_golden_vision_hash(img, &work);
+    CU_ASSERT_EQUAL(want, DP_GOLDEN_VISION_HASH);
+    static char out[4096];
+    for (size_t t = 0; t < N_TARGETS; ++t)
+        for (size_t o = 0; o < N_OPTS; ++o) {
+            char cmd[256];
+            snprintf(cmd, sizeof cmd, "sh scripts/cross_qemu.sh %s " XC "/%s-%s/vision.elf", targets[t], targets[t],
+                     opts[o]);
+            const int st = run_capture(cmd, out, sizeof out);
+            int f1, f2;
+            const uint32_t h = field(out, "DPHASH vision", &f1), work_bytes = field(out, "DPINFO vision_work_bytes", &f2);
+            const int ok = st == 0 && f1 && f2 && h == want && strstr(out, "DPDONE") != NULL;
+            printf("\n    %-6s -%s: %s, %u B of work memory", targets[t], opts[o], ok ? "vision hash equals the host's" : "MISMATCH",
+                   (unsigned)work_bytes);
+            if (!ok)
+                printf(" (status %d)\n%s", st, out);
+            CU_ASSERT(ok);
+        }
+}
+
 /* Every deployment image loads the host's saved bytes and continues exactly as the host does from them. */
 static void test_targets_load(void)
 {
@@ -372,6 +398,7 @@ int main(void)
     CU_add_test(s, "weights_to_c: the deployed bytes are the saved ones", test_weights_to_c);
     CU_add_test(s, "golden firmware under QEMU, every target and level", test_targets_golden);
     CU_add_test(s, "deployment firmware continues as the host", test_targets_load);
+    CU_add_test(s, "perception firmware under QEMU equals the host, every target and level", test_targets_vision);
     CU_add_test(s, "tuned M0+/M4/M7 bases loops equal the plain C, bit for bit", test_targets_tuned);
     CU_add_test(s, "the cross check rejects float, heap, stdio, division", test_forbidden_check);
     return dp_cu_run();

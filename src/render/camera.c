@@ -31,6 +31,13 @@ struct dp_camera {
     double rot[3][3]; /* rows: image right, image down, optical axis (shoulder frame) */
     dp_render_t *r;
     dp_rng_t rng;
+    /* The paint layer: table and paint so far, multisampled like the frame, kept between frames; a frame starts as
+     * a copy of it, so a frame draws only the paint added since the last one. */
+    unsigned bg_fbo, bg_rbo;
+    size_t paint_drawn;        /* paint points already in the layer */
+    const double (*paint_src)[2]; /* the array they came from: another array starts the layer afresh */
+    int layer_valid;              /* 0: the layer is to be drawn afresh */
+    double unit[MARKER_SIDES + JOIN_SIDES][2]; /* the unit circle, sampled for markers then joins */
 };
 
 dp_camera_def_t dp_camera_default_def(void)
@@ -139,9 +146,17 @@ int dp_camera_project(const dp_camera_def_t *d, const double p[3], double uv[2])
 
 static int project_ws(const dp_camera_t *c, const double ws_origin[2], const double ws[2], double z, double uv[2])
 {
-    const double p[3] = {ws[0] + ws_origin[0], ws[1] + ws_origin[1], z};
-    (void)c;
-    return dp_camera_project(&c->def, p, uv);
+    const dp_camera_def_t *d = &c->def;
+    const double q[3] = {ws[0] + ws_origin[0] - d->position[0], ws[1] + ws_origin[1] - d->position[1],
+                         z - d->position[2]};
+    double k[3];
+    for (int i = 0; i < 3; ++i)
+        k[i] = c->rot[i][0] * q[0] + c->rot[i][1] * q[1] + c->rot[i][2] * q[2];
+    if (k[2] <= 1e-6)
+        return -1;
+    uv[0] = d->cx + d->fx * k[0] / k[2];
+    uv[1] = d->cy + d->fy * k[1] / k[2];
+    return 0;
 }
 
 dp_camera_t *dp_camera_create(const dp_camera_def_t *def, char *err, size_t err_len)
@@ -156,10 +171,29 @@ dp_camera_t *dp_camera_create(const dp_camera_def_t *def, char *err, size_t err_
     c->def = *def;
     camera_axes(def, c->rot);
     dp_rng_seed(&c->rng, def->seed, RNG_STREAM_CAMERA);
+    for (int i = 0; i < MARKER_SIDES; ++i) {
+        c->unit[i][0] = cos(2.0 * PI * i / MARKER_SIDES);
+        c->unit[i][1] = sin(2.0 * PI * i / MARKER_SIDES);
+    }
+    for (int i = 0; i < JOIN_SIDES; ++i) {
+        c->unit[MARKER_SIDES + i][0] = cos(2.0 * PI * i / JOIN_SIDES);
+        c->unit[MARKER_SIDES + i][1] = sin(2.0 * PI * i / JOIN_SIDES);
+    }
     c->r = dp_render_create(def->width, def->height);
     if (!c->r) {
         snprintf(err, err_len, "camera: no %d x %d off-screen GL context (OSMesa)", def->width, def->height);
         free(c);
+        return NULL;
+    }
+    glGenRenderbuffers(1, &c->bg_rbo);
+    glBindRenderbuffer(GL_RENDERBUFFER, c->bg_rbo);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, c->r->samples, GL_RGBA8, def->width, def->height);
+    glGenFramebuffers(1, &c->bg_fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, c->bg_fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, c->bg_rbo);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE || glGetError() != GL_NO_ERROR) {
+        snprintf(err, err_len, "camera: no multisampled paint layer");
+        dp_camera_destroy(c);
         return NULL;
     }
     return c;
@@ -169,6 +203,12 @@ void dp_camera_destroy(dp_camera_t *c)
 {
     if (!c)
         return;
+    if (c->r && c->r->glb && dp_glb_make_current(c->r->glb) == 0) {
+        if (c->bg_fbo)
+            glDeleteFramebuffers(1, &c->bg_fbo);
+        if (c->bg_rbo)
+            glDeleteRenderbuffers(1, &c->bg_rbo);
+    }
     dp_render_destroy(c->r);
     free(c);
 }
@@ -195,14 +235,15 @@ static void fill_convex(dp_camera_t *c, dp_canvas_t *cv, const double ws_origin[
         dp_cv_tri(cv, uv[0][0], uv[0][1], uv[i][0], uv[i][1], uv[i + 1][0], uv[i + 1][1], col);
 }
 
+/* A disc of radius r as a polygon of `sides` (MARKER_SIDES or JOIN_SIDES, from the camera's unit circle). */
 static void fill_disc(dp_camera_t *c, dp_canvas_t *cv, const double ws_origin[2], const double ctr[2], double r,
                       int sides, double z, dp_rgba_t col)
 {
-    double pts[64][2];
+    const double(*u)[2] = sides == MARKER_SIDES ? c->unit : c->unit + MARKER_SIDES;
+    double pts[MARKER_SIDES][2];
     for (int i = 0; i < sides; ++i) {
-        const double a = 2.0 * PI * i / sides;
-        pts[i][0] = ctr[0] + r * cos(a);
-        pts[i][1] = ctr[1] + r * sin(a);
+        pts[i][0] = ctr[0] + r * u[i][0];
+        pts[i][1] = ctr[1] + r * u[i][1];
     }
     fill_convex(c, cv, ws_origin, (const double(*)[2])pts, sides, z, col);
 }
@@ -224,7 +265,7 @@ static void fill_band(dp_camera_t *c, dp_canvas_t *cv, const double ws_origin[2]
  * The read-back to grey. The scene is drawn in grey (r = g = b), the marker in pure red over it, so a pixel's
  * marker coverage is (r - g) / 255 and the grey behind it g / (1 - coverage): the sensor sees the surfaces'
  * reflectance times light and gain, plus the marker's radiance (an LED, brighter than any surface) over its
- * coverage, plus N(0, noise^2), rounded and clipped to 0..255.
+ * coverage, plus noise of standard deviation `noise` (near-Gaussian), rounded and clipped to 0..255.
  */
 static void to_grey(dp_camera_t *c, uint8_t *gray)
 {
@@ -235,10 +276,13 @@ static void to_grey(dp_camera_t *c, uint8_t *gray)
     for (size_t i = 0; i < n; ++i) {
         const double cov = rgb[3 * i] > rgb[3 * i + 1] ? (rgb[3 * i] - rgb[3 * i + 1]) / 255.0 : 0.0;
         double g = k * rgb[3 * i + 1] + led * cov;
-        if (d->noise > 0.0)
-            g += d->noise * dp_rng_normal(&c->rng);
-        const long v = lround(g);
-        gray[i] = (uint8_t)(v < 0 ? 0 : (v > 255 ? 255 : v));
+        if (d->noise > 0.0) {
+            /* Near-Gaussian and cheap: the sum of four uniform bytes, centred, to unit variance (Irwin-Hall). */
+            const uint32_t x = dp_rng_u32(&c->rng);
+            const int sum = (int)(x & 255u) + (int)((x >> 8) & 255u) + (int)((x >> 16) & 255u) + (int)(x >> 24);
+            g += d->noise * (sum - 510) * (1.0 / 147.8);
+        }
+        gray[i] = (uint8_t)(g <= 0.0 ? 0 : (g >= 255.0 ? 255 : (int)(g + 0.5)));
     }
 }
 
@@ -248,11 +292,24 @@ int dp_camera_render(dp_camera_t *c, const dp_camera_scene_t *s, uint8_t *gray)
     dp_canvas_t *cv = dp_render_begin(c->r);
     if (!cv)
         return -1;
-    dp_cv_rect(cv, 0, 0, d->width, d->height, refl(REFL_TABLE));
-    /* The paint first: the border's ink stays visible on top (the table shows it, as the Reactable does). */
-    for (size_t i = 1; i < s->n_paint; ++i)
+    /* The paint layer: afresh for another paint array or a shorter one, then only the points added since. */
+    glBindFramebuffer(GL_FRAMEBUFFER, c->bg_fbo);
+    if (!c->layer_valid || s->paint != c->paint_src || s->n_paint < c->paint_drawn) {
+        c->layer_valid = 1;
+        dp_cv_rect(cv, 0, 0, d->width, d->height, refl(REFL_TABLE));
+        c->paint_src = s->paint;
+        c->paint_drawn = 0;
+    }
+    for (size_t i = c->paint_drawn ? c->paint_drawn : 1; i < s->n_paint; ++i)
         if (!isnan(s->paint[i - 1][0]) && !isnan(s->paint[i][0]))
             fill_band(c, cv, s->ws_origin, s->paint[i - 1], s->paint[i], s->paint_width, 0.0, refl(REFL_PAINT));
+    c->paint_drawn = s->n_paint > 0 ? s->n_paint : 0;
+    dp_cv_flush(cv);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, c->bg_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, c->r->fbo);
+    glBlitFramebuffer(0, 0, d->width, d->height, 0, 0, d->width, d->height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, c->r->fbo);
+    /* The border's ink over the paint (the table shows it, as the Reactable does), then the marker and the arm. */
     for (size_t i = 0; i < s->n_border; ++i) {
         const double *a = s->border[i], *b = s->border[(i + 1) % s->n_border];
         fill_band(c, cv, s->ws_origin, a, b, d->ink_width, 0.0, refl(REFL_INK));
@@ -321,6 +378,8 @@ int dp_camera_render_calibration(dp_camera_t *c, const double ws_origin[2], cons
     dp_canvas_t *cv = dp_render_begin(c->r);
     if (!cv)
         return -1;
+    c->layer_valid = 0; /* the paint layer is not this frame's: the next scene draws it afresh */
+    c->paint_drawn = 0;
     dp_cv_rect(cv, 0, 0, d->width, d->height, refl(REFL_TABLE));
     double pts[CAL_NX * CAL_NY][2], ink[2], white[2];
     const size_t n = dp_camera_calibration_points(lo, hi, pts, CAL_NX * CAL_NY);
