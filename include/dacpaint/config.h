@@ -24,6 +24,8 @@ typedef struct {
 
 /* teacher.model: which simulated person (docs/teacher.md). */
 typedef enum { DP_CONFIG_TEACHER_STEP = 0, DP_CONFIG_TEACHER_PERSON = 1 } dp_config_teacher_model_t;
+/* Where the CS come from: the table's geometry (the paper's Reactable) or the head camera (docs/vision.md). */
+typedef enum { DP_CONFIG_CS_GEOMETRY = 0, DP_CONFIG_CS_CAMERA = 1 } dp_config_cs_source_t;
 
 typedef struct {
     /* experiment */
@@ -90,6 +92,23 @@ typedef struct {
     /* contextual layer (docs/model.md, "Contextual layer") */
     bool context_enabled;         /* default false */
     double context_absence_after; /* s, no feedback for this long: the teacher is gone; default 30; [period, 3600] */
+
+    /* cs and camera (docs/vision.md); the camera section is written out only when cs.source is camera or a key of
+       it was given, so that a config without them writes what it wrote before */
+    dp_config_cs_source_t cs_source; /* default geometry */
+    bool camera_given;               /* a camera key was given */
+    int camera_size[2];              /* px; default [160, 120]; 64..160 x 64..120 */
+    double camera_focal;             /* px at that size; default 128.67 (the iCub's 257.34 at 320 x 240); (1, 10000) */
+    double camera_position[3];       /* m, shoulder frame, z over the table; default [-0.05, 0.11, 0.35] */
+    double camera_look_at[3];        /* m, shoulder frame; default [0.235, 0, 0] */
+    double camera_rate;              /* Hz; default 30; (0, 1000] */
+    double camera_ink_width;         /* m; default 0.003; [0.0005, 0.02] */
+    double camera_marker_radius;     /* m; default 0.003; [0.001, 0.02] */
+    double camera_marker_radiance;   /* of a white surface; default 3; [0.5, 20] */
+    double camera_light;             /* default 1; (0, 2] */
+    double camera_gain;              /* default 1; (0, 4] */
+    double camera_noise;             /* grey levels; default 2; [0, 50] */
+    double camera_arm_height;        /* m; default 0.02; [0, 0.5] */
 
     /* render */
     int render_size[2]; /* px; default [1200, 600]; each 64..4096 */

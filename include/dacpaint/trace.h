@@ -34,6 +34,8 @@ typedef struct {
     double q[3];     /* joint angles, rad (shoulder, elbow, wrist) */
     int shape_index; /* 0: the first shape, 1: after the switch */
     int issued;      /* 0: no new target; 1: a new movement was issued; 2: the go_home in progress re-issued */
+    double d_seen;   /* with cs.source camera: the distance the camera gave the controller, m (held when unseen) */
+    int seen;        /* with cs.source camera: 1 when the latest frame showed the pen */
 } dp_trace_row_t;
 
 /* A trace: rows owned by the trace, grown at creation time to the run's length. */
@@ -41,6 +43,7 @@ typedef struct {
     dp_trace_row_t *rows;
     size_t n;
     size_t cap;
+    int vision; /* 1: the rows' d_seen and seen are columns of the file (cs.source camera) */
 } dp_trace_t;
 
 int dp_trace_init(dp_trace_t *t, size_t capacity); /* 0, or -1 when out of memory */
@@ -50,7 +53,8 @@ int dp_trace_push(dp_trace_t *t, const dp_trace_row_t *row);
 
 /*
  * CSV: header `k,x,y,d,inside,cs0,cs1,cs2,cs3,cs4,us,cr,h,mode,cause,tx,ty,q0,q1,q2,shape`
- * (mode: explore|home; cause: none|grasp|anticipation). Writing is atomic (atomic_file.h):
+ * (mode: explore|home; cause: none|grasp|anticipation); with t->vision two more at the end, `d_seen,seen`
+ * (at the end, so that the header still starts as every reader of a trace expects: docs/vision.md). Writing is atomic (atomic_file.h):
  * a temporary file in the same folder, then rename. Returns 0 or -1 (errno set).
  * Numbers read back to the same doubles (dp_num_format_csv: the shorter of %.15g and %.17g).
  * Rows the reader would refuse (non-finite, d < 0, us/cr/h outside [0, 1], k not
@@ -72,9 +76,12 @@ typedef struct {
     long last_k; /* k of the last row; rows must follow in increasing k */
     int open;    /* between a successful open and commit or abort */
     int error;   /* errno of the first failure; 0 while all is well */
+    int vision;  /* the d_seen and seen columns */
 } dp_trace_writer_t;
 
 int dp_trace_writer_open(dp_trace_writer_t *w, const char *path); /* 0, or -1 with errno (nothing was made) */
+/* The same with the camera's columns d_seen and seen when vision is 1. */
+int dp_trace_writer_open_cols(dp_trace_writer_t *w, const char *path, int vision);
 int dp_trace_writer_row(dp_trace_writer_t *w, const dp_trace_row_t *r);
 int dp_trace_writer_commit(dp_trace_writer_t *w); /* 0, or -1 with errno: then no file, the temporary removed */
 void dp_trace_writer_abort(dp_trace_writer_t *w);
@@ -85,7 +92,7 @@ void dp_trace_writer_abort(dp_trace_writer_t *w);
 /*
  * Reads a CSV written by dp_trace_write_csv into an empty (zeroed) trace.
  * Returns 0, or -1 with a one-line message "line N: what is wrong" in err
- * (the trace is then left empty). Strict: the exact header, 21 fields, plain
+ * (the trace is then left empty). Strict: one of the two headers, 21 or 23 fields, plain
  * decimals (no spaces, nan, inf or hex), \n line ends, ranges as the writer's.
  */
 int dp_trace_read_csv(dp_trace_t *t, const char *path, char *err, size_t err_len);

@@ -20,6 +20,11 @@ _Static_assert(DP_CONFIG_N_THRESHOLDS == DP_CEREB_N_CS, "host and core CS counts
     {                                                                                                                  \
         key, sec, name, kind, OFF(field), count, {lo, hi, lo_open, hi_open}, DP_CFG_NO_FLAG, comment                   \
     }
+/* A camera key: given, it makes the writer write the camera section. */
+#define CAM(key, name, kind, field, count, lo, hi, lo_open, hi_open, comment)                                          \
+    {                                                                                                                  \
+        key, "camera", name, kind, OFF(field), count, {lo, hi, lo_open, hi_open}, OFF(camera_given), comment           \
+    }
 #define SPECIAL(key, sec, name, kind, comment)                                                                         \
     {                                                                                                                  \
         key, sec, name, kind, 0, 0, {0, 0, false, false}, DP_CFG_NO_FLAG, comment                                      \
@@ -112,6 +117,37 @@ const dp_cfg_field_t dp_cfg_fields[] = {
         "the contextual layer against extinction (adaptive condition)"),
     NUM(DP_CFG_KEY_CONTEXT_ABSENCE, "context", "absence_after", DP_CFG_DOUBLE, context_absence_after, 1, 0, 3600, true,
         false, "s, no feedback for this long: the teacher is taken to be gone"),
+    {DP_CFG_KEY_CS_SOURCE,
+     "cs",
+     "source",
+     DP_CFG_CS_SOURCE,
+     OFF(cs_source),
+     1,
+     {0, 0, false, false},
+     DP_CFG_NO_FLAG,
+     "geometry (the table's distance) | camera (seen: docs/vision.md)"},
+    CAM(DP_CFG_KEY_CAMERA_SIZE, "size", DP_CFG_INT, camera_size, 2, 64, 160, false, false,
+        "px, width, height (at most 160 x 120)"),
+    CAM(DP_CFG_KEY_CAMERA_FOCAL, "focal", DP_CFG_DOUBLE, camera_focal, 1, 1, 10000, true, true, "px, fx = fy at that size"),
+    CAM(DP_CFG_KEY_CAMERA_POSITION, "position", DP_CFG_DOUBLE, camera_position, 3, -2, 2, false, false,
+        "m, the eye, shoulder frame, z over the table"),
+    CAM(DP_CFG_KEY_CAMERA_LOOK_AT, "look_at", DP_CFG_DOUBLE, camera_look_at, 3, -2, 2, false, false,
+        "m, a point on the optical axis, shoulder frame"),
+    CAM(DP_CFG_KEY_CAMERA_RATE, "rate", DP_CFG_DOUBLE, camera_rate, 1, 0, 1000, true, false,
+        "Hz, frames; between frames the latest is used"),
+    CAM(DP_CFG_KEY_CAMERA_INK_WIDTH, "ink_width", DP_CFG_DOUBLE, camera_ink_width, 1, 0.0005, 0.02, false, false,
+        "m, the border's ink line"),
+    CAM(DP_CFG_KEY_CAMERA_MARKER_RADIUS, "marker_radius", DP_CFG_DOUBLE, camera_marker_radius, 1, 0.001, 0.02, false,
+        false, "m, the pen tip's LED"),
+    CAM(DP_CFG_KEY_CAMERA_MARKER_RADIANCE, "marker_radiance", DP_CFG_DOUBLE, camera_marker_radiance, 1, 0.5, 20, false,
+        false, "the LED's brightness, in white surfaces"),
+    CAM(DP_CFG_KEY_CAMERA_LIGHT, "light", DP_CFG_DOUBLE, camera_light, 1, 0, 2, true, false,
+        "illumination, 1: a white surface reads full scale"),
+    CAM(DP_CFG_KEY_CAMERA_GAIN, "gain", DP_CFG_DOUBLE, camera_gain, 1, 0, 4, true, false, "sensor gain"),
+    CAM(DP_CFG_KEY_CAMERA_NOISE, "noise", DP_CFG_DOUBLE, camera_noise, 1, 0, 50, false, false,
+        "grey levels, std of the pixel noise"),
+    CAM(DP_CFG_KEY_CAMERA_ARM_HEIGHT, "arm_height", DP_CFG_DOUBLE, camera_arm_height, 1, 0, 0.5, false, false,
+        "m, the arm's links over the table (they occlude)"),
     /* 4096: a 4096 x 4096 picture already peaks at 1.07 GB (4x multisampled target + OSMesa + frame; docs/config.md) */
     NUM(DP_CFG_KEY_RENDER_SIZE, "render", "size", DP_CFG_INT, render_size, 2, 64, 4096, false, false,
         "px, width, height"),
@@ -163,6 +199,26 @@ void dp_config_default(dp_config_t *cfg)
     cfg->k_noi = 0.3;
     cfg->delta = 0.3;
     cfg->weight_limit = 1.0;
+
+    cfg->cs_source = DP_CONFIG_CS_GEOMETRY;
+    cfg->camera_given = false;
+    cfg->camera_size[0] = 160;
+    cfg->camera_size[1] = 120;
+    cfg->camera_focal = 257.34 / 2.0;
+    cfg->camera_position[0] = -0.05;
+    cfg->camera_position[1] = 0.11;
+    cfg->camera_position[2] = 0.35;
+    cfg->camera_look_at[0] = 0.235;
+    cfg->camera_look_at[1] = 0.0;
+    cfg->camera_look_at[2] = 0.0;
+    cfg->camera_rate = 30.0;
+    cfg->camera_ink_width = 0.003;
+    cfg->camera_marker_radius = 0.003;
+    cfg->camera_marker_radiance = 3.0;
+    cfg->camera_light = 1.0;
+    cfg->camera_gain = 1.0;
+    cfg->camera_noise = 2.0;
+    cfg->camera_arm_height = 0.02;
 
     cfg->epsilon = 0.1;
     cfg->explore_distance[0] = 0.3;
@@ -448,6 +504,17 @@ int dp_cfg_check(const dp_config_t *cfg, const dp_cfg_marks_t *marks, dp_cfg_err
                 return range_fail(e, k[f->key], path, f->count > 1 ? (long)j : -1, &f->range, v);
         }
     }
+    if (cfg->cs_source != DP_CONFIG_CS_GEOMETRY && cfg->cs_source != DP_CONFIG_CS_CAMERA)
+        return dp_cfg_fail(e, k[DP_CFG_KEY_CS_SOURCE], "cs.source: unknown source %d (geometry or camera)",
+                           (int)cfg->cs_source);
+    if (cfg->camera_size[1] > 120)
+        return dp_cfg_fail(e, k[DP_CFG_KEY_CAMERA_SIZE], "camera.size: the height %d is above 120 px (the core's frame)",
+                           cfg->camera_size[1]);
+    if (!(cfg->camera_position[2] > 0.05) || !(cfg->camera_look_at[2] < cfg->camera_position[2]))
+        return dp_cfg_fail(e, k[DP_CFG_KEY_CAMERA_POSITION],
+                           "camera.position: the eye must be over the table (z > 0.05 m) and above look_at");
+    if (cfg->camera_arm_height >= 0.5 * cfg->camera_position[2])
+        return dp_cfg_fail(e, k[DP_CFG_KEY_CAMERA_ARM_HEIGHT], "camera.arm_height: must be below half the eye's height");
     if (cfg->teacher_model != DP_CONFIG_TEACHER_STEP && cfg->teacher_model != DP_CONFIG_TEACHER_PERSON)
         return dp_cfg_fail(e, k[DP_CFG_KEY_TEACHER_MODEL], "teacher.model: unknown model %d (step or person)",
                            (int)cfg->teacher_model);

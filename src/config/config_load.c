@@ -386,6 +386,20 @@ static int read_string(loader_t *L, const char *path, const char **out)
     return 0;
 }
 
+static int read_cs_source(loader_t *L, const char *path)
+{
+    const char *s = NULL;
+    if (read_string(L, path, &s))
+        return -1;
+    if (strcmp(s, "geometry") == 0)
+        L->work.cs_source = DP_CONFIG_CS_GEOMETRY;
+    else if (strcmp(s, "camera") == 0)
+        L->work.cs_source = DP_CONFIG_CS_CAMERA;
+    else
+        return FAIL(L, here(L), "%s: unknown source '%.40s' (geometry or camera)", path, s);
+    return 0;
+}
+
 static int read_teacher_model(loader_t *L, const char *path)
 {
     const char *s = NULL;
@@ -607,6 +621,9 @@ static int read_section(loader_t *L, const char *section)
             break;
         case DP_CFG_TEACHER_MODEL:
             rc = read_teacher_model(L, path);
+            break;
+        case DP_CFG_CS_SOURCE:
+            rc = read_cs_source(L, path);
             break;
         case DP_CFG_TAU_DECAY:
             rc = read_double_list(L, path, &dp_cfg_range_tau, L->decay, DP_CONFIG_MAX_REPLICAS, &L->n_decay,

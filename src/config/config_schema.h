@@ -56,6 +56,19 @@ typedef enum {
     DP_CFG_KEY_POSITION_NOISE,
     DP_CFG_KEY_CONTEXT_ENABLED,
     DP_CFG_KEY_CONTEXT_ABSENCE,
+    DP_CFG_KEY_CS_SOURCE,
+    DP_CFG_KEY_CAMERA_SIZE,
+    DP_CFG_KEY_CAMERA_FOCAL,
+    DP_CFG_KEY_CAMERA_POSITION,
+    DP_CFG_KEY_CAMERA_LOOK_AT,
+    DP_CFG_KEY_CAMERA_RATE,
+    DP_CFG_KEY_CAMERA_INK_WIDTH,
+    DP_CFG_KEY_CAMERA_MARKER_RADIUS,
+    DP_CFG_KEY_CAMERA_MARKER_RADIANCE,
+    DP_CFG_KEY_CAMERA_LIGHT,
+    DP_CFG_KEY_CAMERA_GAIN,
+    DP_CFG_KEY_CAMERA_NOISE,
+    DP_CFG_KEY_CAMERA_ARM_HEIGHT,
     DP_CFG_KEY_RENDER_SIZE,
     DP_CFG_N_KEYS
 } dp_cfg_key_t;
@@ -74,7 +87,9 @@ typedef enum {
     DP_CFG_TAU_RATIO,  /* scalar, resolved after the document */
     DP_CFG_TAU_RISE,   /* `replicas` values, resolved after the document */
     /* step | person -> teacher_model */
-    DP_CFG_TEACHER_MODEL
+    DP_CFG_TEACHER_MODEL,
+    /* geometry | camera -> cs_source */
+    DP_CFG_CS_SOURCE
 } dp_cfg_kind_t;
 
 /* A closed or half-open interval of allowed values. */

@@ -108,6 +108,10 @@ static void put_field(writer_t *w, const dp_config_t *cfg, const dp_cfg_field_t 
             fprintf(w->f, "    home: [%s, %s]  # workspace coordinates, m, home from the switch on\n", x, y);
         }
         return;
+    case DP_CFG_CS_SOURCE:
+        fprintf(w->f, "  source: %s", cfg->cs_source == DP_CONFIG_CS_CAMERA ? "camera" : "geometry");
+        put_comment(w, f->comment);
+        return;
     case DP_CFG_TEACHER_MODEL:
         fprintf(w->f, "  model: %s", cfg->teacher_model == DP_CONFIG_TEACHER_PERSON ? "person" : "step");
         put_comment(w, f->comment);
@@ -129,7 +133,8 @@ static void put_field(writer_t *w, const dp_config_t *cfg, const dp_cfg_field_t 
     default:
         break;
     }
-    if (f->flag_offset != DP_CFG_NO_FLAG && !*(const bool *)(const void *)((const char *)cfg + f->flag_offset))
+    if (f->flag_offset != DP_CFG_NO_FLAG && f->flag_offset != offsetof(dp_config_t, camera_given) &&
+        !*(const bool *)(const void *)((const char *)cfg + f->flag_offset))
         return;
     fprintf(w->f, "  %s: ", f->name);
     if (f->count == 1) {
@@ -154,8 +159,12 @@ int dp_config_write(const dp_config_t *cfg, FILE *f)
     writer_t w = {f, false};
     fputs("# dacpaint configuration, every key (SI units); dp_config_load_* reads it back exactly.\n", f);
     const char *section = NULL;
+    /* The cs and camera sections only with the camera (or a camera key): the geometry's files stay as before. */
+    const bool camera = cfg->cs_source == DP_CONFIG_CS_CAMERA || cfg->camera_given;
     for (size_t i = 0; i < dp_cfg_n_fields; i++) {
         const dp_cfg_field_t *fd = &dp_cfg_fields[i];
+        if (!camera && (strcmp(fd->section, "cs") == 0 || strcmp(fd->section, "camera") == 0))
+            continue;
         if (!section || strcmp(section, fd->section) != 0) {
             section = fd->section;
             if (fd->kind == DP_CFG_SHAPE) {

@@ -16,7 +16,9 @@
 #include <string.h>
 
 #define TRACE_HEADER "k,x,y,d,inside,cs0,cs1,cs2,cs3,cs4,us,cr,h,mode,cause,tx,ty,q0,q1,q2,shape"
+#define TRACE_VISION_HEADER TRACE_HEADER ",d_seen,seen"
 #define TRACE_FIELDS 21
+#define TRACE_VISION_FIELDS 23
 #define TRACE_N_CS 5
 
 int dp_trace_init(dp_trace_t *t, size_t capacity)
@@ -138,7 +140,7 @@ static char *put_long(char *p, long k)
  * length. The bytes printf("%ld,%s,...") made before: 21 fields of at most 24 characters.
  */
 #define TRACE_LINE_MAX 640
-static size_t format_row(char *line, const dp_trace_row_t *r)
+static size_t format_row(char *line, const dp_trace_row_t *r, int vision)
 {
     char *p = put_long(line, r->k);
     *p++ = ',';
@@ -165,6 +167,11 @@ static size_t format_row(char *line, const dp_trace_row_t *r)
     p = put_num(p, r->q[1]);
     p = put_num(p, r->q[2]);
     *p++ = (char)('0' + r->shape_index);
+    if (vision) {
+        *p++ = ',';
+        p = put_num(p, r->d_seen);
+        *p++ = r->seen ? '1' : '0';
+    }
     *p++ = '\n';
     return (size_t)(p - line);
 }
@@ -182,7 +189,13 @@ static int writer_flush(dp_trace_writer_t *w)
 
 int dp_trace_writer_open(dp_trace_writer_t *w, const char *path)
 {
+    return dp_trace_writer_open_cols(w, path, 0);
+}
+
+int dp_trace_writer_open_cols(dp_trace_writer_t *w, const char *path, int vision)
+{
     memset(w, 0, sizeof *w);
+    w->vision = vision != 0;
     w->last_k = -1;
     w->buf = malloc(DP_TRACE_WRITER_BUF);
     if (!w->buf) {
@@ -197,8 +210,13 @@ int dp_trace_writer_open(dp_trace_writer_t *w, const char *path)
         return -1;
     }
     w->open = 1;
-    memcpy(w->buf, TRACE_HEADER "\n", sizeof TRACE_HEADER);
-    w->used = sizeof TRACE_HEADER;
+    if (w->vision) {
+        memcpy(w->buf, TRACE_VISION_HEADER "\n", sizeof TRACE_VISION_HEADER);
+        w->used = sizeof TRACE_VISION_HEADER;
+    } else {
+        memcpy(w->buf, TRACE_HEADER "\n", sizeof TRACE_HEADER);
+        w->used = sizeof TRACE_HEADER;
+    }
     return 0;
 }
 
@@ -217,7 +235,7 @@ int dp_trace_writer_row(dp_trace_writer_t *w, const dp_trace_row_t *r)
         errno = w->error;
         return -1;
     }
-    w->used += format_row(w->buf + w->used, r);
+    w->used += format_row(w->buf + w->used, r, w->vision);
     w->last_k = r->k;
     return 0;
 }
@@ -269,7 +287,7 @@ int dp_trace_write_csv(const dp_trace_t *t, const char *path)
         }
     }
     dp_trace_writer_t w;
-    if (dp_trace_writer_open(&w, path) != 0)
+    if (dp_trace_writer_open_cols(&w, path, t->vision) != 0)
         return -1;
     for (size_t i = 0; i < t->n; ++i)
         if (dp_trace_writer_row(&w, &t->rows[i]) != 0)
@@ -301,9 +319,9 @@ static int fail(reader_t *rd, const char *fmt, ...)
     return -1;
 }
 
-static const char *const field_names[TRACE_FIELDS] = {"k",     "x",   "y",   "d",  "inside", "cs0", "cs1",
-                                                      "cs2",   "cs3", "cs4", "us", "cr",     "h",   "mode",
-                                                      "cause", "tx",  "ty",  "q0", "q1",     "q2",  "shape"};
+static const char *const field_names[TRACE_VISION_FIELDS] = {
+    "k",  "x",    "y",  "d",  "inside", "cs0", "cs1", "cs2", "cs3", "cs4",   "us",    "cr",
+    "h",  "mode", "cause", "tx", "ty", "q0",  "q1",  "q2",  "shape", "d_seen", "seen"};
 
 /* A decimal number as the writer prints it: [-+]digits[.digits][e[-+]digits]; no spaces, inf, nan or hex. */
 static int is_decimal(const char *s)
@@ -457,17 +475,20 @@ static int read_rows(reader_t *rd, dp_trace_t *t, char *text, size_t len)
         if (memchr(p, '\r', (size_t)(eol - p)))
             return fail(rd, "carriage return (the format uses \\n line ends)");
         if (rd->line == 1) {
-            if (strcmp(p, TRACE_HEADER) != 0)
+            if (strcmp(p, TRACE_VISION_HEADER) == 0)
+                t->vision = 1;
+            else if (strcmp(p, TRACE_HEADER) != 0)
                 return fail(rd, "header is not '" TRACE_HEADER "'");
         } else {
             if (*p == '\0')
                 return fail(rd, "empty line");
-            char *field[TRACE_FIELDS];
+            char *field[TRACE_VISION_FIELDS];
+            const int want = t->vision ? TRACE_VISION_FIELDS : TRACE_FIELDS;
             int nf = 0;
             char *s = p;
             for (;;) {
                 char *comma = strchr(s, ',');
-                if (nf < TRACE_FIELDS)
+                if (nf < want)
                     field[nf] = s;
                 ++nf;
                 if (!comma)
@@ -475,11 +496,19 @@ static int read_rows(reader_t *rd, dp_trace_t *t, char *text, size_t len)
                 *comma = '\0';
                 s = comma + 1;
             }
-            if (nf != TRACE_FIELDS)
-                return fail(rd, "%d fields, expected %d", nf, TRACE_FIELDS);
+            if (nf != want)
+                return fail(rd, "%d fields, expected %d", nf, want);
             dp_trace_row_t row;
             if (parse_row(rd, field, &row) != 0)
                 return -1;
+            if (t->vision) {
+                long seen = 0;
+                if (parse_double(rd, field[21], 21, &row.d_seen) != 0 || parse_long(rd, field[22], 22, &seen) != 0)
+                    return -1;
+                if (row.d_seen < 0 || (seen != 0 && seen != 1))
+                    return fail(rd, "d_seen, seen: %g, %ld (a distance >= 0, and 0 or 1)", row.d_seen, seen);
+                row.seen = (int)seen;
+            }
             if (t->n > 0 && row.k <= t->rows[t->n - 1].k)
                 return fail(rd, "k: %ld does not follow %ld", row.k, t->rows[t->n - 1].k);
             dp_trace_push(t, &row);
