@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "dacpaint/atomic_file.h"
+#include "dacpaint/camera.h"
 #include "dacpaint/config.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/file_read.h"
@@ -28,19 +29,21 @@ static const char usage[] =
     "usage: paint_sim [--config FILE.yaml] [--out DIR] [--runs N] [--seed S]\n"
     "                 [--condition reactive|adaptive|both] [--iterations N]\n"
     "                 [--save-weights FILE] [--load-weights FILE] [--jobs N] [--trace csv|none]\n"
-    "                 [--no-render] [--quiet] [--help]\n"
+    "                 [--frames DIR] [--frames-every N] [--no-render] [--quiet] [--help]\n"
     "                 [--serve PORT [--speed X] [--bind ADDR]]\n"
     "Runs the paper's painting experiment; writes summary.csv, trace_<condition>_<run>.csv,\n"
     "paintings and figures (PNG) and config.yaml into DIR (default out/).\n"
     "--jobs N runs N runs at a time (default: the machine's cores); the outputs do not depend on N.\n"
     "--trace none writes no trace files.\n"
+    "--frames DIR: with cs.source camera, every N-th camera frame (--frames-every, default 1) as PNG in DIR,\n"
+    "  of the first run only (DIR/frame_NNNNNN.png, N the frame's number).\n"
     "--save-weights FILE: '-' is stdout; a FIFO, device or symlink is written through, never replaced.\n"
     "--serve: one run (adaptive unless --condition) paced in real time (x --speed), taught by a person\n"
     "in the browser at the address printed (docs/live.md).\n";
 
 typedef struct {
-    const char *config, *out, *save_weights, *load_weights, *condition;
-    long runs, iterations, jobs;
+    const char *config, *out, *save_weights, *load_weights, *condition, *frames;
+    long runs, iterations, jobs, frames_every;
     long long seed;
     int has_runs, has_iterations, has_seed, no_render, quiet, no_trace;
     dp_live_def_t live;
@@ -68,6 +71,7 @@ static int parse_options(int argc, char **argv, options_t *o)
 {
     memset(o, 0, sizeof *o);
     o->out = "out";
+    o->frames_every = 1;
     dp_live_def_default(&o->live);
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
@@ -89,7 +93,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         } else if (!strcmp(a, "--config") || !strcmp(a, "--out") || !strcmp(a, "--save-weights") ||
                    !strcmp(a, "--load-weights") || !strcmp(a, "--condition") || !strcmp(a, "--runs") ||
                    !strcmp(a, "--seed") || !strcmp(a, "--iterations") || !strcmp(a, "--jobs") ||
-                   !strcmp(a, "--trace")) {
+                   !strcmp(a, "--trace") || !strcmp(a, "--frames") || !strcmp(a, "--frames-every")) {
             if (!v)
                 return bad_usage("%s: needs a value", a);
             ++i;
@@ -118,6 +122,12 @@ static int parse_options(int argc, char **argv, options_t *o)
                 if (strcmp(v, "csv") && strcmp(v, "none"))
                     return bad_usage("--trace: '%s' is not csv or none", v);
                 o->no_trace = !strcmp(v, "none");
+            } else if (!strcmp(a, "--frames")) {
+                o->frames = v;
+            } else if (!strcmp(a, "--frames-every")) {
+                if (parse_long(v, 1, 100000000, &n))
+                    return bad_usage("--frames-every: '%s' is not a whole number in 1..100000000", v);
+                o->frames_every = (long)n;
             } else if (!strcmp(a, "--iterations")) {
                 if (parse_long(v, 1, 100000000, &n))
                     return bad_usage("--iterations: '%s' is not a whole number in 1..100000000", v);
@@ -225,6 +235,12 @@ struct protocol {
     size_t n_weights;
     uint8_t *saved;
     size_t saved_len;
+    /* cs.source camera: the first run's last frame and its perception, for fig_vision */
+    int have_vision;
+    dp_vision_config_t vision_cfg;
+    uint8_t vision_frame[DP_VISION_MAX_W * DP_VISION_MAX_H];
+    uint8_t vision_rgb[DP_VISION_MAX_W * DP_VISION_MAX_H * 3];
+    dp_run_vision_t vision;
 };
 
 static int should_stop(void)
@@ -246,6 +262,10 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     dp_run_opts_default(&ro);
     ro.keep_trace = p->keep_traces;
     ro.trace_path = p->o->no_trace ? NULL : path;
+    if (idx == 0) {
+        ro.frames_dir = p->o->frames;
+        ro.frames_every = p->o->frames_every;
+    }
     dp_run_t *r = dp_run_create_ex(cfg, c, seed, &ro, why, sizeof p->error[idx]);
     if (!r)
         return NULL;
@@ -286,6 +306,14 @@ static int finish_one(protocol_t *p, long idx, dp_run_t *r)
     if (dp_run_metrics(r, &p->metrics[idx]) != 0) {
         snprintf(why, sizeof p->error[idx], "metrics could not be computed");
         failed = 1;
+    }
+    dp_run_vision_t v;
+    if (idx == 0 && dp_run_vision(r, &v) == 0) {
+        p->vision = v;
+        p->vision_cfg = v.cfg;
+        memcpy(p->vision_frame, v.frame, (size_t)v.cfg.width * v.cfg.height);
+        memcpy(p->vision_rgb, dp_camera_rgb(v.camera), (size_t)v.cfg.width * v.cfg.height * 3);
+        p->have_vision = 1;
     }
     if (!failed && dp_run_finish(r) != 0) {
         snprintf(why, sizeof p->error[idx], "%.500s/trace_%s_%ld.csv: %s", p->o->out, dp_condition_name(c), run,
@@ -534,6 +562,10 @@ int main(int argc, char **argv)
         free(weights);
         return 2;
     }
+    if (o.frames && prepare_out_dir(o.frames) != 0) {
+        fprintf(stderr, PROG ": %s: %s\n", o.frames, strerror(errno));
+        return 1;
+    }
     if (prepare_out_dir(o.out) != 0) {
         free(weights);
         return 1;
@@ -668,6 +700,11 @@ int main(int argc, char **argv)
             }
             if (!failed && cfg.context_enabled && ad && (failed = render_context(rr, &cfg, ad, o.out)) != 0)
                 snprintf(path, sizeof path, "%s/fig_context.png", o.out);
+            if (!failed && p.have_vision) {
+                snprintf(path, sizeof path, "%s/fig_vision.png", o.out);
+                failed = dp_render_set_size(rr, 960, 400) != 0 ||
+                         dp_render_fig_vision(rr, &p.vision_cfg, p.vision_frame, path) != 0;
+            }
             if (failed)
                 fprintf(stderr, PROG ": %s: %s\n", path, dp_render_error(rr));
             dp_render_destroy(rr);

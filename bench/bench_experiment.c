@@ -78,7 +78,8 @@ int main(void)
     }
     remove(path);
     rmdir(dir);
-    static const char *const names[DP_RUN_N_PARTS] = {"physics", "controller", "teacher_shape", "metrics", "trace_output"};
+    static const char *const names[DP_RUN_N_PARTS] = {"physics", "controller", "teacher_shape", "metrics", "trace_output",
+                                                      "camera"};
     for (int i = 0; i < DP_RUN_N_PARTS; ++i)
         printf("BENCH part_%s_ns_per_iter %.0f ns/iter\n", names[i], 1e9 * parts[i] / (double)n);
     return 0;

@@ -158,7 +158,7 @@ static void test_segmentation_synthetic(void)
     static dp_vision_work_t work;
     dp_vision_t v;
     CU_ASSERT_FATAL(dp_vision_init(&v, &c) == DP_OK);
-    double worst_pen = 0, worst_d = 0;
+    double worst_pen = 0, worst_d = 0, worst_near = 0;
     int n = 0;
     for (double off = -0.028; off <= 0.0281; off += 0.004) {
         const double pen[2] = {0.01 + off, 0.03};
@@ -167,14 +167,19 @@ static void test_segmentation_synthetic(void)
         dp_vision_step(&v, img, &work, &o);
         CU_ASSERT_FATAL(o.seen == 1);
         worst_pen = fmax(worst_pen, hypot(o.pen_q24[0] / 16777216.0 - pen[0], o.pen_q24[1] / 16777216.0 - pen[1]));
-        /* The marker hides the ink within its radius: below 3 mm + half the ink, the seen distance is that. */
-        const double want = fmax(fabs(off), 0.003 + 0.0015);
-        worst_d = fmax(worst_d, fabs(o.d_q24 / 16777216.0 - want));
+        /* Beyond what the LED hides (6.5 mm + a cell + the half width): the ink's own distance; nearer, the band's middle. */
+        const double e = fabs(o.d_q24 / 16777216.0 - fabs(off));
+        if (fabs(off) >= 0.0095)
+            worst_d = fmax(worst_d, e);
+        else
+            worst_near = fmax(worst_near, e);
         ++n;
     }
-    printf("\n    %d frames: pen within %.2f mm, distance within %.2f mm", n, 1e3 * worst_pen, 1e3 * worst_d);
+    printf("\n    %d frames: pen within %.2f mm, distance within %.2f mm (%.2f mm where the LED hides the ink)", n,
+           1e3 * worst_pen, 1e3 * worst_d, 1e3 * worst_near);
     CU_ASSERT(worst_pen < 0.0016); /* the marker covers 2 to 5 pixels of 3.5 mm: a third of a pixel */
-    CU_ASSERT(worst_d < 0.004);     /* the floor of 4.5 mm where the marker hides the ink, and a pixel's share */
+    CU_ASSERT(worst_d < 0.0015);    /* a third of a pixel */
+    CU_ASSERT(worst_near < 0.0045); /* at most half the hidden band (6.5 + 1.5 mm), and a pixel's share */
     /* Nothing bright: the pen is not seen, the last answer is held. */
     memset(img, 178, sizeof img);
     dp_vision_out_t held;

@@ -59,6 +59,8 @@ typedef struct dp_camera dp_camera_t;
 /* NULL with a reason in err (no OSMesa, bad definition). The GL context is the camera's own. */
 dp_camera_t *dp_camera_create(const dp_camera_def_t *def, char *err, size_t err_len);
 void dp_camera_destroy(dp_camera_t *c);
+/* Lets go of the GL context on the calling thread: call it before another thread destroys the camera. */
+void dp_camera_release(dp_camera_t *c);
 /* One frame into gray (width * height bytes, top row first): the scene, the light and gain, the noise. 0 or -1. */
 int dp_camera_render(dp_camera_t *c, const dp_camera_scene_t *s, uint8_t *gray);
 /* The last frame in colour (width * height * 3 bytes), as drawn before the grey conversion and noise. */

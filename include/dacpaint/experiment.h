@@ -10,6 +10,7 @@
 #include "dacpaint/status.h"
 #include "dacpaint/teacher.h"
 #include "dacpaint/trace.h"
+#include "dacpaint/vision.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -78,6 +79,9 @@ typedef struct {
     int keep_trace;         /* 1: every row stays in memory for dp_run_trace (cfg->iterations rows); 0: none */
     const char *trace_path; /* not NULL: the trace CSV (trace.h) written there row by row, whole at dp_run_finish */
     int profile;            /* 1: each step clocks its parts (dp_run_profile), 7 clock readings per iteration */
+    const char *frames_dir; /* cs.source camera: every frames_every-th camera frame as DIR/frame_NNNNNN.png */
+    long frames_every;      /* >= 1 */
+    uint32_t camera_seed;   /* set by dp_run_create: the run's seed, the camera noise's stream */
 } dp_run_opts_t;
 
 void dp_run_opts_default(dp_run_opts_t *o); /* keep_trace 1, no file, no profile */
@@ -89,7 +93,8 @@ typedef enum {
     DP_RUN_PART_TEACHER = 2,    /* the table (noisy reading, distance, point-in-shape) and the teacher */
     DP_RUN_PART_METRICS = 3,    /* the on-the-fly metrics */
     DP_RUN_PART_TRACE = 4,      /* the row: kept in memory and/or formatted into the streamed CSV */
-    DP_RUN_N_PARTS = 5
+    DP_RUN_PART_CAMERA = 5,     /* cs.source camera: drawing the frame and the core's perception of it */
+    DP_RUN_N_PARTS = 6
 } dp_run_part_t;
 
 /*
@@ -122,6 +127,17 @@ int dp_run_metrics(const dp_run_t *r, dp_metrics_t *m);
  * reader would refuse, not at all (-1, errno set). 0 without a trace_path. Call it once the run is over.
  */
 int dp_run_finish(dp_run_t *r);
+
+/* With cs.source camera: what the camera did so far, and its latest frame (for fig_vision). */
+typedef struct {
+    uint32_t frames, unseen, window_out_of_view;
+    dp_vision_out_t last;
+    dp_vision_config_t cfg;
+    const uint8_t *frame;       /* the latest frame, cfg.width x cfg.height grey bytes */
+    const struct dp_camera *camera; /* its colour picture: dp_camera_rgb */
+} dp_run_vision_t;
+/* 0 with *v filled, -1 when the run has no camera. */
+int dp_run_vision(const dp_run_t *r, dp_run_vision_t *v);
 
 /* Seconds spent in each part so far (CLOCK_MONOTONIC) with opts.profile; all 0 without. */
 void dp_run_profile(const dp_run_t *r, double seconds[DP_RUN_N_PARTS]);

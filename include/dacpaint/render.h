@@ -4,6 +4,7 @@
 
 #include "dacpaint/config.h"
 #include "dacpaint/trace.h"
+#include "dacpaint/vision.h"
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -196,6 +197,14 @@ typedef struct {
  * is >= 0. 0, or -1 with dp_render_error.
  */
 int dp_render_fig_sweep(dp_render_t *r, const dp_render_sweep_plot_t *p, const char *png_path);
+
+/*
+ * fig_vision (docs/vision.md): a camera frame (cfg.width x cfg.height grey bytes) as the core perceives it, in three
+ * panels: the frame with the ink it finds and the pen's centroid; the whole image's distance to the ink (the
+ * core's distance transform on it); the window on the table around the pen with its distances, the nearest ink
+ * ring and the values the controller gets. 0, or -1 with dp_render_error.
+ */
+int dp_render_fig_vision(dp_render_t *r, const dp_vision_config_t *cfg, const uint8_t *frame, const char *png_path);
 
 /* Writes h rows of w RGB pixels (top row first) as a PNG, atomically. 0, or -1 with errno. */
 int dp_render_write_png(const char *path, const uint8_t *rgb, int w, int h);

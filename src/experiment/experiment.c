@@ -8,13 +8,16 @@
 #include <string.h>
 #include <time.h>
 
+#include "dacpaint/camera.h"
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/icub_kin.h"
+#include "dacpaint/render.h"
 #include "dacpaint/rng.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
 #include "dacpaint/teacher.h"
+#include "dacpaint/vision.h"
 
 struct dp_run {
     dp_config_t cfg;
@@ -34,11 +37,28 @@ struct dp_run {
     bool external; /* dp_run_set_external_us: US comes from outside, the simulated teacher is off */
     double external_us;
     dp_run_opts_t opts;
+    int frames_failed; /* a camera frame's PNG could not be written */
     dp_trace_t trace;            /* every row with opts.keep_trace */
     dp_trace_writer_t writer;    /* the streamed CSV with opts.trace_path */
     dp_metrics_acc_t *metrics;   /* on the fly, always */
     double profile[DP_RUN_N_PARTS], profile_t; /* s per part, and the clock at the last stamp */
+    /* cs.source camera (docs/vision.md): the head camera, the core's perception, what they have seen */
+    dp_camera_t *camera;
+    dp_vision_t vision;
+    dp_vision_work_t *vision_work;
+    uint8_t *frame;
+    dp_vision_out_t seen;
+    long frame_index;            /* the latest frame's number (k Ts rate, floored); -1 before the first */
+    double (*border[2])[2];      /* each shape's outline as the table shows it */
+    size_t n_border[2];
+    double (*paint)[2];          /* the stroke so far, a point every PAINT_STEP_M */
+    size_t n_paint;
 };
+
+/* The camera's paint: a new point once the pen has moved this far (the stroke is 5 mm wide). */
+#define PAINT_STEP_M 0.002
+/* A circle's outline as the table draws it. */
+#define CIRCLE_SIDES 96
 
 const char *dp_condition_name(dp_condition_t c)
 {
@@ -83,6 +103,9 @@ void dp_run_opts_default(dp_run_opts_t *o)
     o->keep_trace = 1;
     o->trace_path = NULL;
     o->profile = 0;
+    o->frames_dir = NULL;
+    o->frames_every = 1;
+    o->camera_seed = 0;
 }
 
 /* With opts.profile: the time since the last stamp goes to part. */
@@ -96,6 +119,142 @@ static void stamp(dp_run_t *r, int part)
     if (part >= 0)
         r->profile[part] += now - r->profile_t;
     r->profile_t = now;
+}
+
+/* The camera's definition from the config (docs/vision.md gives the defaults' sources). */
+static dp_camera_def_t camera_def(const dp_config_t *cfg, uint32_t seed)
+{
+    dp_camera_def_t d = dp_camera_default_def();
+    d.width = cfg->camera_size[0];
+    d.height = cfg->camera_size[1];
+    d.fx = d.fy = cfg->camera_focal;
+    d.cx = (d.width - 1) / 2.0;
+    d.cy = (d.height - 1) / 2.0;
+    memcpy(d.position, cfg->camera_position, sizeof d.position);
+    memcpy(d.look_at, cfg->camera_look_at, sizeof d.look_at);
+    d.rate = cfg->camera_rate;
+    d.ink_width = cfg->camera_ink_width;
+    d.marker_radius = cfg->camera_marker_radius;
+    d.marker_radiance = cfg->camera_marker_radiance;
+    d.light = cfg->camera_light;
+    d.gain = cfg->camera_gain;
+    d.noise = cfg->camera_noise;
+    d.arm_height = cfg->camera_arm_height;
+    d.seed = seed;
+    return d;
+}
+
+/* A shape's outline: a polygon's vertices, a circle's CIRCLE_SIDES points; heap, freed with the run. */
+static int outline(const dp_shape_t *s, double (**out)[2], size_t *n)
+{
+    const size_t m = s->type == DP_SHAPE_CIRCLE ? CIRCLE_SIDES : s->n;
+    *out = malloc(m * sizeof **out);
+    if (!*out)
+        return -1;
+    for (size_t i = 0; i < m; ++i) {
+        if (s->type == DP_SHAPE_CIRCLE) {
+            const double a = 2.0 * 3.14159265358979323846 * (double)i / (double)m;
+            (*out)[i][0] = s->center[0] + s->radius * cos(a);
+            (*out)[i][1] = s->center[1] + s->radius * sin(a);
+        } else {
+            (*out)[i][0] = s->v[i][0];
+            (*out)[i][1] = s->v[i][1];
+        }
+    }
+    *n = m;
+    return 0;
+}
+
+/*
+ * The camera of a run: created, shown the calibration pattern once (the arm away), calibrated, and the core's
+ * perception initialised from it, with the cerebellum's thresholds. 0, or -1 with a reason.
+ */
+static int camera_create(dp_run_t *r, const dp_config_t *cfg, const dp_cereb_config_t *cc, char *why, size_t n)
+{
+    const dp_camera_def_t d = camera_def(cfg, (uint32_t)r->opts.camera_seed);
+    char e[240];
+    r->camera = dp_camera_create(&d, e, sizeof e);
+    if (!r->camera) {
+        snprintf(why, n, "camera: %s", e);
+        return -1;
+    }
+    r->frame = malloc((size_t)d.width * (size_t)d.height);
+    r->vision_work = malloc(sizeof *r->vision_work);
+    r->paint = malloc(((size_t)cfg->iterations + 1) * sizeof *r->paint);
+    if (!r->frame || !r->vision_work || !r->paint || outline(&r->shape[0], &r->border[0], &r->n_border[0]) != 0 ||
+        (cfg->has_switch && outline(&r->shape[1], &r->border[1], &r->n_border[1]) != 0)) {
+        snprintf(why, n, "out of memory for the camera");
+        return -1;
+    }
+    const double lo[2] = {-0.5 * cfg->ws_size[0], -0.5 * cfg->ws_size[1]}, hi[2] = {-lo[0], -lo[1]};
+    dp_vision_config_t vc;
+    double rms = 0.0;
+    if (dp_camera_render_calibration(r->camera, cfg->ws_origin, lo, hi, r->frame) != 0 ||
+        dp_camera_calibrate(&d, cfg->ws_origin, r->frame, lo, hi, cc->threshold_q24, &vc, &rms, e, sizeof e) != 0) {
+        snprintf(why, n, "camera: %s", e);
+        return -1;
+    }
+    if (dp_vision_init(&r->vision, &vc) != DP_OK) {
+        snprintf(why, n, "camera: the calibration gave a perception config the core refuses");
+        return -1;
+    }
+    r->seen = r->vision.last;
+    r->frame_index = -1;
+    return 0;
+}
+
+/*
+ * A frame when one is due (the camera's clock: frame floor(k Ts rate)), else the latest one stays: the table
+ * with its border, the paint so far, the pen's LED and the arm, then the core's perception of it.
+ */
+static void camera_step(dp_run_t *r, int si, const double tip_ws[2], const double q[3])
+{
+    const dp_config_t *cfg = &r->cfg;
+    if (r->n_paint == 0 || hypot(tip_ws[0] - r->paint[r->n_paint - 1][0], tip_ws[1] - r->paint[r->n_paint - 1][1]) >=
+                               PAINT_STEP_M) {
+        r->paint[r->n_paint][0] = tip_ws[0];
+        r->paint[r->n_paint][1] = tip_ws[1];
+        ++r->n_paint;
+    }
+    const long f = (long)floor((double)r->k * cfg->period * cfg->camera_rate + 1e-9);
+    if (f == r->frame_index)
+        return;
+    r->frame_index = f;
+    dp_camera_scene_t s;
+    memset(&s, 0, sizeof s);
+    memcpy(s.ws_origin, cfg->ws_origin, sizeof s.ws_origin);
+    s.border = (const double(*)[2])r->border[si];
+    s.n_border = r->n_border[si];
+    s.paint = (const double(*)[2])r->paint;
+    s.n_paint = r->n_paint;
+    s.paint_width = DP_STROKE_WIDTH_M;
+    s.pen[0] = tip_ws[0];
+    s.pen[1] = tip_ws[1];
+    double a = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        a += q[i];
+        s.joints[i + 1][0] = s.joints[i][0] + cfg->links[i] * cos(a);
+        s.joints[i + 1][1] = s.joints[i][1] + cfg->links[i] * sin(a);
+    }
+    s.show_arm = 1;
+    if (dp_camera_render(r->camera, &s, r->frame) != 0) {
+        ++r->vision.unseen; /* a frame GL could not draw: nothing seen, the last value held */
+        return;
+    }
+    dp_vision_step(&r->vision, r->frame, r->vision_work, &r->seen);
+    if (r->opts.frames_dir && r->opts.frames_every > 0 && f % r->opts.frames_every == 0) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/frame_%06ld.png", r->opts.frames_dir, f);
+        const size_t np = (size_t)cfg->camera_size[0] * (size_t)cfg->camera_size[1];
+        uint8_t *rgb = malloc(np * 3);
+        if (rgb) {
+            for (size_t i = 0; i < np; ++i)
+                rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = r->frame[i];
+            if (dp_render_write_png(path, rgb, cfg->camera_size[0], cfg->camera_size[1]) != 0)
+                r->frames_failed = 1;
+            free(rgb);
+        }
+    }
 }
 
 dp_run_t *dp_run_create(const dp_config_t *cfg, dp_condition_t cond, uint32_t seed, char *err, size_t err_len)
@@ -113,6 +272,7 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
         return fail(NULL, err, err_len, "out of memory");
     r->cfg = *cfg;
     r->opts = *opts;
+    r->opts.camera_seed = seed;
     r->cond = cond;
     char why[300];
     dp_shape_status_t ss = dp_shape_init(&r->shape[0], &cfg->shape);
@@ -185,7 +345,11 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     r->metrics = dp_metrics_acc_create(cfg, cfg->iterations);
     if (!r->metrics)
         return fail(r, err, err_len, "out of memory for the metrics");
-    if (opts->trace_path && dp_trace_writer_open(&r->writer, opts->trace_path) != 0) {
+    if (cfg->cs_source == DP_CONFIG_CS_CAMERA && camera_create(r, cfg, &cc, why, sizeof why) != 0)
+        return fail(r, err, err_len, why);
+    r->trace.vision = cfg->cs_source == DP_CONFIG_CS_CAMERA;
+    if (opts->trace_path &&
+        dp_trace_writer_open_cols(&r->writer, opts->trace_path, cfg->cs_source == DP_CONFIG_CS_CAMERA) != 0) {
         snprintf(why, sizeof why, "%.200s: %s", opts->trace_path, strerror(errno));
         return fail(r, err, err_len, why);
     }
@@ -205,7 +369,12 @@ int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len)
                  1e3 * DP_KIN_AREA_MARGIN);
         return -1;
     }
-    dp_run_t *r = dp_run_create(cfg, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, err, err_len);
+    dp_config_t no_camera = *cfg; /* the camera's own checks are dp_camera_def_check's, at the run's creation */
+    dp_camera_def_t d = camera_def(cfg, 0);
+    if (cfg->cs_source == DP_CONFIG_CS_CAMERA && dp_camera_def_check(&d, err, err_len) != 0)
+        return -1;
+    no_camera.cs_source = DP_CONFIG_CS_GEOMETRY;
+    dp_run_t *r = dp_run_create(&no_camera, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, err, err_len);
     if (!r)
         return -1;
     dp_run_destroy(r);
@@ -218,6 +387,12 @@ void dp_run_destroy(dp_run_t *r)
         return;
     if (r->arm)
         dp_arm2d_destroy(r->arm);
+    dp_camera_destroy(r->camera);
+    free(r->frame);
+    free(r->vision_work);
+    free(r->paint);
+    free(r->border[0]);
+    free(r->border[1]);
     dp_trace_writer_abort(&r->writer); /* nothing when committed or never opened */
     dp_metrics_acc_destroy(r->metrics);
     dp_trace_free(&r->trace);
@@ -263,11 +438,17 @@ int dp_run_step(dp_run_t *r)
     const double us = r->external ? r->external_us : dp_teacher_step(&r->teacher, &obs);
     stamp(r, DP_RUN_PART_TEACHER);
 
+    /* with the camera: its latest frame, perceived by the core, gives the distance (docs/vision.md) */
+    if (r->camera) {
+        camera_step(r, si, tip_ws, q);
+        stamp(r, DP_RUN_PART_CAMERA);
+    }
+
     /* 3-5. cs, cerebellum, reactive layer: the core, in its formats */
     dp_ctrl_in_t in;
     in.x_q24[0] = dp_q24_from_double_sat(rd.xy[0]);
     in.x_q24[1] = dp_q24_from_double_sat(rd.xy[1]);
-    in.d_q24 = dp_q24_from_double_sat(rd.d);
+    in.d_q24 = r->camera ? r->seen.d_q24 : dp_q24_from_double_sat(rd.d);
     in.us_q30 = dp_q30_from_double_sat(us);
     dp_ctrl_out_t out;
     dp_ctrl_step(&r->ctrl, &in, &out);
@@ -294,6 +475,10 @@ int dp_run_step(dp_run_t *r)
     memcpy(row.q, q, sizeof row.q);
     row.shape_index = si;
     row.issued = out.new_target;
+    if (r->camera) {
+        row.d_seen = dp_q24_to_double(r->seen.d_q24);
+        row.seen = r->seen.seen;
+    }
     record(r, &row);
 
     /* 6. the Cartesian controller and the physics advance by one period */
@@ -303,6 +488,8 @@ int dp_run_step(dp_run_t *r)
     dp_arm2d_step(r->arm, mo.q_ref, mo.qdot_ref);
     stamp(r, DP_RUN_PART_PHYSICS);
     ++r->k;
+    if (r->camera && r->k == cfg->iterations)
+        dp_camera_release(r->camera); /* the run may be finished and destroyed on another thread */
     return 0;
 }
 
@@ -326,7 +513,22 @@ int dp_run_metrics(const dp_run_t *r, dp_metrics_t *m)
 
 int dp_run_finish(dp_run_t *r)
 {
-    return r->writer.open ? dp_trace_writer_commit(&r->writer) : 0;
+    const int rc = r->writer.open ? dp_trace_writer_commit(&r->writer) : 0;
+    return rc != 0 || r->frames_failed ? -1 : 0;
+}
+
+int dp_run_vision(const dp_run_t *r, dp_run_vision_t *v)
+{
+    if (!r->camera)
+        return -1;
+    v->frames = r->vision.frames;
+    v->unseen = r->vision.unseen;
+    v->window_out_of_view = r->vision.saturations;
+    v->last = r->seen;
+    v->cfg = r->vision.cfg;
+    v->frame = r->frame;
+    v->camera = r->camera;
+    return 0;
 }
 
 void dp_run_profile(const dp_run_t *r, double seconds[DP_RUN_N_PARTS])

@@ -14,8 +14,8 @@
 /* Reflectances of what the table shows (docs/vision.md, "The picture"): grey levels are these times light, gain. */
 #define REFL_TABLE 0.70
 #define REFL_INK 0.08
-#define REFL_PAINT 0.55
-#define REFL_ARM 0.50
+#define REFL_PAINT 0.60
+#define REFL_ARM 0.66
 #define REFL_MARKER 1.00 /* the calibration's white patch */
 #define JOIN_SIDES 10
 #define MARKER_SIDES 20
@@ -197,6 +197,12 @@ dp_camera_t *dp_camera_create(const dp_camera_def_t *def, char *err, size_t err_
         return NULL;
     }
     return c;
+}
+
+void dp_camera_release(dp_camera_t *c)
+{
+    if (c && c->r && c->r->glb)
+        dp_glb_release(c->r->glb);
 }
 
 void dp_camera_destroy(dp_camera_t *c)
@@ -673,7 +679,7 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
     memset(out, 0, sizeof *out);
     out->width = (uint16_t)w;
     out->height = (uint16_t)h;
-    out->ink_max = (uint8_t)lround(table - 0.3 * (table - ink)); /* a thin line straddling two pixels stays found */
+    out->ink_max = (uint8_t)lround(table - 0.35 * (table - ink)); /* a thin line straddling two pixels stays found */
     out->marker_min = (uint8_t)lround(0.5 * (table + white));
     out->marker_low = (uint8_t)lround(table + 0.25 * (white - table));
     out->marker_min_pixels = 1;
@@ -691,6 +697,8 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
     apply_h(hm, (double[2]){mid_px[0], mid_px[1] + 1.0}, q2);
     const double px_m = sqrt(fabs((q1[0] - q0[0]) * (q2[1] - q0[1]) - (q1[1] - q0[1]) * (q2[0] - q0[0])));
     out->ink_half_width_q24 = (int32_t)lround((0.5 * def->ink_width + 0.45 * px_m) * 16777216.0);
+    /* The LED saturates the pixels it touches: it hides the ink within its radius and about a pixel more. */
+    out->marker_hide_q24 = (int32_t)lround((def->marker_radius + px_m) * 16777216.0);
     memcpy(out->threshold_q24, threshold_q24, sizeof out->threshold_q24);
     const int bad = dp_camera_fill_homographies(g, out);
     if (bad) {

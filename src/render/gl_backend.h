@@ -27,6 +27,8 @@ int dp_glb_make_current(dp_glb_t *b);
 unsigned dp_glb_framebuffer(const dp_glb_t *b);
 /* Waits for GL to finish and copies the frame into rgb: h rows of w pixels, top row first, 3 bytes each. */
 int dp_glb_read_rgb(dp_glb_t *b, uint8_t *rgb);
+/* Unbinds the context from the calling thread when it is current there (before another thread destroys it). */
+void dp_glb_release(dp_glb_t *b);
 void dp_glb_destroy(dp_glb_t *b);
 
 /*

@@ -152,6 +152,12 @@ int dp_glb_read_rgb(dp_glb_t *b, uint8_t *rgb)
     return dp_gl.GetError() == GL_NO_ERROR ? 0 : -1;
 }
 
+void dp_glb_release(dp_glb_t *b)
+{
+    if (b && b->ctx && osm.GetCurrentContext() == b->ctx)
+        osm.MakeCurrent(NULL, NULL, GL_UNSIGNED_BYTE, 0, 0);
+}
+
 void dp_glb_destroy(dp_glb_t *b)
 {
     if (!b)

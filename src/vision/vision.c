@@ -79,7 +79,8 @@ dp_status_t dp_vision_init(dp_vision_t *v, const dp_vision_config_t *cfg)
         cfg->marker_low > cfg->marker_min || cfg->marker_low <= cfg->ink_max)
         return DP_E_RANGE;
     if (cfg->cell_q24 < ((int32_t)1 << 14) || cfg->cell_q24 > ((int32_t)1 << 18) || cfg->ink_half_width_q24 < 0 ||
-        cfg->ink_half_width_q24 > DP_VISION_D_FAR_Q24)
+        cfg->ink_half_width_q24 > DP_VISION_D_FAR_Q24 || cfg->marker_hide_q24 < 0 ||
+        cfg->marker_hide_q24 > DP_VISION_D_FAR_Q24)
         return DP_E_RANGE;
     for (unsigned i = 0; i < DP_VISION_N_CS; ++i)
         if (cfg->threshold_q24[i] < 0)
@@ -381,7 +382,13 @@ void dp_vision_step(dp_vision_t *v, const uint8_t *img, dp_vision_work_t *work, 
         /* Centre to the nearest ink cell's centre, Q8 cells (d2 < 2^16), in m; the ink's edge half a cell nearer. */
         const uint64_t dq8 = dp_vision_isqrt_u32(d2 << 16);
         const int64_t edge = (int64_t)((dq8 * (uint64_t)cfg->cell_q24 + 128u) >> 8) - cfg->cell_q24 / 2;
-        const int64_t dd = edge + cfg->ink_half_width_q24;
+        int64_t dd = edge + cfg->ink_half_width_q24;
+        /*
+         * The nearest ink at the edge of what the LED hides: the line runs under it, the pen is anywhere from on it
+         * to the hidden radius plus the half width away; the middle of that is the estimate (docs/vision.md).
+         */
+        if (cfg->marker_hide_q24 > 0 && edge <= (int64_t)cfg->marker_hide_q24 + cfg->cell_q24)
+            dd = ((int64_t)cfg->marker_hide_q24 + cfg->ink_half_width_q24) / 2;
         d = (int32_t)(dd < 0 ? 0 : (dd > DP_VISION_D_FAR_Q24 ? DP_VISION_D_FAR_Q24 : dd));
     }
     const int side = row_side(cfg, img, px);
