@@ -99,6 +99,19 @@ typedef struct {
 int pydp_run(const dp_config_t *cfg, int adaptive, uint32_t seed, const uint8_t *state, size_t state_len,
              pydp_run_result_t *res, char *err, size_t err_len);
 void pydp_run_result_free(pydp_run_result_t *res);
+typedef struct {
+    uint16_t width; uint16_t height; uint8_t ink_max; uint8_t marker_min; uint8_t marker_low; ...;
+} dp_vision_config_t;
+typedef struct {
+    int32_t d_q24; int32_t sd_q24; int32_t pen_q24[2]; int32_t pen_px_q8[2]; uint32_t edge_d2;
+    uint16_t marker_pixels; uint8_t cs; uint8_t seen; uint8_t side_known;
+} dp_vision_out_t;
+typedef struct { dp_vision_config_t cfg; uint32_t frames; uint32_t unseen; ...; } dp_vision_t;
+typedef struct { dp_vision_t v; ...; } pydp_vision_t;
+int pydp_vision_init(pydp_vision_t *p, const dp_config_t *cfg, char *err, size_t err_len);
+void pydp_vision_step(pydp_vision_t *p, const uint8_t *img, dp_vision_out_t *out);
+int pydp_vision_frame(pydp_vision_t *p, const double pen[2], uint8_t *img);
+void pydp_vision_free(pydp_vision_t *p);
 int pydp_render_painting(const dp_config_t *cfg, const dp_trace_t *t, const char *title, const char *png_path,
                          char *err, size_t err_len);
 """

@@ -10,6 +10,7 @@
 #include "dacpaint/status.h"
 #include "dacpaint/teacher.h"
 #include "dacpaint/trace.h"
+#include "dacpaint/camera.h"
 #include "dacpaint/vision.h"
 
 #ifdef __cplusplus
@@ -134,10 +135,18 @@ typedef struct {
     dp_vision_out_t last;
     dp_vision_config_t cfg;
     const uint8_t *frame;       /* the latest frame, cfg.width x cfg.height grey bytes */
-    const struct dp_camera *camera; /* its colour picture: dp_camera_rgb */
+    const dp_camera_t *camera;  /* its colour picture: dp_camera_rgb */
 } dp_run_vision_t;
 /* 0 with *v filled, -1 when the run has no camera. */
 int dp_run_vision(const dp_run_t *r, dp_run_vision_t *v);
+/* The config's camera section as the camera's definition (seed: its noise's stream). */
+dp_camera_def_t dp_experiment_camera_def(const dp_config_t *cfg, uint32_t seed);
+/*
+ * Shows cam the calibration pattern over cfg's working area (into frame, the camera's size) and fills the core's
+ * perception config from it, with the given CS thresholds. 0, or -1 with a reason.
+ */
+int dp_experiment_calibrate(const dp_config_t *cfg, dp_camera_t *cam, const int32_t threshold_q24[DP_VISION_N_CS],
+                            uint8_t *frame, dp_vision_config_t *vc, char *why, size_t n);
 
 /* Seconds spent in each part so far (CLOCK_MONOTONIC) with opts.profile; all 0 without. */
 void dp_run_profile(const dp_run_t *r, double seconds[DP_RUN_N_PARTS]);

@@ -2,6 +2,7 @@
 #include "dacpaint_py.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -203,4 +204,78 @@ int pydp_render_painting(const dp_config_t *cfg, const dp_trace_t *t, const char
         snprintf(err, err_len, "%s: %s", png_path, dp_render_error(rr));
     dp_render_destroy(rr);
     return rc;
+}
+
+int pydp_vision_init(pydp_vision_t *p, const dp_config_t *cfg, char *err, size_t err_len)
+{
+    memset(p, 0, sizeof *p);
+    dp_cereb_config_t cc;
+    const char *reason = NULL;
+    if (dp_coeffs_cereb(cfg, &cc, &reason) != DP_OK) {
+        snprintf(err, err_len, "%s", reason ? reason : "cerebellum config refused");
+        return -1;
+    }
+    if (dp_shape_init(&p->shape, &cfg->shape) != DP_SHAPE_OK) {
+        snprintf(err, err_len, "shape refused");
+        return -1;
+    }
+    const dp_camera_def_t d = dp_experiment_camera_def(cfg, (uint32_t)cfg->seed);
+    char e[240];
+    p->cam = dp_camera_create(&d, e, sizeof e);
+    if (!p->cam) {
+        snprintf(err, err_len, "camera: %s", e);
+        return -1;
+    }
+    uint8_t *frame = malloc((size_t)d.width * (size_t)d.height);
+    const size_t m = p->shape.type == DP_SHAPE_CIRCLE ? 96 : p->shape.n;
+    p->border = malloc(m * sizeof *p->border);
+    dp_vision_config_t vc;
+    int rc = frame && p->border ? dp_experiment_calibrate(cfg, p->cam, cc.threshold_q24, frame, &vc, err, err_len) : -1;
+    free(frame);
+    if (rc == 0 && dp_vision_init(&p->v, &vc) != DP_OK) {
+        snprintf(err, err_len, "camera: the calibration gave a config the core refuses");
+        rc = -1;
+    }
+    if (rc != 0) {
+        pydp_vision_free(p);
+        return -1;
+    }
+    for (size_t i = 0; i < m; ++i) {
+        if (p->shape.type == DP_SHAPE_CIRCLE) {
+            const double a = 2.0 * 3.14159265358979323846 * (double)i / (double)m;
+            p->border[i][0] = p->shape.center[0] + p->shape.radius * cos(a);
+            p->border[i][1] = p->shape.center[1] + p->shape.radius * sin(a);
+        } else {
+            p->border[i][0] = p->shape.v[i][0];
+            p->border[i][1] = p->shape.v[i][1];
+        }
+    }
+    p->n_border = m;
+    memcpy(p->ws_origin, cfg->ws_origin, sizeof p->ws_origin);
+    return 0;
+}
+
+void pydp_vision_step(pydp_vision_t *p, const uint8_t *img, dp_vision_out_t *out)
+{
+    dp_vision_step(&p->v, img, &p->work, out);
+}
+
+int pydp_vision_frame(pydp_vision_t *p, const double pen[2], uint8_t *img)
+{
+    dp_camera_scene_t s;
+    memset(&s, 0, sizeof s);
+    memcpy(s.ws_origin, p->ws_origin, sizeof s.ws_origin);
+    s.border = (const double(*)[2])p->border;
+    s.n_border = p->n_border;
+    s.pen[0] = pen[0];
+    s.pen[1] = pen[1];
+    return dp_camera_render(p->cam, &s, img);
+}
+
+void pydp_vision_free(pydp_vision_t *p)
+{
+    dp_camera_destroy(p->cam);
+    free(p->border);
+    p->cam = NULL;
+    p->border = NULL;
 }

@@ -5,12 +5,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "dacpaint/camera.h"
 #include "dacpaint/cereb.h"
 #include "dacpaint/config.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/trace.h"
+#include "dacpaint/vision.h"
 
 /* Messages for Python exceptions: one line, as the programs print them. */
 #define PYDP_ERR_LEN 512
@@ -78,5 +80,23 @@ void pydp_run_result_free(pydp_run_result_t *res);
 /* paint_sim's painting of a trace (render.size of cfg) into png_path, written whole. 0, or -1 with err. */
 int pydp_render_painting(const dp_config_t *cfg, const dp_trace_t *t, const char *title, const char *png_path,
                          char *err, size_t err_len);
+
+/*
+ * The perception of the config's camera (docs/vision.md): the camera created, calibrated from its pattern, the
+ * core's state initialised; frames drawn with the pen at a point of the config's shape's table. 0, or -1 with err.
+ */
+typedef struct {
+    dp_camera_t *cam;
+    dp_vision_t v;
+    dp_vision_work_t work;
+    dp_shape_t shape;
+    double (*border)[2];
+    size_t n_border;
+    double ws_origin[2];
+} pydp_vision_t;
+int pydp_vision_init(pydp_vision_t *p, const dp_config_t *cfg, char *err, size_t err_len);
+void pydp_vision_step(pydp_vision_t *p, const uint8_t *img, dp_vision_out_t *out);
+int pydp_vision_frame(pydp_vision_t *p, const double pen[2], uint8_t *img);
+void pydp_vision_free(pydp_vision_t *p);
 
 #endif

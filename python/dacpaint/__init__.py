@@ -12,9 +12,10 @@ from .cerebellum import Cerebellum
 from .config import Config, ConfigError, default_config, load_config
 from .controller import Controller
 from .experiment import CONDITIONS, SUMMARY_COLUMNS, TRACE_DTYPE, Run, run
+from .vision import Perception
 
 __version__ = "0.1.0"
 __all__ = [
-    "CONDITIONS", "Cerebellum", "Config", "ConfigError", "Controller", "Run", "SUMMARY_COLUMNS", "TRACE_DTYPE",
+    "CONDITIONS", "Cerebellum", "Config", "ConfigError", "Controller", "Perception", "Run", "SUMMARY_COLUMNS", "TRACE_DTYPE",
     "default_config", "load_config", "run",
 ]

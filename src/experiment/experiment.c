@@ -122,7 +122,7 @@ static void stamp(dp_run_t *r, int part)
 }
 
 /* The camera's definition from the config (docs/vision.md gives the defaults' sources). */
-static dp_camera_def_t camera_def(const dp_config_t *cfg, uint32_t seed)
+dp_camera_def_t dp_experiment_camera_def(const dp_config_t *cfg, uint32_t seed)
 {
     dp_camera_def_t d = dp_camera_default_def();
     d.width = cfg->camera_size[0];
@@ -165,13 +165,28 @@ static int outline(const dp_shape_t *s, double (**out)[2], size_t *n)
     return 0;
 }
 
+int dp_experiment_calibrate(const dp_config_t *cfg, dp_camera_t *cam, const int32_t threshold_q24[DP_VISION_N_CS],
+                            uint8_t *frame, dp_vision_config_t *vc, char *why, size_t n)
+{
+    const dp_camera_def_t d = dp_experiment_camera_def(cfg, 0);
+    const double lo[2] = {-0.5 * cfg->ws_size[0], -0.5 * cfg->ws_size[1]}, hi[2] = {-lo[0], -lo[1]};
+    char e[240];
+    double rms = 0.0;
+    if (dp_camera_render_calibration(cam, cfg->ws_origin, lo, hi, frame) != 0 ||
+        dp_camera_calibrate(&d, cfg->ws_origin, frame, lo, hi, threshold_q24, vc, &rms, e, sizeof e) != 0) {
+        snprintf(why, n, "camera: %s", e);
+        return -1;
+    }
+    return 0;
+}
+
 /*
  * The camera of a run: created, shown the calibration pattern once (the arm away), calibrated, and the core's
  * perception initialised from it, with the cerebellum's thresholds. 0, or -1 with a reason.
  */
 static int camera_create(dp_run_t *r, const dp_config_t *cfg, const dp_cereb_config_t *cc, char *why, size_t n)
 {
-    const dp_camera_def_t d = camera_def(cfg, (uint32_t)r->opts.camera_seed);
+    const dp_camera_def_t d = dp_experiment_camera_def(cfg, (uint32_t)r->opts.camera_seed);
     char e[240];
     r->camera = dp_camera_create(&d, e, sizeof e);
     if (!r->camera) {
@@ -186,14 +201,9 @@ static int camera_create(dp_run_t *r, const dp_config_t *cfg, const dp_cereb_con
         snprintf(why, n, "out of memory for the camera");
         return -1;
     }
-    const double lo[2] = {-0.5 * cfg->ws_size[0], -0.5 * cfg->ws_size[1]}, hi[2] = {-lo[0], -lo[1]};
     dp_vision_config_t vc;
-    double rms = 0.0;
-    if (dp_camera_render_calibration(r->camera, cfg->ws_origin, lo, hi, r->frame) != 0 ||
-        dp_camera_calibrate(&d, cfg->ws_origin, r->frame, lo, hi, cc->threshold_q24, &vc, &rms, e, sizeof e) != 0) {
-        snprintf(why, n, "camera: %s", e);
+    if (dp_experiment_calibrate(cfg, r->camera, cc->threshold_q24, r->frame, &vc, why, n) != 0)
         return -1;
-    }
     if (dp_vision_init(&r->vision, &vc) != DP_OK) {
         snprintf(why, n, "camera: the calibration gave a perception config the core refuses");
         return -1;
@@ -370,7 +380,7 @@ int dp_run_check(const dp_config_t *cfg, char *err, size_t err_len)
         return -1;
     }
     dp_config_t no_camera = *cfg; /* the camera's own checks are dp_camera_def_check's, at the run's creation */
-    dp_camera_def_t d = camera_def(cfg, 0);
+    dp_camera_def_t d = dp_experiment_camera_def(cfg, 0);
     if (cfg->cs_source == DP_CONFIG_CS_CAMERA && dp_camera_def_check(&d, err, err_len) != 0)
         return -1;
     no_camera.cs_source = DP_CONFIG_CS_GEOMETRY;
