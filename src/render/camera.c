@@ -697,8 +697,8 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
     apply_h(hm, (double[2]){mid_px[0], mid_px[1] + 1.0}, q2);
     const double px_m = sqrt(fabs((q1[0] - q0[0]) * (q2[1] - q0[1]) - (q1[1] - q0[1]) * (q2[0] - q0[0])));
     out->ink_half_width_q24 = (int32_t)lround((0.5 * def->ink_width + 0.45 * px_m) * 16777216.0);
-    /* The LED saturates the pixels it touches: it hides the ink within its radius and about a pixel more. */
-    out->marker_hide_q24 = (int32_t)lround((def->marker_radius + px_m) * 16777216.0);
+    /* The LED saturates the pixels it touches: it hides the ink within its radius and half a pixel more (typical). */
+    out->marker_hide_q24 = (int32_t)lround((def->marker_radius + 0.5 * px_m) * 16777216.0);
     memcpy(out->threshold_q24, threshold_q24, sizeof out->threshold_q24);
     const int bad = dp_camera_fill_homographies(g, out);
     if (bad) {
