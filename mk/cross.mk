@@ -215,4 +215,5 @@ $(XC)/bench/manifest-vision: mk/cross.mk
 	@mkdir -p $(@D)
 	$(Q)rm -f $@.tmp; $(foreach t,$(XC_TARGETS),echo "$(t) O2 vision $(XC_VISION_K)" >> $@.tmp;) mv $@.tmp $@
 cross-firmware: $(XC_VISION_ELFS)
+cross: $(XC_VISION_ELFS)
 cross-bench: $(XC)/bench/manifest-vision

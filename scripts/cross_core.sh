@@ -30,4 +30,18 @@ case $stack in
 esac
 printf '%-8s %-4s %6s %5s %5s %7s %9s %9s  %s\n' "$target" "${dir##*-}" "$text" "$data" "$bss" "$linked" "$state" "$depth" \
   "${stack#* }"
+
+# The perception (issue #24): one dp_vision_step's worst stack and the RAM of its image (frame, work, state,
+# everything in .data and .bss of vision.elf, which also holds the golden stream's few words).
+velf=$dir/vision.elf
+if [ -f "$velf" ]; then
+  vstack=$( { cat $(printf '%s\n' $objs | sed 's/\.o$/.ci/'); "${tp}objdump" -d --no-show-raw-insn "$velf"; } |
+            awk -v ROOT=dp_vision_step -v SKIP=dp_assert_failed -f scripts/cross_stack.awk) || true
+  case $vstack in
+    ""|FAIL*) bad "vision stack analysis: ${vstack:-no result}"; vdepth=? ;;
+    *) vdepth=${vstack%% *} ;;
+  esac
+  set -- $("${tp}size" "$velf" | tail -n 1)
+  printf '%-8s %-4s %s\n' "" "" "vision: dp_vision_step stack ${vdepth} B, image RAM (.data + .bss) $(( $2 + $3 )) B"
+fi
 exit $status

@@ -233,7 +233,7 @@ static int find_marker(const dp_vision_config_t *cfg, const uint8_t *img, int32_
     }
     if (n < cfg->marker_min_pixels)
         return 0;
-    const int c0 = (int)div_s64((int64_t)su + sw / 2, sw), r0 = (int)div_s64((int64_t)sv + sw / 2, sw);
+    const int c0 = (int)div_s64((int64_t)su + (sw >> 1), sw), r0 = (int)div_s64((int64_t)sv + (sw >> 1), sw);
     const int ca = c0 > MARKER_REFINE ? c0 - MARKER_REFINE : 0,
               cb = c0 + MARKER_REFINE < w ? c0 + MARKER_REFINE : w - 1;
     const int ra = r0 > MARKER_REFINE ? r0 - MARKER_REFINE : 0,
@@ -255,8 +255,8 @@ static int find_marker(const dp_vision_config_t *cfg, const uint8_t *img, int32_
     if (n < cfg->marker_min_pixels)
         return 0;
     /* Q8 centroid, rounded half up. */
-    px_q8[0] = (int32_t)div_s64((int64_t)su * 256 + sw / 2, sw);
-    px_q8[1] = (int32_t)div_s64((int64_t)sv * 256 + sw / 2, sw);
+    px_q8[0] = (int32_t)div_s64((int64_t)su * 256 + (sw >> 1), sw);
+    px_q8[1] = (int32_t)div_s64((int64_t)sv * 256 + (sw >> 1), sw);
     return 1;
 }
 
@@ -377,18 +377,18 @@ void dp_vision_step(dp_vision_t *v, const uint8_t *img, dp_vision_work_t *work, 
     if (d2 >= DP_VISION_EDT_FAR) {
         d = DP_VISION_D_FAR_Q24; /* no ink within the window: farther than every threshold */
     } else if (d2 == 0) {
-        d = cfg->ink_half_width_q24 / 2; /* on the ink: somewhere in its half width, its middle taken */
+        d = (int32_t)((uint32_t)cfg->ink_half_width_q24 >> 1); /* on the ink: within its half width, the middle */
     } else {
         /* Centre to the nearest ink cell's centre, Q8 cells (d2 < 2^16), in m; the ink's edge half a cell nearer. */
         const uint64_t dq8 = dp_vision_isqrt_u32(d2 << 16);
-        const int64_t edge = (int64_t)((dq8 * (uint64_t)cfg->cell_q24 + 128u) >> 8) - cfg->cell_q24 / 2;
+        const int64_t edge = (int64_t)((dq8 * (uint64_t)cfg->cell_q24 + 128u) >> 8) - (int64_t)((uint32_t)cfg->cell_q24 >> 1);
         int64_t dd = edge + cfg->ink_half_width_q24;
         /*
          * The nearest ink at the edge of what the LED hides: the line runs under it, the pen is anywhere from on it
          * to the hidden radius plus the half width away; the middle of that is the estimate (docs/vision.md).
          */
         if (cfg->marker_hide_q24 > 0 && edge <= (int64_t)cfg->marker_hide_q24 + cfg->cell_q24)
-            dd = ((int64_t)cfg->marker_hide_q24 + cfg->ink_half_width_q24) / 2;
+            dd = (int64_t)(((uint64_t)cfg->marker_hide_q24 + (uint64_t)cfg->ink_half_width_q24) >> 1);
         d = (int32_t)(dd < 0 ? 0 : (dd > DP_VISION_D_FAR_Q24 ? DP_VISION_D_FAR_Q24 : dd));
     }
     const int side = row_side(cfg, img, px);
