@@ -69,7 +69,7 @@ typedef struct {
     long k; double x; double y; double d; int inside; uint8_t cs; double us; double cr; double h;
     dp_mode_t mode; double tx; double ty; double q[3]; int shape_index; int issued; ...;
 } dp_trace_row_t;
-typedef struct { dp_trace_row_t *rows; size_t n; size_t cap; } dp_trace_t;
+typedef struct { dp_trace_row_t *rows; size_t n; size_t cap; int vision; } dp_trace_t;
 
 typedef struct {
     long iterations; long us_episodes; double us_width_mean; double us_width_std; double us_frac;
