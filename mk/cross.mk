@@ -190,6 +190,8 @@ XC_VISION_LD_arm := -nostartfiles --specs=nano.specs -T firmware/cortexm_vision.
 XC_VISION_LD_rv := $(subst __ram_size=0x4000,__ram_size=0x10000,$(XC_LD_rv))
 xc_vision_ld = $(if $(filter rv32,$(1)),$(XC_VISION_LD_rv),$(XC_VISION_LD_arm))
 XC_VISION_K := 2 6
+# The per-frame bench runs on the Cortex-M4 (the issue's target) only: each image traces some 10 M instructions.
+XC_VISION_BENCH_TARGETS := m4
 define XC_VISION_RULES
 $(XC)/$(1)-$(2)/vision.elf: $$(call xc_objs,$(1),$(2),firmware/vision_main.c tests/support/golden_vision.c \
     firmware/fw_util.c $$(call xc_board,$(1))) $$(XC_CORE_OBJS_$(1)_$(2)) firmware/cortexm_vision.ld
@@ -210,10 +212,10 @@ $(XC)/$(1)-$(2)/bench-vision-$(3).elf: $(XC)/$(1)-$(2)/obj/bench-vision-$(3).o $
 	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_vision_ld,$(1)) -Wl,-Map=$$(@:.elf=.map) -o $$@ $$(filter %.o,$$^)
 XC_BENCH_ELFS += $(XC)/$(1)-$(2)/bench-vision-$(3).elf
 endef
-$(foreach t,$(XC_TARGETS),$(foreach k,$(XC_VISION_K),$(eval $(call XC_VISION_BENCH_RULES,$(t),O2,$(k)))))
+$(foreach t,$(XC_VISION_BENCH_TARGETS),$(foreach k,$(XC_VISION_K),$(eval $(call XC_VISION_BENCH_RULES,$(t),O2,$(k)))))
 $(XC)/bench/manifest-vision: mk/cross.mk
 	@mkdir -p $(@D)
-	$(Q)rm -f $@.tmp; $(foreach t,$(XC_TARGETS),echo "$(t) O2 vision $(XC_VISION_K)" >> $@.tmp;) mv $@.tmp $@
+	$(Q)rm -f $@.tmp; $(foreach t,$(XC_VISION_BENCH_TARGETS),echo "$(t) O2 vision $(XC_VISION_K)" >> $@.tmp;) mv $@.tmp $@
 cross-firmware: $(XC_VISION_ELFS)
 cross: $(XC_VISION_ELFS)
 cross-bench: $(XC)/bench/manifest-vision
