@@ -961,6 +961,46 @@ static void test_robustness(void)
     CU_ASSERT_EQUAL(c.runs, 2);
 }
 
+/* cs.source and the camera keys (issue #24): read, checked with positions, written only with the camera. */
+static void test_camera_keys(void)
+{
+    dp_config_t c;
+    dp_config_default(&c);
+    dp_error_t err;
+    CU_ASSERT_EQUAL(c.cs_source, DP_CONFIG_CS_GEOMETRY);
+    CU_ASSERT_EQUAL_FATAL(load_text(&c, "cs:\n  source: camera\ncamera:\n  noise: 6\n  size: [120, 90]\n", &err), 0);
+    CU_ASSERT_EQUAL(c.cs_source, DP_CONFIG_CS_CAMERA);
+    CU_ASSERT_DOUBLE_EQUAL(c.camera_noise, 6.0, 0.0);
+    CU_ASSERT_EQUAL(c.camera_size[0], 120);
+    EXPECT_ERROR("cs:\n  source: eyes\n", 2, 11, "unknown source 'eyes'");
+    EXPECT_ERROR("camera:\n  size: [160, 200]\n", 2, 15, "camera.size");
+    EXPECT_ERROR("camera:\n  noise: -1\n", 2, 10, "camera.noise");
+    EXPECT_ERROR("camera:\n  position: [0, 0, 0.01]\n", 2, 3, "camera.position"); /* a cross check: at the key */
+    /* The default writes no cs or camera section; the camera writes both, and they read back. */
+    char *text = NULL;
+    size_t n = 0;
+    dp_config_t d;
+    dp_config_default(&d);
+    FILE *f = open_memstream(&text, &n);
+    CU_ASSERT_FATAL(f != NULL);
+    CU_ASSERT_EQUAL(dp_config_write(&d, f), 0);
+    fclose(f);
+    CU_ASSERT_PTR_NULL(strstr(text, "camera:"));
+    CU_ASSERT_PTR_NULL(strstr(text, "\ncs:"));
+    free(text);
+    f = open_memstream(&text, &n);
+    CU_ASSERT_FATAL(f != NULL);
+    CU_ASSERT_EQUAL(dp_config_write(&c, f), 0);
+    fclose(f);
+    CU_ASSERT_PTR_NOT_NULL(strstr(text, "  source: camera"));
+    dp_config_t back;
+    dp_config_default(&back);
+    CU_ASSERT_EQUAL(dp_config_load_string(&back, text, n, "written.yaml", &err), 0);
+    CU_ASSERT_EQUAL(back.cs_source, DP_CONFIG_CS_CAMERA);
+    CU_ASSERT_EQUAL(back.camera_size[1], 90);
+    free(text);
+}
+
 int main(void)
 {
     if (CU_initialize_registry() != CUE_SUCCESS)
@@ -995,5 +1035,6 @@ int main(void)
     CU_add_test(s, "independent of LC_NUMERIC", test_locale);
     CU_add_test(s, "deep nesting, NUL, length", test_robustness);
     CU_add_test(s, "teacher model keys", test_teacher_model_keys);
+    CU_add_test(s, "cs.source and camera keys", test_camera_keys);
     return dp_cu_run();
 }

@@ -339,6 +339,42 @@ static void test_last_line_without_newline(void)
     remove(path);
 }
 
+/* With the camera (issue #24): the header gains d_seen,seen at its end, and the file reads back. */
+static void test_vision_columns(void)
+{
+    dp_trace_t t, back = {0};
+    CU_ASSERT_EQUAL_FATAL(dp_trace_init(&t, 3), 0);
+    t.vision = 1;
+    dp_trace_row_t r;
+    for (long k = 0; k < 3; ++k) {
+        random_row(&r, k);
+        r.d_seen = 0.001 * (double)(k + 1);
+        r.seen = (int)(k != 1);
+        dp_trace_push(&t, &r);
+    }
+    char path[512];
+    dp_error_t err;
+    path_in_tmp(path, sizeof path, "vision.csv");
+    CU_ASSERT_EQUAL_FATAL(dp_trace_write_csv(&t, path), 0);
+    FILE *f = fopen(path, "rb");
+    CU_ASSERT_PTR_NOT_NULL_FATAL(f);
+    char line[1024];
+    CU_ASSERT_PTR_NOT_NULL(fgets(line, sizeof line, f));
+    CU_ASSERT_STRING_EQUAL(line, HEADER ",d_seen,seen\n");
+    fclose(f);
+    CU_ASSERT_EQUAL_FATAL(dp_trace_read_csv(&back, path, &err), 0);
+    CU_ASSERT_EQUAL(back.vision, 1);
+    CU_ASSERT_EQUAL_FATAL(back.n, 3);
+    for (size_t i = 0; i < 3; ++i) {
+        CU_ASSERT(same_row(&t.rows[i], &back.rows[i]));
+        CU_ASSERT_DOUBLE_EQUAL(back.rows[i].d_seen, t.rows[i].d_seen, 0.0);
+        CU_ASSERT_EQUAL(back.rows[i].seen, t.rows[i].seen);
+    }
+    remove(path);
+    dp_trace_free(&t);
+    dp_trace_free(&back);
+}
+
 int main(void)
 {
     dp_test_tmpsub(tmpdir, sizeof tmpdir, "trace");
@@ -347,6 +383,7 @@ int main(void)
     CU_pSuite s = CU_add_suite("trace", NULL, NULL);
     CU_add_test(s, "capacity is fixed at init", test_capacity);
     CU_add_test(s, "CSV round trip is exact (3000 rows)", test_round_trip);
+    CU_add_test(s, "camera columns d_seen, seen round trip", test_vision_columns);
     CU_add_test(s, "short numbers print short", test_short_numbers);
     CU_add_test(s, "empty trace round trip", test_empty_trace);
     CU_add_test(s, "writer refuses NaN and leaves no file", test_write_refuses);
