@@ -1,4 +1,5 @@
-/* Perception firmware: the golden stream of camera frames through dp_vision_step, its hash and memory over semihosting. */
+/* Perception firmware: the golden stream of camera frames through dp_vision_step, its hash and memory over semihosting.
+ */
 #include "board.h"
 #include "fw_util.h"
 #include "support/golden_vision.h"

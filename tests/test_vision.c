@@ -167,7 +167,8 @@ static void test_segmentation_synthetic(void)
         dp_vision_step(&v, img, &work, &o);
         CU_ASSERT_FATAL(o.seen == 1);
         worst_pen = fmax(worst_pen, hypot(o.pen_q24[0] / 16777216.0 - pen[0], o.pen_q24[1] / 16777216.0 - pen[1]));
-        /* Beyond what the LED hides (6.5 mm + a cell + the half width): the ink's own distance; nearer, the band's middle. */
+        /* Beyond what the LED hides (6.5 mm + a cell + the half width): the ink's own distance; nearer, the band's
+         * middle. */
         const double e = fabs(o.d_q24 / 16777216.0 - fabs(off));
         if (fabs(off) >= 0.0095)
             worst_d = fmax(worst_d, e);
@@ -177,7 +178,7 @@ static void test_segmentation_synthetic(void)
     }
     printf("\n    %d frames: pen within %.2f mm, distance within %.2f mm (%.2f mm where the LED hides the ink)", n,
            1e3 * worst_pen, 1e3 * worst_d, 1e3 * worst_near);
-    CU_ASSERT(worst_pen < 0.0016); /* the marker covers 2 to 5 pixels of 3.5 mm: a third of a pixel */
+    CU_ASSERT(worst_pen < 0.0016);  /* the marker covers 2 to 5 pixels of 3.5 mm: a third of a pixel */
     CU_ASSERT(worst_d < 0.0025);    /* measured 2.0 mm: the ink's edge within a pixel (3.5 mm) */
     CU_ASSERT(worst_near < 0.0045); /* at most half the hidden band (6.5 + 1.5 mm), and a pixel's share */
     /* Nothing bright: the pen is not seen, the last answer is held. */
@@ -266,7 +267,8 @@ int main(void)
     CU_pSuite s = CU_add_suite("vision", NULL, NULL);
     CU_add_test(s, "distance transform equals the brute force on random grids", test_edt_exact);
     CU_add_test(s, "integer square root is exact", test_isqrt);
-    CU_add_test(s, "homographies: table -> image -> table, against the camera's projection", test_homography_round_trip);
+    CU_add_test(s, "homographies: table -> image -> table, against the camera's projection",
+                test_homography_round_trip);
     CU_add_test(s, "segmentation and distance on a synthetic frame; unseen pen holds", test_segmentation_synthetic);
     CU_add_test(s, "calibration and CS agreement on OSMesa frames of the square", test_rendered_frames);
     CU_add_test(s, "golden stream hash (the firmware's)", test_golden);

@@ -16,21 +16,21 @@ extern "C" {
  * frame (x forward, y left, m) with z up from the table's surface. dp_camera_default_def fills it.
  */
 typedef struct {
-    int width, height;     /* px; 160 x 120 by default, the iCub's 320 x 240 halved */
-    double fx, fy, cx, cy; /* intrinsics at this resolution, px */
-    double position[3];    /* the eye, m */
-    double look_at[3];     /* the point on the optical axis, m */
-    double rate;           /* frames per second, > 0 */
-    double ink_width;      /* the border's ink line, m */
-    double marker_radius;  /* the pen tip's marker disc, m */
+    int width, height;      /* px; 160 x 120 by default, the iCub's 320 x 240 halved */
+    double fx, fy, cx, cy;  /* intrinsics at this resolution, px */
+    double position[3];     /* the eye, m */
+    double look_at[3];      /* the point on the optical axis, m */
+    double rate;            /* frames per second, > 0 */
+    double ink_width;       /* the border's ink line, m */
+    double marker_radius;   /* the pen tip's marker disc, m */
     double marker_radiance; /* its brightness in units of a white surface's (> 1: it saturates its pixels) */
-    double light;          /* the table's grey level under the light, 0..1 of full scale */
-    double gain;           /* sensor gain, > 0 (the image is light * reflectance * gain, clipped) */
-    double noise;          /* pixel noise, standard deviation in grey levels (0..255 scale) */
-    double arm_height;     /* height of the arm's links over the table, m (they occlude from there) */
-    double arm_width[3];   /* upper arm, forearm, hand, m */
-    double pen_reach;      /* the pen sticks out of the hand by this much, m (the hand ends short of the tip) */
-    uint32_t seed;         /* the noise's stream */
+    double light;           /* the table's grey level under the light, 0..1 of full scale */
+    double gain;            /* sensor gain, > 0 (the image is light * reflectance * gain, clipped) */
+    double noise;           /* pixel noise, standard deviation in grey levels (0..255 scale) */
+    double arm_height;      /* height of the arm's links over the table, m (they occlude from there) */
+    double arm_width[3];    /* upper arm, forearm, hand, m */
+    double pen_reach;       /* the pen sticks out of the hand by this much, m (the hand ends short of the tip) */
+    uint32_t seed;          /* the noise's stream */
 } dp_camera_def_t;
 
 dp_camera_def_t dp_camera_default_def(void);

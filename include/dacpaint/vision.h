@@ -40,14 +40,14 @@ extern "C" {
  *     X, Y m (workspace coordinates); g00 g01 g10 g11 px/m and g02 g12 px in Q16, g20 g21 1/m in Q24.
  */
 typedef struct {
-    uint16_t width, height;                /* pixels, 8..DP_VISION_MAX_W, 8..DP_VISION_MAX_H */
-    uint8_t ink_max;                       /* grey level: a bilinear sample below it is ink, 1..254 */
-    uint8_t marker_min;                    /* grey level: a pixel at or above it is the pen's marker, > ink_max */
-    uint8_t marker_low;  /* grey level: near the marker the centroid weighs p - marker_low, ink_max < it <= marker_min */
+    uint16_t width, height; /* pixels, 8..DP_VISION_MAX_W, 8..DP_VISION_MAX_H */
+    uint8_t ink_max;        /* grey level: a bilinear sample below it is ink, 1..254 */
+    uint8_t marker_min;     /* grey level: a pixel at or above it is the pen's marker, > ink_max */
+    uint8_t marker_low; /* grey level: near the marker the centroid weighs p - marker_low, ink_max < it <= marker_min */
     uint16_t marker_min_pixels;            /* fewer marker pixels: the pen is not seen, >= 1 */
     int32_t cell_q24;                      /* the window's cell, m, Q24; 2^14..2^18 (0.06..16 mm) */
     int32_t ink_half_width_q24;            /* half the ink line's width, m, Q24, >= 0 */
-    int32_t marker_hide_q24;  /* the LED hides the ink this far from the pen, m, Q24, >= 0 (0: not used) */
+    int32_t marker_hide_q24;               /* the LED hides the ink this far from the pen, m, Q24, >= 0 (0: not used) */
     int32_t threshold_q24[DP_VISION_N_CS]; /* θ_i, m, Q24 (the cerebellum's), each >= 0 */
     int32_t h_q30[8];                      /* image -> table: h00 h01 h02 h10 h11 h12 h20 h21 */
     int32_t g_num_q16[6];                  /* table -> image numerators: g00 g01 g02 g10 g11 g12 */

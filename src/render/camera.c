@@ -34,9 +34,9 @@ struct dp_camera {
     /* The paint layer: table and paint so far, multisampled like the frame, kept between frames; a frame starts as
      * a copy of it, so a frame draws only the paint added since the last one. */
     unsigned bg_fbo, bg_rbo;
-    size_t paint_drawn;        /* paint points already in the layer */
-    const double (*paint_src)[2]; /* the array they came from: another array starts the layer afresh */
-    int layer_valid;              /* 0: the layer is to be drawn afresh */
+    size_t paint_drawn;                        /* paint points already in the layer */
+    const double (*paint_src)[2];              /* the array they came from: another array starts the layer afresh */
+    int layer_valid;                           /* 0: the layer is to be drawn afresh */
     double unit[MARKER_SIDES + JOIN_SIDES][2]; /* the unit circle, sampled for markers then joins */
 };
 

@@ -1,4 +1,5 @@
-/* fig_vision: one camera frame as the core perceives it: the ink found, the pen, the image's and the window's distances. */
+/* fig_vision: one camera frame as the core perceives it: the ink found, the pen, the image's and the window's
+ * distances. */
 #include "render_internal.h"
 
 #include <math.h>
@@ -50,8 +51,10 @@ int dp_render_fig_vision(dp_render_t *r, const dp_vision_config_t *cfg, const ui
     const double x0 = PANEL_GAP, x1 = 2 * PANEL_GAP + pw, x2 = 3 * PANEL_GAP + 2 * pw;
     dp_cv_text(cv, PANEL_GAP, 12, "frame: ink found (red), pen (cross)", 1, dp_rgb(0x222222), DP_ALIGN_LEFT,
                DP_ALIGN_TOP, 0);
-    dp_cv_text(cv, x1, 12, "distance to the ink in the image (px)", 1, dp_rgb(0x222222), DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
-    dp_cv_text(cv, x2, 12, "window on the table (1 mm cells), nearest ink", 1, dp_rgb(0x222222), DP_ALIGN_LEFT, DP_ALIGN_TOP, 0);
+    dp_cv_text(cv, x1, 12, "distance to the ink in the image (px)", 1, dp_rgb(0x222222), DP_ALIGN_LEFT, DP_ALIGN_TOP,
+               0);
+    dp_cv_text(cv, x2, 12, "window on the table (1 mm cells), nearest ink", 1, dp_rgb(0x222222), DP_ALIGN_LEFT,
+               DP_ALIGN_TOP, 0);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const uint8_t g = frame[y * w + x];

@@ -381,7 +381,8 @@ void dp_vision_step(dp_vision_t *v, const uint8_t *img, dp_vision_work_t *work, 
     } else {
         /* Centre to the nearest ink cell's centre, Q8 cells (d2 < 2^16), in m; the ink's edge half a cell nearer. */
         const uint64_t dq8 = dp_vision_isqrt_u32(d2 << 16);
-        const int64_t edge = (int64_t)((dq8 * (uint64_t)cfg->cell_q24 + 128u) >> 8) - (int64_t)((uint32_t)cfg->cell_q24 >> 1);
+        const int64_t edge =
+            (int64_t)((dq8 * (uint64_t)cfg->cell_q24 + 128u) >> 8) - (int64_t)((uint32_t)cfg->cell_q24 >> 1);
         int64_t dd = edge + cfg->ink_half_width_q24;
         /*
          * The nearest ink at the edge of what the LED hides: the line runs under it, the pen is anywhere from on it

@@ -66,10 +66,17 @@ uint32_t dp_golden_vision_hash(uint8_t *img, dp_vision_work_t *work)
         dp_golden_vision_frame(i, img);
         dp_vision_out_t o;
         dp_vision_step(&v, img, work, &o);
-        const uint32_t f[] = {(uint32_t)o.d_q24,      (uint32_t)o.sd_q24,       (uint32_t)o.pen_q24[0],
-                              (uint32_t)o.pen_q24[1], (uint32_t)o.pen_px_q8[0], (uint32_t)o.pen_px_q8[1],
-                              o.edge_d2,              o.marker_pixels,          o.cs,
-                              o.seen,                 o.side_known};
+        const uint32_t f[] = {(uint32_t)o.d_q24,
+                              (uint32_t)o.sd_q24,
+                              (uint32_t)o.pen_q24[0],
+                              (uint32_t)o.pen_q24[1],
+                              (uint32_t)o.pen_px_q8[0],
+                              (uint32_t)o.pen_px_q8[1],
+                              o.edge_d2,
+                              o.marker_pixels,
+                              o.cs,
+                              o.seen,
+                              o.side_known};
         for (unsigned k = 0; k < sizeof f / sizeof f[0]; ++k)
             h = fnv1a_u32(h, f[k]);
     }
