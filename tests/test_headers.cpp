@@ -22,6 +22,7 @@
 #include "dacpaint/icub_kin.h"
 #include "dacpaint/live.h"
 #include "dacpaint/num.h"
+#include "dacpaint/protocol.h"
 #include "dacpaint/reactable.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/render.h"
@@ -94,7 +95,8 @@ static void test_modules(void)
     CU_ASSERT_EQUAL(dp_sin_q30(0), 0);
 }
 
-// The host helpers: error.h, num.h, replay.h, trace.h, file_read.h, atomic_file.h, sweep.h, live.h, render.h.
+// The host helpers: error.h, num.h, protocol.h, replay.h, trace.h, file_read.h, atomic_file.h, sweep.h, live.h,
+// render.h.
 static void test_host_helpers(void)
 {
     dp_error_t e;
@@ -105,6 +107,10 @@ static void test_host_helpers(void)
     dp_error_set(&e, "plain");
     dp_error_format(&e, line, sizeof line);
     CU_ASSERT_STRING_EQUAL(line, "plain");
+    dp_protocol_def_t pd; // protocol.h
+    dp_protocol_def_default(&pd);
+    CU_ASSERT(pd.traces == 1 && pd.out_dir == nullptr);
+    CU_ASSERT_STRING_EQUAL(dp_summary_column(0), "condition");
     CU_ASSERT_STRING_EQUAL(dp_status_message(DP_E_RANGE), "a parameter is outside its range");
     long long v = 0;
     CU_ASSERT_EQUAL(dp_num_parse_integer("42", 2, &v), DP_NUM_OK);
