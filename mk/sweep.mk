@@ -7,3 +7,11 @@ test-sweep-engines: $(BUILD)/bin/paint_sweep $(BUILD)/bin/paint_sim
 
 test-all: test-sweep-engines
 SCRIPT_CHECKS += sweep_engines
+
+# scripts/sweep_rank.py (ranking points by target statistics of the pooled widths): a second.
+test-sweep-rank:
+	$(Q)sh scripts/test_suite.sh run $(DP_TEST_LOGS)/scripts sweep_rank /usr/bin/python3 tests/test_sweep_rank.py
+.PHONY: test-sweep-rank
+
+test-all: test-sweep-rank
+SCRIPT_CHECKS += sweep_rank

@@ -20,7 +20,7 @@ if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_cereb" ]; the
   n=20000
   per=$(count_per_call "$BUILD/bench/bench_cereb" dp_cereb_step $n)
   echo "BENCH cereb_step_instructions $per instr/step"
-  echo "BENCH cereb_step_instructions_per_basis $(awk "BEGIN{printf \"%.1f\", $per/50}") instr/basis"
+  echo "BENCH cereb_step_instructions_per_basis $(awk "BEGIN{printf \"%.1f\", $per/50}") instr/basis (target <= 45)"
 fi
 if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_reactive" ]; then
   echo "BENCH reactive_step_instructions $(count_per_call "$BUILD/bench/bench_reactive" dp_reactive_step 20000) instr/step"
@@ -90,4 +90,10 @@ fi
 # Executed instructions per controller step on each emulated microcontroller (QEMU trace, mk/cross.mk).
 if [ -f build/cross/bench/manifest ]; then
   sh scripts/cross_bench.sh
+fi
+
+# ---- Sweeps that scale (issue #22.4; docs/sweep.md, "At scale") ----
+# A 10^5-point synthetic sweep folder gathered (time, peak memory), and a point's cost beyond its runs.
+if [ -x "$BUILD/bin/paint_sweep" ] && [ -x "$BUILD/bin/paint_sim" ]; then
+  sh scripts/sweep_scale.sh "$BUILD/bin"
 fi

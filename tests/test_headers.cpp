@@ -14,12 +14,15 @@
 #include "dacpaint/config_map.h"
 #include "dacpaint/context.h"
 #include "dacpaint/core_math.h"
+#include "dacpaint/crc32.h"
 #include "dacpaint/ctrl.h"
 #include "dacpaint/error.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/file_read.h"
 #include "dacpaint/fixed.h"
+#include "dacpaint/hil.h"
 #include "dacpaint/icub_kin.h"
+#include "dacpaint/link.h"
 #include "dacpaint/live.h"
 #include "dacpaint/num.h"
 #include "dacpaint/protocol.h"
@@ -136,6 +139,14 @@ static void test_host_helpers(void)
     dp_render_painting_opts_default(&po);
     CU_ASSERT_EQUAL(po.shape_index, -1);
     CU_ASSERT_STRING_EQUAL(dp_condition_name(DP_COND_ADAPTIVE), "adaptive");
+    const uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+    CU_ASSERT_EQUAL(dp_crc32(check, sizeof check), 0xCBF43926u);
+    uint8_t wire[DP_LINK_MAX_WIRE];
+    CU_ASSERT(dp_link_encode(DP_LINK_HELLO, 1, check, sizeof check, wire, sizeof wire) > 0);
+    dp_hil_def_t hd;
+    dp_hil_def_default(&hd);
+    hd.target = "/nonexistent-dir/tty";
+    CU_ASSERT_PTR_NULL(dp_hil_open(&hd, &e));
 }
 
 int main(void)

@@ -16,27 +16,33 @@
 /*
  * One unit-gain low-pass stage x <- x + c (in - x) whose state has half the
  * input's scale: in in Q(f+1), x in Qf, 0 <= 2x, in < 2^31. d = in - 2x is
- * the difference in Q(f+1) (|d| < 2^31) and the step floor(d c / 2^32),
- * with c the gain in Q31 (gain_q31: a U16 gain times 2^15), is Qf. That is
- * one SMMLA. The floor falls short of the exact step by < 1 LSB (9e-10 in
- * Q30, 1.9e-9 in Q29) per stage per step, far below every tolerance, and the
- * step never takes x past in / 2: stage 1 (in = 0 or 2^31 - 1) keeps u in
- * [0, 2^30), stage 2 (in = u) p in [0, 2^29).
+ * the difference in Q(f+1) (|d| < 2^31) and the step round(d c / 2^32),
+ * half up, with c the gain in Q31 (gain_q31: the config's c_rise_q31,
+ * c_decay_q31), is Qf. That is one SMMLAR. The rounding is off the exact
+ * step by <= 1/2 LSB (4.7e-10 in Q30, 9.3e-10 in Q29) per stage per step
+ * and unbiased; issue #12's floor (SMMLA) lowered every state by about
+ * 1/(2c) LSB, which at k_noi 1.9, 20 replicas, δ 0.4 s moved the CR by 3e-3
+ * (docs/fixed-point.md, the error budget). The step never takes x past
+ * in / 2 (c < 1: |d c / 2^32| < |d| / 2, so for d = 2m or 2m + 1 >= 0 the
+ * rounded step is <= m, and for d < 0 it is >= d / 2): stage 1 (in = 0 or
+ * 2^31 - 1) keeps u in [0, 2^30), stage 2 (in = u) p in [0, 2^29).
  */
 static DP_INLINE int32_t dp_cereb_stage(int32_t x, int32_t in, int32_t c_q31)
 {
-    return x + dp_smmul_s32(in - 2 * x, c_q31);
+    return x + dp_smmulr_s32(in - 2 * x, c_q31);
 }
 
 /*
- * The CR term's factor: p (Q29) truncated to Q16, so that w (Q28) x q is Q44
- * with |w q| < 2^47 and 160 terms stay below 2^55 in 64 bits. Truncation
- * lowers each p by < 2^-16 (1.5e-5): the CR is recomputed every step from
- * the exact states, so this does not accumulate.
+ * The CR term's factor: p (Q29) rounded half up to Q24 (q <= 2^24), so that
+ * w (Q28) x q is Q52 with |w q| < 2^55 and 160 terms stay below 2^62.4 in 64
+ * bits. The rounding moves each p by <= 2^-25 (3.0e-8); Q16 (issue #12's,
+ * 7.6e-6) was the second-largest error against the model at k_noi > 1
+ * (docs/fixed-point.md, the error budget). The CR is recomputed every step
+ * from the exact states, so this does not accumulate.
  */
 static DP_INLINE int32_t dp_cereb_cr_factor(int32_t p_q29)
 {
-    return (p_q29 + (1 << 12)) >> 13; /* p >= 0: a shift of a nonnegative value */
+    return (p_q29 + (1 << 4)) >> 5; /* p >= 0: a shift of a nonnegative value */
 }
 
 /*
@@ -59,11 +65,13 @@ static DP_INLINE int32_t dp_cereb_update(int32_t w, int32_t g_q31, int32_t pd_q2
 /*
  * The bases' loop: for every basis (CS i, replica j) the two stages on cs_i,
  * the two on the delayed cs_i, the CR term with w_k, and w_{k+1} with the
- * gain g_q31 (0: the weights stay). Returns Σ w q (Q44); clamps counted in
- * c->stats.w_sat. src/cereb/cereb_bases.c is the plain C (host, Cortex-M3,
- * RV32); on Cortex-M4/M7 src/cereb/armv7m/cereb_bases_dsp.c replaces it, on
- * Cortex-M0/M0+ src/cereb/armv6m/cereb_bases_m0.c (each bit for bit the same,
- * tested under QEMU by firmware/tuned_main.c).
+ * gain g_q31 (0: the weights stay). Returns Σ w q (Q52); clamps counted in
+ * c->stats.w_sat. src/cereb/cereb_bases.c is the plain C (Cortex-M3, RV32);
+ * on Cortex-M4/M7 src/cereb/armv7m/cereb_bases_dsp.c replaces it, on
+ * Cortex-M0/M0+ src/cereb/armv6m/cereb_bases_m0.c, on an x86-64 host
+ * src/cereb/x86/cereb_bases_sse2.c (each bit for bit the same, tested by
+ * tests/support/tuned_check.c: under QEMU by firmware/tuned_main.c, on the
+ * host by tests/test_cereb.c).
  */
 int64_t dp_cereb_bases_step(dp_cereb_t *c, unsigned cs, unsigned cs_delayed, int32_t g_q31);
 

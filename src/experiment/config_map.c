@@ -12,7 +12,7 @@ dp_status_t dp_config_map_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, 
     static const char *const reasons[] = {
         "cerebellum.thresholds: not a distance the core can hold",
         "cerebellum.replicas: outside 1..32",
-        "cerebellum.tau_rise/tau_decay: a gain 1 - exp(-Ts/tau) does not fit 16 bits (tau too small or too large)",
+        "cerebellum.tau_rise/tau_decay: a gain 1 - exp(-Ts/tau) rounds to 0 or 1 in Q31 (tau too large or small)",
         "cerebellum.delta: more than 100 periods, or negative",
         "cerebellum.eta: outside [0, 0.5]",
         "cerebellum.k_noi: outside [0, 1.95]",
@@ -37,9 +37,9 @@ dp_status_t dp_config_map_cereb(const dp_config_t *cfg, dp_cereb_config_t *out, 
     }
     c.n_replicas = (uint8_t)cfg->replicas;
     for (int j = 0; j < cfg->replicas; ++j) {
-        st = dp_u16_gain_from_tau(cfg->period, cfg->tau_rise[j], &c.c_rise_u16[j]);
+        st = dp_q31_gain_from_tau(cfg->period, cfg->tau_rise[j], &c.c_rise_q31[j]);
         if (st == DP_OK)
-            st = dp_u16_gain_from_tau(cfg->period, cfg->tau_decay[j], &c.c_decay_u16[j]);
+            st = dp_q31_gain_from_tau(cfg->period, cfg->tau_decay[j], &c.c_decay_q31[j]);
         if (st != DP_OK) {
             *why = reasons[2];
             return st;

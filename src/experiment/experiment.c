@@ -57,6 +57,9 @@ struct dp_run {
     size_t n_border[2];
     double (*paint)[2];          /* the stroke so far, a point every PAINT_STEP_M */
     size_t n_paint;
+    bool backend_started;
+    bool backend_failed;
+    dp_error_t backend_error; /* why, once backend_failed */
 };
 
 /* The camera's paint: a new point once the pen has moved this far (the stroke is 5 mm wide). */
@@ -78,6 +81,7 @@ static dp_run_t *fail(dp_run_t *r, dp_error_t *err, const char *what)
 
 void dp_run_opts_default(dp_run_opts_t *o)
 {
+    o->backend = NULL;
     o->keep_trace = 1;
     o->trace_path = NULL;
     o->profile = 0;
@@ -381,15 +385,33 @@ static void record(dp_run_t *r, const dp_trace_row_t *row)
     stamp(r, DP_RUN_PART_METRICS);
 }
 
+/* The backend's failure: the run stops where it is. */
+static int backend_failed(dp_run_t *r)
+{
+    r->backend_failed = true;
+    if (!r->backend_error.message[0])
+        dp_error_set(&r->backend_error, "controller backend failed");
+    return -1;
+}
+
 int dp_run_step(dp_run_t *r)
 {
+    if (r->backend_failed)
+        return -1;
     if (r->k >= r->cfg.iterations)
         return 1;
+    const dp_ctrl_backend_t *be = r->opts.backend;
+    if (be && !r->backend_started) {
+        if (be->start(be->ctx, &r->ctrl, &r->backend_error) != 0)
+            return backend_failed(r);
+        r->backend_started = true;
+    }
     const dp_config_t *cfg = &r->cfg;
     const int si = (cfg->has_switch && r->k >= cfg->switch_at) ? 1 : 0;
     const dp_shape_t *shape = &r->shape[si];
     const double *home = si == 1 && cfg->has_switch_home ? cfg->switch_home : cfg->home;
-    if (si == 1 && r->k == cfg->switch_at)
+    const bool new_home = si == 1 && r->k == cfg->switch_at;
+    if (new_home)
         (void)dp_reactive_set_home(&r->ctrl.reactive, r->switch_home_q24); /* checked at creation */
 
     /* 1. the table measures the pen where physics left it */
@@ -421,7 +443,10 @@ int dp_run_step(dp_run_t *r)
     in.d_q24 = r->camera ? r->seen.d_q24 : dp_q24_from_double_sat(rd.d);
     in.us_q30 = dp_q30_from_double_sat(us);
     dp_ctrl_out_t out;
-    dp_ctrl_step(&r->ctrl, &in, &out);
+    if (!be)
+        dp_ctrl_step(&r->ctrl, &in, &out);
+    else if (be->step(be->ctx, &in, new_home ? r->switch_home_q24 : NULL, &out, &r->backend_error) != 0)
+        return backend_failed(r);
     const double target[2] = {dp_q24_to_double(out.target_q24[0]), dp_q24_to_double(out.target_q24[1])};
     if (out.new_target)
         (void)dp_mjc_set_target(&r->mjc, target); /* a target outside the area is clipped there */
@@ -460,7 +485,14 @@ int dp_run_step(dp_run_t *r)
     ++r->k;
     if (r->camera && r->k == cfg->iterations)
         dp_camera_release(r->camera); /* the run may be finished and destroyed on another thread */
+    if (be && r->k == cfg->iterations && be->finish(be->ctx, &r->ctrl, &r->backend_error) != 0)
+        return backend_failed(r);
     return 0;
+}
+
+const dp_error_t *dp_run_error(const dp_run_t *r)
+{
+    return r->backend_failed ? &r->backend_error : NULL;
 }
 
 void dp_run_set_external_us(dp_run_t *r, double us)

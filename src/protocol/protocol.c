@@ -148,6 +148,7 @@ static dp_run_t *run_one(protocol_t *p, long idx)
         ro.frames_dir = p->d->frames_dir;
         ro.frames_every = p->d->frames_every > 0 ? p->d->frames_every : 1;
     }
+    ro.backend = p->d->backend;
     if (p->d->out_dir && p->d->traces) {
         snprintf(path, sizeof path, "%s/trace_%s_%ld.csv", p->d->out_dir, dp_condition_name(c), run);
         ro.trace_path = path;
@@ -185,6 +186,11 @@ static dp_run_t *run_one(protocol_t *p, long idx)
             }
         }
     atomic_fetch_add(&p->done_iter, k % 100);
+    if (dp_run_error(r)) { /* the board failed: the run stops here, its trace's temporary removed */
+        dp_error_format(dp_run_error(r), why, ERR_LEN);
+        dp_run_destroy(r);
+        return NULL;
+    }
     return r;
 }
 
@@ -476,7 +482,7 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
         sigaction(SIGINT, &sa, &old_int);
         sigaction(SIGTERM, &sa, &old_term);
     }
-    long n_jobs = d->live ? 1 : d->jobs;
+    long n_jobs = d->live || d->backend ? 1 : d->jobs; /* one person, one board: one run at a time */
     if (n_jobs <= 0) {
         long cores = sysconf(_SC_NPROCESSORS_ONLN);
         n_jobs = cores < 1 ? 1 : (cores > MAX_JOBS ? MAX_JOBS : cores);
