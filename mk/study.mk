@@ -38,3 +38,9 @@ $(BUILD)/study/fixed_budget: study/fixed_budget.c
 	$(Q)$(CC) $(OPT) -ffp-contract=off $(WARN) -std=c11 $(SANFLAGS) -o $@ $< -lm
 study-fixed: $(BUILD)/study/fixed_budget
 	$(Q)$<
+
+# make study-vision: issue #24's study, the seen CS against the given CS (docs/vision.md includes docs/vision_study.md).
+.PHONY: study-vision
+study-vision: $(BUILD)/bin/paint_sim
+	$(Q)mkdir -p $(BUILD)/study-vision
+	$(Q)nice -n 10 /usr/bin/python3 scripts/study_vision.py $(BUILD)/bin $(BUILD)/study-vision docs/vision_study.md

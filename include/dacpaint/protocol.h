@@ -12,6 +12,7 @@
 #include "dacpaint/experiment.h"
 #include "dacpaint/live.h"
 #include "dacpaint/trace.h"
+#include "dacpaint/vision.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -40,6 +41,10 @@ typedef struct {
      * different runs), with index = condition index * cfg->runs + run; NULL (default): none. */
     void (*finished)(void *ctx, long index, const dp_run_t *r);
     void *finished_ctx;
+    /* cs.source camera (docs/vision.md): the first run's every frames_every-th camera frame as PNG into frames_dir
+     * (NULL, default: none); with render, fig_vision.png from the first run's last frame */
+    const char *frames_dir;
+    long frames_every; /* >= 1; default 1 */
 } dp_protocol_def_t;
 
 void dp_protocol_def_default(dp_protocol_def_t *d);
@@ -58,6 +63,10 @@ typedef struct {
     uint8_t *state;                     /* its whole state (dp_run_save_state), state_len bytes; NULL without */
     size_t state_len;
     int signal; /* the signal that stopped the protocol (SIGINT, SIGTERM), else 0 */
+    /* cs.source camera: the first run's last camera frame (vision_cfg.width x height grey bytes) and the perception's
+     * config it was seen with, for fig_vision; NULL without the camera */
+    uint8_t *vision_frame;
+    dp_vision_config_t vision_cfg;
 } dp_protocol_result_t;
 
 /*

@@ -12,10 +12,11 @@ from .cerebellum import Cerebellum
 from .config import Config, ConfigError, default_config, load_config
 from .controller import Controller
 from .experiment import CONDITIONS, SUMMARY_COLUMNS, TRACE_DTYPE, TRACE_DTYPE_DIRECTION, Run, run
+from .vision import Perception
 
 __version__ = "0.1.0"
 __all__ = [
-    "CONDITIONS", "Cerebellum", "Config", "ConfigError", "Controller", "Run", "SUMMARY_COLUMNS", "TRACE_DTYPE",
-    "TRACE_DTYPE_DIRECTION",
+    "CONDITIONS", "Cerebellum", "Config", "ConfigError", "Controller", "Perception", "Run", "SUMMARY_COLUMNS",
+    "TRACE_DTYPE", "TRACE_DTYPE_DIRECTION",
     "default_config", "load_config", "run",
 ]

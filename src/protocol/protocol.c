@@ -39,6 +39,7 @@ void dp_protocol_def_default(dp_protocol_def_t *d)
     d->traces = 1;
     d->render = 1;
     d->signals = 1;
+    d->frames_every = 1;
 }
 
 int dp_protocol_check(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_error_t *err)
@@ -143,6 +144,10 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     dp_run_opts_t ro;
     dp_run_opts_default(&ro);
     ro.keep_trace = p->keep_traces;
+    if (idx == 0 && p->d->frames_dir) {
+        ro.frames_dir = p->d->frames_dir;
+        ro.frames_every = p->d->frames_every > 0 ? p->d->frames_every : 1;
+    }
     ro.backend = p->d->backend;
     if (p->d->out_dir && p->d->traces) {
         snprintf(path, sizeof path, "%s/trace_%s_%ld.csv", p->d->out_dir, dp_condition_name(c), run);
@@ -198,6 +203,15 @@ static int finish_one(protocol_t *p, long idx, dp_run_t *r)
     const dp_condition_t c = res->conditions[idx / cfg->runs];
     char *why = p->error[idx];
     int failed = 0;
+    dp_run_vision_t v;
+    if (idx == 0 && dp_run_vision(r, &v) == 0) {
+        const size_t n = (size_t)v.cfg.width * v.cfg.height;
+        res->vision_frame = malloc(n); /* written by this run's finisher only */
+        if (res->vision_frame) {
+            memcpy(res->vision_frame, v.frame, n);
+            res->vision_cfg = v.cfg;
+        }
+    }
     if (dp_run_metrics(r, &res->metrics[idx]) != 0) {
         snprintf(why, ERR_LEN, "metrics could not be computed");
         failed = 1;
@@ -419,6 +433,11 @@ static int write_pictures(const dp_config_t *cfg, const dp_protocol_def_t *d, co
     }
     if (!failed && cfg->context_enabled && ad && (failed = render_context(rr, cfg, ad, d->out_dir)) != 0)
         snprintf(path, sizeof path, "%s/fig_context.png", d->out_dir);
+    if (!failed && res->vision_frame) {
+        snprintf(path, sizeof path, "%s/fig_vision.png", d->out_dir);
+        failed = dp_render_set_size(rr, 960, 400) != 0 ||
+                 dp_render_fig_vision(rr, &res->vision_cfg, res->vision_frame, path) != 0;
+    }
     if (failed)
         dp_error_set(err, "%s: %s", path, dp_render_error(rr));
     dp_render_destroy(rr);
@@ -497,5 +516,6 @@ void dp_protocol_result_free(dp_protocol_result_t *res)
     free(res->traces);
     free(res->metrics);
     free(res->state);
+    free(res->vision_frame);
     memset(res, 0, sizeof *res);
 }
