@@ -534,6 +534,187 @@ static void test_save_layout(void)
                     300u);
 }
 
+/*
+ * The CS rule written here, not taken from the core: cs_i = 1 exactly when d < θ_i (d < 0 counts as 0). Distances
+ * at each threshold and one LSB either side, so that `<` turned into `<=` (or the bits shifted) shows.
+ */
+static void test_cs_at_thresholds(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.thresholds[2] = 0.0; /* a zero threshold: no distance is below it */
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    long wrong = 0, tried = 0;
+    for (int i = 0; i < DP_CEREB_N_CS; ++i)
+        for (int32_t off = -1; off <= 1; ++off) {
+            const int32_t d = b.c.cfg.threshold_q24[i] + off, dd = d < 0 ? 0 : d;
+            unsigned want = 0;
+            for (int t = 0; t < DP_CEREB_N_CS; ++t)
+                if (dd < b.c.cfg.threshold_q24[t])
+                    want |= 1u << t;
+            wrong += dp_cereb_cs_from_distance(&b.c.cfg, d) != want;
+            ++tried;
+        }
+    CU_ASSERT_EQUAL(tried, 15);
+    CU_ASSERT_EQUAL(wrong, 0);
+    /* At θ_0 = 5 mm exactly: not below the first, below the other four but the zero one. */
+    CU_ASSERT_EQUAL(dp_cereb_cs_from_distance(&b.c.cfg, b.c.cfg.threshold_q24[0]), 0x1Au);
+    CU_ASSERT_EQUAL(dp_cereb_cs_from_distance(&b.c.cfg, b.c.cfg.threshold_q24[0] - 1), 0x1Bu);
+    CU_ASSERT_EQUAL(dp_cereb_cs_from_distance(&b.c.cfg, -5), 0x1Bu);
+}
+
+/*
+ * A weight update that would cross -w_max (or +w_max) stops there and is counted, once per basis per step.
+ * CS 0 and 2 carry +w_max, so CR_{k-D} = 1 and e = -k_noi < 0; CS 1's weights sit one LSB above -w_max and
+ * the update pushes them below; CS 3's sit one LSB below +w_max while US = 1 and k_noi = 0 push them up.
+ */
+static void test_update_clamped_at_w_max(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.eta = 0.5;
+    cfg.k_noi = 1.0;
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    const unsigned n = b.c.cfg.n_replicas;
+    const int32_t wmax = b.c.cfg.w_max_q28;
+    for (unsigned j = 0; j < n; ++j) {
+        b.m.basis[0 * n + j].w = wmax;
+        b.m.basis[1 * n + j].w = -wmax + 1;
+        b.m.basis[2 * n + j].w = wmax;
+    }
+    b.c.learning = 0; /* charge the filters and fill the history with CR = 1 first */
+    dp_cereb_out_t out;
+    for (int k = 0; k < 40; ++k)
+        dp_cereb_step(&b.c, 0x07, 0, &out);
+    CU_ASSERT_EQUAL(out.cr_q30, DP_Q30_ONE);
+    CU_ASSERT_EQUAL(b.c.stats.w_sat, 0u);
+    b.c.learning = 1;
+    for (int k = 1; k <= 2; ++k) {
+        dp_cereb_step(&b.c, 0x07, 0, &out);
+        CU_ASSERT(out.e_q30 < -(DP_Q30_ONE / 2));
+        long at_limit = 0, inside = 0;
+        for (unsigned j = 0; j < n; ++j) {
+            at_limit += b.m.basis[1 * n + j].w == -wmax;
+            inside += b.m.basis[0 * n + j].w < wmax && b.m.basis[0 * n + j].w > -wmax;
+        }
+        CU_ASSERT_EQUAL(at_limit, (long)n);
+        CU_ASSERT_EQUAL(inside, (long)n);
+        CU_ASSERT_EQUAL(b.c.stats.w_sat, (uint32_t)k * n); /* CS 1's n bases, each step; nothing else */
+    }
+
+    /* The upper side: US = 1, k_noi = 0, so e = 1 and CS 3's weights would pass +w_max. */
+    cfg.k_noi = 0.0;
+    box_init(&b, &cfg);
+    for (unsigned j = 0; j < n; ++j)
+        b.m.basis[3 * n + j].w = wmax - 1;
+    for (int k = 0; k < 40; ++k) {
+        b.c.learning = k == 39;
+        dp_cereb_step(&b.c, 0x08, DP_Q30_ONE, &out);
+    }
+    long at_top = 0;
+    for (unsigned j = 0; j < n; ++j)
+        at_top += b.m.basis[3 * n + j].w == wmax;
+    CU_ASSERT_EQUAL(at_top, (long)n);
+    CU_ASSERT_EQUAL(b.c.stats.w_sat, n);
+}
+
+/*
+ * The delay of the loop, to the step: e_k = US_k - k_noi CR_{k-D} with the CR the core itself output D steps
+ * earlier. A CR that changes every step (random CS, fixed weights) makes a history read one step late or early
+ * differ by far more than the rounding. Also D = 0 (e_k from CR_k) and a long delay (D = 25).
+ */
+static void test_error_sees_cr_exactly_d_later(void)
+{
+    static const int variants[] = {0, 2, 3};
+    for (unsigned t = 0; t < sizeof variants / sizeof variants[0]; ++t) {
+        dp_config_t cfg;
+        variant(variants[t], &cfg);
+        static cereb_box_t b;
+        box_init(&b, &cfg);
+        b.c.learning = 0;
+        const unsigned N = 5u * b.c.cfg.n_replicas;
+        for (unsigned i = 0; i < N; ++i)
+            b.m.basis[i].w = (int32_t)((i * 2654435761u) % (uint32_t)b.c.cfg.w_max_q28) / 4;
+        const int D = b.c.cfg.delay;
+        const double k_noi = b.c.cfg.k_noi_q30 / 1073741824.0, us = 0.75;
+        static double cr[600];
+        double max_err = 0, max_shift = 0;
+        uint32_t s = 4242;
+        uint8_t cs = 0;
+        for (int k = 0; k < 600; ++k) {
+            double dummy = 0;
+            input_random(&s, &cs, &dummy);
+            dp_cereb_out_t out;
+            dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &out);
+            cr[k] = dp_q30_to_double(out.cr_q30);
+            const double e = dp_q30_to_double(out.e_q30);
+            const double want = us - k_noi * (k >= D ? cr[k - D] : 0.0);
+            max_err = fmax(max_err, fabs(e - want));
+            if (k > D + 1) /* the same with the history one step off, either way */
+                max_shift = fmax(max_shift, fmin(fabs(e - (us - k_noi * cr[k - D - 1])),
+                                                 D > 0 ? fabs(e - (us - k_noi * cr[k - D + 1])) : INFINITY));
+        }
+        printf("\n    D = %2d: max |e - (US - k_noi CR_{k-D})| %.3g; one step off it would be %.3g", D, max_err,
+               max_shift);
+        CU_ASSERT(max_err < 1e-8);  /* two LSB of Q30 */
+        CU_ASSERT(max_shift > 1e-4); /* the input does tell one step from the next */
+    }
+}
+
+/*
+ * The filter gains from their definition, computed here: one basis alone (w = w_max, the others 0) has CR_k =
+ * w p_k, and p_k of the unit step is the closed form of the cascade with a = exp(-Ts/τr), b = exp(-Ts/τd). Another gain
+ * formula (Ts/(τ+Ts), say) moves p by far more than the core's rounding.
+ */
+static void test_gains_from_definition(void)
+{
+    static const int variants[] = {0, 1, 3};
+    for (unsigned t = 0; t < sizeof variants / sizeof variants[0]; ++t) {
+        dp_config_t cfg;
+        variant(variants[t], &cfg);
+        double worst = 0;
+        for (int j = 0; j < cfg.replicas; ++j) {
+            static cereb_box_t b;
+            box_init(&b, &cfg);
+            b.c.learning = 0;
+            const double w = b.c.cfg.w_max_q28 / 268435456.0; /* Q28 */
+            b.m.basis[j].w = b.c.cfg.w_max_q28;               /* CS 0, replica j: w = w_max <= 1 here */
+            const double a = exp(-cfg.period / cfg.tau_rise[j]), bb = exp(-cfg.period / cfg.tau_decay[j]);
+            for (int k = 0; k < 300; ++k) {
+                dp_cereb_out_t out;
+                dp_cereb_step(&b.c, 0x01, 0, &out);
+                const double p =
+                    (a * (1 - bb) * (1 - pow(a, k + 1)) - bb * (1 - a) * (1 - pow(bb, k + 1))) / (a - bb);
+                worst = fmax(worst, fabs(dp_q30_to_double(out.cr_q30) - w * p));
+            }
+        }
+        printf("\n    config %d: max |CR - w p(exact gains)| %.3g over %d replicas", variants[t], worst, cfg.replicas);
+        CU_ASSERT(worst < 5e-4); /* the gains' 16 bits and the CR's truncated factor; Ts/(tau+Ts) is off by > 0.05 */
+    }
+}
+
+/* The iteration counter saturates at UINT32_MAX (about 2.7 years at 50 Hz) rather than wrapping to 0. */
+static void test_k_saturates(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    dp_cereb_out_t out;
+    b.c.k = UINT32_MAX - 1u;
+    dp_cereb_step(&b.c, 0, 0, &out);
+    CU_ASSERT_EQUAL(b.c.k, UINT32_MAX);
+    dp_cereb_step(&b.c, 0x1F, DP_Q30_ONE, &out);
+    CU_ASSERT_EQUAL(b.c.k, UINT32_MAX);
+    static uint8_t img[4096];
+    size_t n = dp_cereb_save(&b.c, img, sizeof img);
+    CU_ASSERT_FATAL(n > 16);
+    CU_ASSERT_EQUAL((uint32_t)img[12] | (uint32_t)img[13] << 8 | (uint32_t)img[14] << 16 | (uint32_t)img[15] << 24,
+                    UINT32_MAX);
+}
+
 /* Determinism: the golden stream (the one the firmware runs too) hashes to the committed value. */
 static void test_golden_hash(void)
 {
@@ -564,6 +745,11 @@ int main(void)
     CU_add_test(s, "init and the host boundary reject bad configs", test_init_rejects);
     CU_add_test(s, "save, load, identical continuation", test_save_load);
     CU_add_test(s, "save image layout", test_save_layout);
+    CU_add_test(s, "CS at each threshold and 1 LSB either side, against d < theta written here", test_cs_at_thresholds);
+    CU_add_test(s, "a weight update crossing -w_max or +w_max is clamped there and counted", test_update_clamped_at_w_max);
+    CU_add_test(s, "the error sees the CR exactly D iterations later (one step off fails)", test_error_sees_cr_exactly_d_later);
+    CU_add_test(s, "filter gains 1 - exp(-Ts/tau), the exact gains computed here", test_gains_from_definition);
+    CU_add_test(s, "the iteration counter k saturates at UINT32_MAX", test_k_saturates);
     CU_add_test(s, "golden hash", test_golden_hash);
     return dp_cu_run();
 }

@@ -195,6 +195,20 @@ static void test_conditions_share_seed(void)
 }
 
 /* The qualitative result in small: adaptive runs get less feedback and anticipate. */
+/* The largest CR over iterations [from, to) of a trace. */
+static double peak_cr(const dp_trace_t *t, size_t from, size_t to)
+{
+    double peak = 0;
+    for (size_t k = from; k < to && k < t->n; ++k)
+        peak = fmax(peak, t->rows[k].cr);
+    return peak;
+}
+
+/*
+ * Learning as the model means it: fewer grasps late in the run and anticipations, with no weight pinned at
+ * ±w_max (a cerebellum whose weights run to the limit also avoids the border, by a CR stuck at 1); and once the
+ * teacher stops (teacher.stop_at), the CR that is no longer followed by a US extinguishes.
+ */
 static void test_adaptive_learns(void)
 {
     dp_config_t cfg;
@@ -210,15 +224,37 @@ static void test_adaptive_learns(void)
             dp_metrics_t m;
             CU_ASSERT(dp_metrics_compute(dp_run_trace(r), &cfg, &m) == 0);
             us[c] += m.us_frac_last;
-            if (c == 1)
+            if (c == 1) {
                 ant += m.anticipations > 0;
-            else
+                CU_ASSERT_EQUAL(dp_run_ctrl(r)->cereb.stats.w_sat, 0u);
+                CU_ASSERT_EQUAL(dp_run_ctrl(r)->cereb.stats.cr_high, 0u);
+            } else {
                 CU_ASSERT_EQUAL(m.anticipations, 0);
+            }
             dp_run_destroy(r);
         }
     printf("\n    us_frac_last: reactive %.4f, adaptive %.4f (3 runs each)", us[0] / 3, us[1] / 3);
     CU_ASSERT(us[1] <= 0.5 * us[0]);
     CU_ASSERT_EQUAL(ant, 3);
+
+    /* Extinction: the teacher stops at 3000; by the last 1000 of 7000 iterations the CR has (nearly) gone. */
+    cfg.iterations = 7000;
+    cfg.has_stop = true;
+    cfg.stop_at = 3000;
+    for (uint32_t s = 1; s <= 3; ++s) {
+        char err[256];
+        dp_run_t *r = dp_run_create(&cfg, DP_COND_ADAPTIVE, s, err, sizeof err);
+        CU_ASSERT_FATAL(r != NULL);
+        dp_run_execute(r, NULL, NULL);
+        const dp_trace_t *t = dp_run_trace(r);
+        const double taught = peak_cr(t, 2000, 3000), after = peak_cr(t, 6000, 7000);
+        printf("\n    seed %u: peak CR %.3f before the teacher stops, %.3f 3000 iterations after", (unsigned)s, taught,
+               after);
+        CU_ASSERT(taught > 0.3);
+        CU_ASSERT(after < 0.1 && after < 0.25 * taught);
+        CU_ASSERT_EQUAL(dp_run_ctrl(r)->cereb.stats.w_sat, 0u);
+        dp_run_destroy(r);
+    }
 }
 
 static void test_bad_configs(void)
@@ -533,7 +569,8 @@ int main(void)
     CU_add_test(s, "metrics: coverage and spill", test_metrics_coverage);
     CU_add_test(s, "closed loop: golden hash, identical runs", test_closed_loop_determinism);
     CU_add_test(s, "reactive and adaptive share the seed", test_conditions_share_seed);
-    CU_add_test(s, "adaptive runs learn (3 runs)", test_adaptive_learns);
+    CU_add_test(s, "adaptive runs learn without saturating, and extinguish once the teacher stops",
+                test_adaptive_learns);
     CU_add_test(s, "configs that cannot run are refused", test_bad_configs);
     CU_add_test(s, "paint_sim: bad usage exits 2 with one line", test_paint_sim_bad_usage);
     CU_add_test(s, "paint_sim: unwritable output folder", test_paint_sim_unwritable);
