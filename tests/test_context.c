@@ -169,6 +169,76 @@ static void test_absence_retrieves_and_gates(void)
     CU_ASSERT_EQUAL(e.c.learning, 1);
 }
 
+/*
+ * reset: keep_memory = 0 empties the LTM (an absence then retrieves nothing and gates nothing); keep_memory = 1
+ * keeps it (the next absence retrieves it). Either way the stats start again and the teacher counts as present.
+ */
+static void test_reset(void)
+{
+    for (int keep = 0; keep <= 1; ++keep) {
+        rig_t r;
+        rig_init(&r, 10);
+        set_weights(&r, 8000);
+        dp_context_step(&r.x, &r.c, US_Q30);
+        for (int k = 0; k < 20; ++k) /* consolidated, then absent: gated */
+            dp_context_step(&r.x, &r.c, 0);
+        CU_ASSERT_EQUAL_FATAL(r.x.absent, 1);
+        CU_ASSERT(ltm_is(&r, 8000));
+        r.c.learning = 1; /* the cerebellum's own flag for the new run; reset does not touch it */
+        dp_context_reset(&r.x, keep);
+        CU_ASSERT_EQUAL(r.x.absent, 0);
+        CU_ASSERT_EQUAL(r.x.quiet, 0u);
+        CU_ASSERT_EQUAL(r.x.has_memory, keep);
+        long nonzero = 0;
+        for (unsigned b = 0; b < n_basis(&r); ++b)
+            nonzero += r.xm.w[b] != 0;
+        CU_ASSERT(keep ? ltm_is(&r, 8000) : nonzero == 0);
+        CU_ASSERT_EQUAL(r.x.stats.consolidations, 0u);
+        CU_ASSERT_EQUAL(r.x.stats.retrievals, 0u);
+        CU_ASSERT_EQUAL(r.x.stats.gated, 0u);
+        CU_ASSERT_EQUAL(r.c.learning, 1);
+        /* The new run: no US for longer than the absence. Only a kept memory is retrieved and gates. */
+        set_weights(&r, -500);
+        for (int k = 0; k < 20; ++k)
+            dp_context_step(&r.x, &r.c, 0);
+        CU_ASSERT_EQUAL(r.x.absent, keep);
+        CU_ASSERT_EQUAL(r.x.stats.retrievals, (uint32_t)keep);
+        CU_ASSERT(keep ? weights_are(&r, 8000) : weights_are(&r, -500));
+        CU_ASSERT_EQUAL(r.c.learning, keep ? 0 : 1);
+    }
+}
+
+/* The counters that grow with time saturate at UINT32_MAX instead of wrapping: quiet (no absence detected
+ * anew, no second retrieval) and gated. */
+static void test_counters_saturate(void)
+{
+    rig_t r;
+    rig_init(&r, 10);
+    set_weights(&r, 3000);
+    dp_context_step(&r.x, &r.c, US_Q30);
+    for (int k = 0; k < 20; ++k)
+        dp_context_step(&r.x, &r.c, 0);
+    CU_ASSERT_EQUAL_FATAL(r.x.absent, 1);
+    r.x.quiet = UINT32_MAX - 1u;
+    r.x.stats.gated = UINT32_MAX - 1u;
+    for (int k = 0; k < 3; ++k)
+        dp_context_step(&r.x, &r.c, 0);
+    CU_ASSERT_EQUAL(r.x.quiet, UINT32_MAX);
+    CU_ASSERT_EQUAL(r.x.stats.gated, UINT32_MAX);
+    CU_ASSERT_EQUAL(r.x.stats.retrievals, 1u);
+    CU_ASSERT_EQUAL(r.x.absent, 1);
+    /* A quiet count at its limit, the teacher taken as present: the absence is still detected (not after a wrap). */
+    rig_t q;
+    rig_init(&q, 10);
+    set_weights(&q, 3000);
+    dp_context_step(&q.x, &q.c, US_Q30);
+    dp_context_step(&q.x, &q.c, 0);
+    q.x.quiet = UINT32_MAX;
+    dp_context_step(&q.x, &q.c, 0);
+    CU_ASSERT_EQUAL(q.x.quiet, UINT32_MAX);
+    CU_ASSERT_EQUAL(q.x.absent, 1);
+}
+
 /* A US during an absence gives the cerebellum its own learning flag back; the next episode re-consolidates. */
 static void test_yield(void)
 {
@@ -721,6 +791,8 @@ int main(void)
     CU_add_test(s, "absence: retrieval and gating, exactly on time", test_absence_retrieves_and_gates);
     CU_add_test(s, "recall: the retrieval's step sends the pen home", test_recall_goes_home);
     CU_add_test(s, "yield: a US gives learning back, re-consolidation", test_yield);
+    CU_add_test(s, "reset: keep_memory 0 empties the LTM, 1 keeps it", test_reset);
+    CU_add_test(s, "counters quiet and gated saturate at UINT32_MAX", test_counters_saturate);
     CU_add_test(s, "controller: unchanged without it, golden stream with it", test_ctrl_golden);
     CU_add_test(s, "saved state: continues exactly, gates after a load", test_save_load_continues);
     CU_add_test(s, "bundle: the deployment image's state, continued as committed", test_bundle_deploys);
