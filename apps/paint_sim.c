@@ -597,26 +597,7 @@ int main(int argc, char **argv)
     const size_t saved_len = p.saved_len;
     char path[4096];
 
-    /* summary.csv and config.yaml, each written whole */
-    if (!stopped(failed)) {
-        dp_atomic_file_t a;
-        snprintf(path, sizeof path, "%s/summary.csv", o.out);
-        if (dp_atomic_open(&a, path) != 0) {
-            failed = 1;
-        } else {
-            fputs("condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac,us_frac_first,"
-                  "us_frac_last,outside_frac,coverage,spill,anticipations,first_anticipation\n",
-                  a.f);
-            for (int ci = 0; ci < n_cond; ++ci)
-                for (long run = 0; run < cfg.runs; ++run)
-                    write_summary_row(a.f, conds[ci], run, cfg.seed + (unsigned long)run,
-                                      &metrics[(size_t)ci * (size_t)cfg.runs + (size_t)run]);
-            if (dp_atomic_commit(&a) != 0)
-                failed = 1;
-        }
-        if (failed)
-            fprintf(stderr, PROG ": %s: %s\n", path, strerror(errno));
-    }
+    /* config.yaml, the weights, the pictures, and summary.csv last; each written whole */
     if (!stopped(failed)) {
         dp_atomic_file_t a;
         snprintf(path, sizeof path, "%s/config.yaml", o.out);
@@ -674,6 +655,29 @@ int main(int argc, char **argv)
         }
     }
 
+    /*
+     * summary.csv last: its presence says that every other file of the run is whole, so that a sweep counts a point
+     * done by it alone (a run killed before it leaves the point to be redone; docs/sweep.md, "Done, and reruns").
+     */
+    if (!stopped(failed)) {
+        dp_atomic_file_t a;
+        snprintf(path, sizeof path, "%s/summary.csv", o.out);
+        if (dp_atomic_open(&a, path) != 0) {
+            failed = 1;
+        } else {
+            fputs("condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac,us_frac_first,"
+                  "us_frac_last,outside_frac,coverage,spill,anticipations,first_anticipation\n",
+                  a.f);
+            for (int ci = 0; ci < n_cond; ++ci)
+                for (long run = 0; run < cfg.runs; ++run)
+                    write_summary_row(a.f, conds[ci], run, cfg.seed + (unsigned long)run,
+                                      &metrics[(size_t)ci * (size_t)cfg.runs + (size_t)run]);
+            if (dp_atomic_commit(&a) != 0)
+                failed = 1;
+        }
+        if (failed)
+            fprintf(stderr, PROG ": %s: %s\n", path, strerror(errno));
+    }
     for (size_t i = 0; i < (size_t)n_cond * (size_t)cfg.runs; ++i)
         dp_trace_free(&traces[i]);
     free(traces);

@@ -42,6 +42,11 @@ def parse(path):
                 continue
             if m is None:
                 sys.exit(f"mutants: {where}: text before the first '== NAME'")
+            if line == "@@":  # ends a replacement that has no '+' lines (a deletion); the next '-' starts another
+                if not m.hunks:
+                    sys.exit(f"mutants: {where}: '@@' before any '-' line")
+                m.hunks.append(([], []))
+                continue
             if line[:2] in ("- ", "-\t") or line == "-":
                 if not m.hunks or m.hunks[-1][1]:
                     m.hunks.append(([], []))
@@ -69,7 +74,7 @@ def parse(path):
 
 def apply(text, hunks, name):
     """Each hunk's lines, compared without their indentation, found exactly once and replaced (indented as found)."""
-    for old, new in hunks:
+    for old, new in filter(lambda h: h[0], hunks):
         lines = text.split("\n")
         want = [s.strip() for s in old]
         hits = [i for i in range(len(lines) - len(want) + 1)

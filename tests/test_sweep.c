@@ -11,7 +11,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 /* The suite's own folder (tests/support/tmpdir), removed when the suite ends. */
@@ -406,6 +411,146 @@ static void test_stop(void)
     dp_sweep_free(s);
 }
 
+static void nap_ms(long ms)
+{
+    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
+    while (nanosleep(&ts, &ts) != 0)
+        ;
+}
+
+/* 1 when path exists; waits for it up to timeout_s (polling every 2 ms). */
+static int wait_for(const char *path, double timeout_s)
+{
+    for (double t = 0; t < timeout_s; t += 0.002) {
+        if (access(path, F_OK) == 0)
+            return 1;
+        nap_ms(2);
+    }
+    return access(path, F_OK) == 0;
+}
+
+/* 1 when the folder holds a temporary of dp_atomic_open (NAME.tmp.PID): a file being written now. */
+static int has_temporary(const char *dir)
+{
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "ls '%s' 2>/dev/null | grep -q '\\.tmp\\.[0-9]*$'", dir);
+    return system(cmd) == 0;
+}
+
+/* argv run in a process group of its own (so that a kill reaches its children too); the group's id, or -1. */
+static pid_t spawn_group(char *const argv[])
+{
+    prctl(PR_SET_CHILD_SUBREAPER, 1);
+    pid_t pid = fork();
+    if (pid == 0) {
+        setpgid(0, 0);
+        int null = open("/dev/null", O_WRONLY);
+        if (null >= 0) {
+            dup2(null, 1);
+            dup2(null, 2);
+        }
+        execv(argv[0], argv);
+        _exit(127);
+    }
+    if (pid > 0)
+        setpgid(pid, pid); /* also here: the group exists before the parent signals it */
+    return pid;
+}
+
+/*
+ * SIGKILL to the whole group, and every process of it reaped: the test is their subreaper (spawn_group), so that a
+ * killed paint_sim does not linger as a zombie, whose pid would still look alive to the next run's cleanup of
+ * temporaries. Bounded: SIGKILL cannot be caught.
+ */
+static void kill_group(pid_t pgid)
+{
+    kill(-pgid, SIGKILL);
+    int status;
+    while (waitpid(-pgid, &status, 0) > 0 || errno == EINTR)
+        ;
+}
+
+/*
+ * paint_sim killed before its last file: blocked writing --save-weights into a FIFO nobody reads (after
+ * config.yaml), then SIGKILLed. summary.csv, written last, is not there, so a sweep would redo the point.
+ */
+static void test_killed_run_not_done(void)
+{
+    char out[600], fifo[600], cfgp[600], summary[700], config[700];
+    snprintf(out, sizeof out, "%s/killed_run", tmp);
+    snprintf(fifo, sizeof fifo, "%s/weights.fifo", tmp);
+    snprintf(cfgp, sizeof cfgp, "%s/killed_run.yaml", tmp);
+    CU_ASSERT_EQUAL_FATAL(mkdir(out, 0777), 0);
+    CU_ASSERT_EQUAL_FATAL(mkfifo(fifo, 0600), 0);
+    write_text(cfgp, "experiment: {iterations: 200, runs: 1}\n");
+    snprintf(summary, sizeof summary, "%s/summary.csv", out);
+    snprintf(config, sizeof config, "%s/config.yaml", out);
+    char paint_sim[512];
+    snprintf(paint_sim, sizeof paint_sim, "%s/paint_sim", dp_test_bin());
+    char *argv[] = {paint_sim, "--config", cfgp, "--out", out, "--no-render", "--quiet", "--save-weights", fifo, NULL};
+    pid_t pg = spawn_group(argv);
+    CU_ASSERT_FATAL(pg > 0);
+    const int reached = wait_for(config, 20.0); /* then it opens the FIFO, and waits there for a reader */
+    nap_ms(200);
+    kill_group(pg);
+    CU_ASSERT(reached);
+    CU_ASSERT(access(summary, F_OK) != 0);
+    dp_config_t c;
+    dp_config_default(&c);
+    dp_config_error_t e;
+    CU_ASSERT_EQUAL(dp_config_load_file(&c, config, &e), 0); /* what is there is whole */
+    CU_ASSERT_EQUAL(c.iterations, 200);
+    remove(fifo);
+}
+
+/*
+ * A real kill: paint_sweep and its paint_sim SIGKILLed while point 1 is being written (its temporaries
+ * exist), rerun in the same folder, and the result compared with a fresh sweep's, file by file, byte for
+ * byte (jobs.txt and slurm.sh name their folder: compared with it replaced).
+ */
+static void test_sweep_killed_resumes(void)
+{
+    char spec[600], fresh[600], killed[600], p0[700], p1[700], cmd[4096];
+    snprintf(spec, sizeof spec, "%s/kill.yaml", tmp);
+    write_text(spec, "set: {experiment: {iterations: 1500, runs: 1}}\naxes: {cerebellum.k_noi: [0.1, 0.2, 0.3]}\n");
+    snprintf(fresh, sizeof fresh, "%s/kill_fresh", tmp);
+    snprintf(killed, sizeof killed, "%s/kill_resumed", tmp);
+    char paint_sweep[512];
+    snprintf(paint_sweep, sizeof paint_sweep, "%s/paint_sweep", dp_test_bin());
+    snprintf(cmd, sizeof cmd, "'%s' --spec '%s' --out '%s' --jobs 1 --quiet", paint_sweep, spec, fresh);
+    CU_ASSERT_EQUAL_FATAL(dp_test_sh(cmd, NULL, 0, NULL), 0);
+
+    char *argv[] = {paint_sweep, "--spec", spec, "--out", killed, "--jobs", "1", "--quiet", NULL};
+    pid_t pg = spawn_group(argv);
+    CU_ASSERT_FATAL(pg > 0);
+    snprintf(p0, sizeof p0, "%s/points/0000/summary.csv", killed);
+    snprintf(p1, sizeof p1, "%s/points/0001", killed);
+    int mid = wait_for(p0, 30.0);
+    for (double t = 0; mid && !has_temporary(p1) && t < 30.0; t += 0.002)
+        nap_ms(2);
+    mid = mid && has_temporary(p1);
+    kill_group(pg);
+    CU_ASSERT_FATAL(mid); /* killed in the middle of point 1 */
+    snprintf(cmd, sizeof cmd, "%s/summary.csv", p1);
+    CU_ASSERT(access(cmd, F_OK) != 0);
+
+    snprintf(cmd, sizeof cmd, "'%s' --spec '%s' --out '%s' --jobs 1 --quiet", paint_sweep, spec, killed);
+    CU_ASSERT_EQUAL_FATAL(dp_test_sh(cmd, NULL, 0, NULL), 0);
+    /* The same files, the same bytes; no temporary left. */
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && find . -type f | sort > ../kill_fresh.list && cd '%s' && find . -type f | sort > "
+             "../kill_resumed.list && cmp ../kill_fresh.list ../kill_resumed.list && "
+             "while read -r f; do case $f in ./jobs.txt|./slurm.sh) "
+             "sed 's|%s|DIR|g' '%s'/$f > ../a.txt; sed 's|%s|DIR|g' $f > ../b.txt; cmp ../a.txt ../b.txt ;; "
+             "*) cmp '%s'/$f $f ;; esac >&2 || exit 1; done < ../kill_fresh.list",
+             fresh, killed, fresh, fresh, killed, fresh);
+    char line[512] = "";
+    const int same = dp_test_sh(cmd, line, sizeof line, NULL) == 0;
+    if (!same)
+        printf("\n    differs: %s", line);
+    CU_ASSERT(same);
+}
+
 static void test_plan_files(void)
 {
     char paint_sim[512], out[512], path[700], why[1024];
@@ -461,5 +606,7 @@ int main(void)
     CU_add_test(s, "plan: jobs.txt, slurm.sh, the points' configs", test_plan_files);
     CU_add_test(s, "a point == paint_sim; rerun does no work; interrupted sweep finishes", test_run_equals_paint_sim);
     CU_add_test(s, "a stopped sweep ends its points and finishes on the next run", test_stop);
+    CU_add_test(s, "paint_sim killed before its last file: the point is not done", test_killed_run_not_done);
+    CU_add_test(s, "sweep SIGKILLed mid-point, rerun: the same bytes as a fresh sweep", test_sweep_killed_resumes);
     return dp_cu_run();
 }
