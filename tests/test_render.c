@@ -663,6 +663,129 @@ static void test_all_pictures(void)
     }
 }
 
+/* Pixels of colour rgb (exact) within columns [x0, x1): their count and bounding box. */
+typedef struct {
+    long n;
+    int x0, y0, x1, y1; /* inclusive */
+} blob_t;
+static blob_t find_colour(const uint8_t *img, int w, int h, uint32_t rgb, int x0, int x1)
+{
+    blob_t b = {0, w, h, -1, -1};
+    for (int y = 0; y < h; ++y)
+        for (int x = x0; x < x1; ++x)
+            if (near_rgb(pixel(img, w, x, y), rgb, 0)) {
+                ++b.n;
+                b.x0 = x < b.x0 ? x : b.x0;
+                b.y0 = y < b.y0 ? y : b.y0;
+                b.x1 = x > b.x1 ? x : b.x1;
+                b.y1 = y > b.y1 ? y : b.y1;
+            }
+    return b;
+}
+
+/* A trace row by hand: the pen at (x, y) in mode m, on shape si. */
+static void hand_row(dp_trace_t *t, long k, double x, double y, dp_mode_t m, int si)
+{
+    dp_trace_row_t r;
+    memset(&r, 0, sizeof r);
+    r.k = k;
+    r.x = x;
+    r.y = y;
+    r.d = 0.01;
+    r.inside = 1;
+    r.mode = m;
+    r.us = m == DP_MODE_HOME_GRASP ? 0.9 : 0.0;
+    r.shape_index = si;
+    CU_ASSERT_FATAL(dp_trace_push(t, &r) == 0);
+}
+
+/*
+ * fig_switch read back from its PNG: panel A (left) paints the rows of the first shape, panel B (right) those
+ * after the switch. Before it the pen only explores, after it only goes home on grasps: below the legend, the
+ * exploring colour is in A only, the grasp colour in B only, each as the circle the pen drew.
+ */
+static void test_fig_switch_content(void)
+{
+    dp_render_scene_t sw;
+    default_scene(&sw, DP_SHAPE_SQUARE);
+    sw.n_shapes = 2;
+    sw.shapes[1].center[1] = 0.04;
+    sw.shapes[1].size = 0.08;
+    sw.home[1][1] = 0.04;
+    dp_trace_t t;
+    CU_ASSERT_FATAL(dp_trace_init(&t, 2000) == 0);
+    for (long k = 0; k < 2000; ++k) {
+        const int after = k >= 1000;
+        const double a = 0.02 * (double)k, r = 0.025;
+        hand_row(&t, k, r * cos(a), (after ? 0.04 : 0.0) + r * sin(a), after ? DP_MODE_HOME_GRASP : DP_MODE_EXPLORE,
+                 after);
+    }
+    enum { FW = 1600, FH = 700 };
+    CU_ASSERT_EQUAL_FATAL(dp_render_set_size(R, FW, FH), 0);
+    char path[512];
+    out_path(path, sizeof path, "fig_switch_content.png");
+    CU_ASSERT_EQUAL_FATAL(dp_render_fig_switch(R, &sw, &t, path), 0);
+    int w = 0, h = 0, ct = -1;
+    uint8_t *img = read_png(path, &w, &h, &ct);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(img);
+    CU_ASSERT_FATAL(w == FW && h == FH);
+    /* Below the title and the legend (their keys hold both colours): the two panels. */
+    const int top = h / 7, ph = h - top;
+    const uint8_t *panels = img + (size_t)top * (size_t)w * 3u;
+    const blob_t ea = find_colour(panels, w, ph, DP_RENDER_RGB_EXPLORE, 0, w / 2),
+                 eb = find_colour(panels, w, ph, DP_RENDER_RGB_EXPLORE, w / 2, w),
+                 ga = find_colour(panels, w, ph, DP_RENDER_RGB_HOME_GRASP, 0, w / 2),
+                 gb = find_colour(panels, w, ph, DP_RENDER_RGB_HOME_GRASP, w / 2, w);
+    printf("\n    exploring px: A %ld, B %ld; grasp px: A %ld, B %ld", ea.n, eb.n, ga.n, gb.n);
+    CU_ASSERT(ea.n > 3000 && eb.n == 0);
+    CU_ASSERT(gb.n > 3000 && ga.n == 0);
+    /* The circle of the pen: as wide as high in each panel, and B's centred in B's half. */
+    CU_ASSERT(abs((ea.x1 - ea.x0) - (ea.y1 - ea.y0)) < 8);
+    CU_ASSERT(gb.x0 > w / 2 && (gb.x0 + gb.x1) / 2 > w / 2 + w / 8 && (gb.x0 + gb.x1) / 2 < w - w / 8);
+    free(img);
+    dp_trace_free(&t);
+    CU_ASSERT_EQUAL(dp_render_set_size(R, W, H), 0);
+}
+
+/*
+ * fig_weights read back from its PNG: all weights 0 but w(threshold 1, tau 2) = +1 and w(threshold 3, tau 8) = -1,
+ * which are the palette's two ends (RdBu: +1 0xB2182B, -1 0x2166AC, written here). Each end's colour fills one
+ * cell (the colour bar at the right also shows both: it is left out); rows are thresholds, columns time constants:
+ * the -1 cell lies 6 cells right of and 2 cells below the +1 cell.
+ */
+static void test_fig_weights_content(void)
+{
+    double wv[5 * 10] = {0}, thr[5], tau[10];
+    for (int i = 0; i < 5; ++i)
+        thr[i] = 0.005 * (i + 1);
+    for (int j = 0; j < 10; ++j)
+        tau[j] = 0.05 * pow(20.0, j / 9.0);
+    wv[1 * 10 + 2] = 1.0;
+    wv[3 * 10 + 8] = -1.0;
+    CU_ASSERT_EQUAL_FATAL(dp_render_set_size(R, W, H), 0);
+    char path[512];
+    out_path(path, sizeof path, "fig_weights_content.png");
+    CU_ASSERT_EQUAL_FATAL(dp_render_fig_weights(R, wv, thr, 5, tau, 10, 1.0, path), 0);
+    int w = 0, h = 0, ct = -1;
+    uint8_t *img = read_png(path, &w, &h, &ct);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(img);
+    CU_ASSERT_FATAL(w == W && h == H);
+    /* The colour bar, right of the grid (in the last sixth of the width here), is left out. */
+    const int grid_x1 = w * 85 / 100;
+    const blob_t pos = find_colour(img, w, h, 0xB2182B, 0, grid_x1), neg = find_colour(img, w, h, 0x2166AC, 0, grid_x1);
+    const int cw = pos.x1 - pos.x0 + 1, ch = pos.y1 - pos.y0 + 1;
+    printf("\n    +1 cell %dx%d at (%d, %d), %ld px; -1 cell %dx%d at (%d, %d), %ld px", cw, ch, pos.x0, pos.y0, pos.n,
+           neg.x1 - neg.x0 + 1, neg.y1 - neg.y0 + 1, neg.x0, neg.y0, neg.n);
+    CU_ASSERT(cw > 10 && ch > 10);
+    CU_ASSERT(pos.n >= (long)cw * ch * 3 / 4); /* a filled rectangle (with its value written on it) */
+    CU_ASSERT(abs((neg.x1 - neg.x0 + 1) - cw) <= 2 && abs((neg.y1 - neg.y0 + 1) - ch) <= 2);
+    const double dx = (double)(neg.x0 - pos.x0) / cw, dy = (double)(neg.y0 - pos.y0) / ch;
+    CU_ASSERT(fabs(dx - 6.0) < 0.3 && fabs(dy - 2.0) < 0.3);
+    /* The zero weights are the palette's middle, 0xF7F7F7: the corner of the cell left of the +1 one. */
+    CU_ASSERT(near_rgb(pixel(img, w, pos.x0 - 5, pos.y0 + 5), 0xF7F7F7, 0));
+    free(img);
+}
+
 /* Every picture at the smallest size and at odd shapes: drawn, no failure, frame of that size. */
 static void test_odd_sizes(void)
 {
@@ -813,6 +936,8 @@ int main(void)
     CU_add_test(s, "mode colours, grasp rings, the arm's pen on the last row", test_modes_marks_arm);
     CU_add_test(s, "feedback stats: mean and standard error", test_feedback_stats);
     CU_add_test(s, "3000 iterations: painting and every figure", test_all_pictures);
+    CU_add_test(s, "fig_switch: each panel paints its own shape's rows, in their mode's colour (PNG read back)", test_fig_switch_content);
+    CU_add_test(s, "fig_weights: each weight's colour in its own cell (PNG read back)", test_fig_weights_content);
     CU_add_test(s, "tiny and odd picture sizes", test_odd_sizes);
     CU_add_test(s, "write errors and bad options", test_write_errors);
     CU_add_test(s, "libOSMesa is opened by the first renderer, not at start", test_lazy_library);
