@@ -5,6 +5,7 @@ A mutation is caught when one of its suites fails, and caught as documented when
 (`expect:`) is among the failed ones. The run fails when a mutation survives, when one is caught only by other
 tests than the one named, when a mutation's text is not found exactly once in its file (the list is stale), when a
 mutant does not build, or when the unmutated copy does not pass the suites first (docs/reliability.md, "Mutations").
+An entry with `pending:` (its test is not written yet) is listed as PENDING and not run.
 Usage: scripts/mutants.py [--core] [--keep] [--list] [NAME...]   (--core: the entries marked `core: yes` only)
 """
 import os
@@ -23,7 +24,7 @@ JOBS = os.environ.get("DP_MUTANT_JOBS", "2")
 class Mutation:
     def __init__(self, name, line):
         self.name, self.line = name, line
-        self.why = self.file = self.expect = ""
+        self.why = self.file = self.expect = self.pending = ""
         self.suites, self.core, self.hunks = [], False, []  # hunks: [(old lines, new lines)]
 
 
@@ -58,8 +59,9 @@ def parse(path):
             else:
                 key, sep, value = line.partition(":")
                 value = value.strip()
-                if not sep or key not in ("why", "file", "suites", "expect", "core"):
-                    sys.exit(f"mutants: {where}: expected 'why:', 'file:', 'suites:', 'expect:', 'core:', '- ' or '+ '")
+                if not sep or key not in ("why", "file", "suites", "expect", "core", "pending"):
+                    sys.exit(f"mutants: {where}: expected 'why:', 'file:', 'suites:', 'expect:', 'core:', 'pending:', "
+                             "'- ' or '+ '")
                 if key == "suites":
                     m.suites = value.split()
                 elif key == "core":
@@ -88,9 +90,13 @@ def apply(text, hunks, name):
     return text
 
 
+# The scratch copy's make is a make of its own: not a sub-make of the one that started this script.
+ENV = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL", "MAKEOVERRIDES")}
+
+
 def run(cmd, cwd, log):
     with open(log, "w") as f:
-        return subprocess.call(cmd, cwd=cwd, stdout=f, stderr=subprocess.STDOUT, shell=True)
+        return subprocess.call(cmd, cwd=cwd, stdout=f, stderr=subprocess.STDOUT, shell=True, env=ENV)
 
 
 def failed_tests(log):
@@ -143,6 +149,9 @@ def main(argv):
         if n not in known:
             sys.exit(f"mutants: no mutation named {n} in {LIST}")
     sel = [m for m in muts if (not names or m.name in names) and (m.core or not core_only)]
+    # A pending entry names a test that is not written yet: listed in the table, not run, not counted.
+    pending = [m for m in sel if m.pending]
+    sel = [m for m in sel if not m.pending]
     t_start = time.time()
     scratch = tempfile.mkdtemp(prefix="dp_mutants.")
     logdir = os.path.join(scratch, "logs")
@@ -217,9 +226,11 @@ def main(argv):
             others = [c for c in by.split("; ") if c != m.expect and not c.endswith(": " + m.expect) and c != "-"]
             named = m.expect if verdict == "caught" else "-"
             print(f"| {m.name} | {m.why} | {verdict} | {named} | {len(others)} | {dt:.0f} |")
+        for m in pending:
+            print(f"| {m.name} | {m.why} | PENDING | {m.expect} ({m.pending}) | - | - |")
         total = time.time() - t_start
         print(f"\nmutants: {len(rows)} mutations, {sum(r[1] == 'caught' for r in rows)} caught by their named test, "
-              f"{bad} not; {total:.0f} s")
+              f"{bad} not, {len(pending)} pending; {total:.0f} s")
         if bad:
             print(f"mutants: logs kept in {logdir}")
             keep = True

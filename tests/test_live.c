@@ -665,6 +665,48 @@ static void test_program(void)
     rmdir(out);
 }
 
+/*
+ * The idle close: a connection that sends half a request and then nothing is closed by the server after
+ * idle_timeout (1 s here; DP_LIVE_IDLE_TIMEOUT_S = 15 s by default), not held open for good; the server goes on.
+ */
+static void test_idle_close(void)
+{
+    fixture_t f;
+    memset(&f, 0, sizeof f);
+    dp_config_default(&f.cfg);
+    f.cfg.iterations = 50;
+    f.cfg.runs = 1;
+    dp_live_def_t d;
+    dp_live_def_default(&d);
+    CU_ASSERT_EQUAL(d.idle_timeout, DP_LIVE_IDLE_TIMEOUT_S);
+    d.serve = 1;
+    d.speed = DP_LIVE_MAX_SPEED;
+    d.flush_wait = 0.0;
+    char err[256];
+    d.idle_timeout = 0; /* "never" to libmicrohttpd: refused */
+    CU_ASSERT_PTR_NULL(dp_live_create(&d, &f.cfg, DP_COND_ADAPTIVE, err, sizeof err));
+    d.idle_timeout = 1;
+    f.run = dp_run_create(&f.cfg, DP_COND_ADAPTIVE, 1, err, sizeof err);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(f.run);
+    f.live = dp_live_create(&d, &f.cfg, DP_COND_ADAPTIVE, err, sizeof err);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(f.live);
+    f.port = dp_live_port(f.live);
+    CU_ASSERT_FATAL(pthread_create(&f.thread, NULL, run_thread, &f) == 0);
+    int s = connect_to(f.port);
+    CU_ASSERT_FATAL(s >= 0);
+    const char half[] = "GET /app.js HTTP/1.1\r\nHost: 127.0.0.1";
+    CU_ASSERT_EQUAL(send_all(s, half, strlen(half)), 0);
+    const double t0 = now_s();
+    char buf[256];
+    ssize_t r = recv(s, buf, sizeof buf, 0); /* the client's own timeout is IO_TIMEOUT_S = 5 s */
+    const double waited = now_s() - t0;
+    printf("\n    half a request, then silence: closed by the server after %.2f s (recv %zd)", waited, r);
+    CU_ASSERT(r == 0 && waited >= 0.5 && waited < 3.5);
+    close(s);
+    CU_ASSERT_EQUAL(get(f.port, "/app.js", NULL, resp, sizeof resp), 200);
+    finish(&f);
+}
+
 int main(void)
 {
     dp_test_tmpsub(tmpdir, sizeof tmpdir, "live");
@@ -682,6 +724,7 @@ int main(void)
     CU_add_test(s, "pace kept with a stalled reader, a slow sender, or no page", test_pace);
     CU_add_test(s, "SIGINT ends the run early", test_interrupt);
     CU_add_test(s, "paint_sim --serve: the line, the refusals, Ctrl-C leaves no file", test_program);
+    CU_add_test(s, "an idle connection is closed after idle_timeout; the server goes on", test_idle_close);
     int rc = dp_cu_run();
     char path[320];
     snprintf(path, sizeof path, "%s/o", tmpdir);
