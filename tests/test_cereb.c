@@ -272,6 +272,23 @@ static void run_trials(cereb_box_t *b, int trials, double us_level, int us_on, t
         }
 }
 
+/* The iteration at which a trial's CR first exceeds half its peak; -1 when it never does. */
+static int half_peak_crossing(const double *cr, int n, double *peak)
+{
+    *peak = 0;
+    for (int k = 0; k < n; ++k)
+        *peak = fmax(*peak, cr[k]);
+    for (int k = 0; k < n; ++k)
+        if (cr[k] > 0.5 * *peak)
+            return k;
+    return -1;
+}
+
+/*
+ * The lead, to the step: the same 402 trials through the double reference (exact gains, p_{k-D} from its own
+ * history) give the lead the model predicts; the core's must be that one exactly, and its peak within 1e-2.
+ * A history read one step off moves the crossing (mutations cr-history-late and -early, tests/mutants.txt).
+ */
 static void test_conditioning(void)
 {
     dp_config_t cfg;
@@ -285,22 +302,27 @@ static void test_conditioning(void)
     run_trials(&b, 1, 0.15, us_on, &first);
     run_trials(&b, 400, 0.15, us_on, NULL);
     run_trials(&b, 1, 0.15, us_on, &late);
-    double peak = 0;
-    for (int k = 0; k < 120; ++k)
-        peak = fmax(peak, late.cr[k]);
-    int rise = -1;
-    for (int k = 0; k < 120; ++k)
-        if (late.cr[k] > 0.5 * peak) {
-            rise = k;
-            break;
+    dp_ref_cereb_t *r = dp_ref_cereb_create(&cfg);
+    static double ref_cr[120];
+    for (int t = 0; t < 402; ++t)
+        for (int k = 0; k < 120; ++k) {
+            const uint8_t cs = (k >= 10 && k < 60) ? 0x1F : 0;
+            double e;
+            dp_ref_cereb_step(r, cs, (k >= us_on && k < 60) ? 0.15 : 0.0, &ref_cr[k], &e);
         }
-    printf("\n    peak CR %.3f; CR crosses half its peak at iteration %d; US onset %d; lead %d (D = %d)", peak, rise,
-           us_on, us_on - rise, D);
-    /* Before learning nothing; after, a CR that is up before the US comes, by about D. */
+    dp_ref_cereb_destroy(r);
+    double peak, ref_peak;
+    const int rise = half_peak_crossing(late.cr, 120, &peak), ref_rise = half_peak_crossing(ref_cr, 120, &ref_peak);
+    printf("\n    peak CR %.3f (reference %.3f); CR crosses half its peak at iteration %d (reference %d); US onset %d; "
+           "lead %d (D = %d)",
+           peak, ref_peak, rise, ref_rise, us_on, us_on - rise, D);
+    /* Before learning nothing; after, a CR that is up before the US comes, by about D: the model's lead exactly. */
     CU_ASSERT(first.cr[us_on] < 0.05);
     CU_ASSERT(late.cr[5] < 0.01);
     CU_ASSERT(peak > 0.3);
     CU_ASSERT(us_on - rise >= D / 2 && us_on - rise <= 3 * D / 2);
+    CU_ASSERT_EQUAL(rise, ref_rise);
+    CU_ASSERT(fabs(peak - ref_peak) < 1e-2);
 }
 
 /* US not prevented: at equilibrium e = 0, i.e. CR_{k-D} = US_k / k_noi (unsaturated), for k_noi below and above 1. */
@@ -738,7 +760,7 @@ int main(void)
     CU_add_test(s, "against the double reference, structured input", test_reference_structured);
     CU_add_test(s, "basis step and impulse responses", test_basis_closed_form);
     CU_add_test(s, "delayed bank equals stored history", test_delayed_bank_equals_history);
-    CU_add_test(s, "conditioning leads the US by about delta", test_conditioning);
+    CU_add_test(s, "conditioning leads the US by the double model's lead, to the step", test_conditioning);
     CU_add_test(s, "equilibrium CR = US / k_noi", test_equilibrium);
     CU_add_test(s, "extinction, faster for larger k_noi", test_extinction);
     CU_add_test(s, "saturation at every limit", test_saturation);
