@@ -680,7 +680,7 @@ static void test_error_sees_cr_exactly_d_later(void)
         }
         printf("\n    D = %2d: max |e - (US - k_noi CR_{k-D})| %.3g; one step off it would be %.3g", D, max_err,
                max_shift);
-        CU_ASSERT(max_err < 1e-8);  /* two LSB of Q30 */
+        CU_ASSERT(max_err < 1e-8);   /* two LSB of Q30 */
         CU_ASSERT(max_shift > 1e-4); /* the input does tell one step from the next */
     }
 }
@@ -707,8 +707,7 @@ static void test_gains_from_definition(void)
             for (int k = 0; k < 300; ++k) {
                 dp_cereb_out_t out;
                 dp_cereb_step(&b.c, 0x01, 0, &out);
-                const double p =
-                    (a * (1 - bb) * (1 - pow(a, k + 1)) - bb * (1 - a) * (1 - pow(bb, k + 1))) / (a - bb);
+                const double p = (a * (1 - bb) * (1 - pow(a, k + 1)) - bb * (1 - a) * (1 - pow(bb, k + 1))) / (a - bb);
                 worst = fmax(worst, fabs(dp_q30_to_double(out.cr_q30) - w * p));
             }
         }
@@ -768,8 +767,10 @@ int main(void)
     CU_add_test(s, "save, load, identical continuation", test_save_load);
     CU_add_test(s, "save image layout", test_save_layout);
     CU_add_test(s, "CS at each threshold and 1 LSB either side, against d < theta written here", test_cs_at_thresholds);
-    CU_add_test(s, "a weight update crossing -w_max or +w_max is clamped there and counted", test_update_clamped_at_w_max);
-    CU_add_test(s, "the error sees the CR exactly D iterations later (one step off fails)", test_error_sees_cr_exactly_d_later);
+    CU_add_test(s, "a weight update crossing -w_max or +w_max is clamped there and counted",
+                test_update_clamped_at_w_max);
+    CU_add_test(s, "the error sees the CR exactly D iterations later (one step off fails)",
+                test_error_sees_cr_exactly_d_later);
     CU_add_test(s, "filter gains 1 - exp(-Ts/tau), the exact gains computed here", test_gains_from_definition);
     CU_add_test(s, "the iteration counter k saturates at UINT32_MAX", test_k_saturates);
     CU_add_test(s, "golden hash", test_golden_hash);

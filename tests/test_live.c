@@ -667,7 +667,7 @@ static void test_program(void)
 
 /*
  * The idle close: a connection that sends half a request and then nothing is closed by the server after
- * idle_timeout (1 s here; DP_LIVE_IDLE_TIMEOUT_S = 15 s by default), not held open for good; the server goes on.
+ * the def's idle seconds (1 here; DP_LIVE_IDLE_TIMEOUT_S = 15 by default), not held open for good; the server goes on.
  */
 static void test_idle_close(void)
 {
@@ -678,14 +678,14 @@ static void test_idle_close(void)
     f.cfg.runs = 1;
     dp_live_def_t d;
     dp_live_def_default(&d);
-    CU_ASSERT_EQUAL(d.idle_timeout, DP_LIVE_IDLE_TIMEOUT_S);
+    CU_ASSERT_EQUAL(d.idle, DP_LIVE_IDLE_TIMEOUT_S);
     d.serve = 1;
     d.speed = DP_LIVE_MAX_SPEED;
     d.flush_wait = 0.0;
     char err[256];
-    d.idle_timeout = 0; /* "never" to libmicrohttpd: refused */
+    d.idle = 0; /* "never" to libmicrohttpd: refused */
     CU_ASSERT_PTR_NULL(dp_live_create(&d, &f.cfg, DP_COND_ADAPTIVE, err, sizeof err));
-    d.idle_timeout = 1;
+    d.idle = 1;
     f.run = dp_run_create(&f.cfg, DP_COND_ADAPTIVE, 1, err, sizeof err);
     CU_ASSERT_PTR_NOT_NULL_FATAL(f.run);
     f.live = dp_live_create(&d, &f.cfg, DP_COND_ADAPTIVE, err, sizeof err);
@@ -724,7 +724,7 @@ int main(void)
     CU_add_test(s, "pace kept with a stalled reader, a slow sender, or no page", test_pace);
     CU_add_test(s, "SIGINT ends the run early", test_interrupt);
     CU_add_test(s, "paint_sim --serve: the line, the refusals, Ctrl-C leaves no file", test_program);
-    CU_add_test(s, "an idle connection is closed after idle_timeout; the server goes on", test_idle_close);
+    CU_add_test(s, "an idle connection is closed after the def's idle seconds; the server goes on", test_idle_close);
     int rc = dp_cu_run();
     char path[320];
     snprintf(path, sizeof path, "%s/o", tmpdir);

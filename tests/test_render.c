@@ -936,7 +936,8 @@ int main(void)
     CU_add_test(s, "mode colours, grasp rings, the arm's pen on the last row", test_modes_marks_arm);
     CU_add_test(s, "feedback stats: mean and standard error", test_feedback_stats);
     CU_add_test(s, "3000 iterations: painting and every figure", test_all_pictures);
-    CU_add_test(s, "fig_switch: each panel paints its own shape's rows, in their mode's colour (PNG read back)", test_fig_switch_content);
+    CU_add_test(s, "fig_switch: each panel paints its own shape's rows, in their mode's colour (PNG read back)",
+                test_fig_switch_content);
     CU_add_test(s, "fig_weights: each weight's colour in its own cell (PNG read back)", test_fig_weights_content);
     CU_add_test(s, "tiny and odd picture sizes", test_odd_sizes);
     CU_add_test(s, "write errors and bad options", test_write_errors);

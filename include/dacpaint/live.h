@@ -26,7 +26,7 @@ typedef struct {
     double speed;      /* pacing, times real time; default 1; (0, DP_LIVE_MAX_SPEED] */
     double grace;      /* s, the seat's reservation after a disconnect; default DP_LIVE_GRACE_S; >= 0 */
     double flush_wait; /* s, at the end: how long the last iteration may wait to reach a connected page; 2 */
-    unsigned idle_timeout; /* s: a connection with no traffic either way is closed; DP_LIVE_IDLE_TIMEOUT_S; >= 1 */
+    unsigned idle;     /* s without traffic either way before a connection is closed; DP_LIVE_IDLE_TIMEOUT_S; >= 1 */
 } dp_live_def_t;
 
 void dp_live_def_default(dp_live_def_t *d);

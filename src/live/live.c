@@ -75,7 +75,7 @@ void dp_live_def_default(dp_live_def_t *d)
     d->speed = 1.0;
     d->grace = DP_LIVE_GRACE_S;
     d->flush_wait = 2.0;
-    d->idle_timeout = DP_LIVE_IDLE_TIMEOUT_S;
+    d->idle = DP_LIVE_IDLE_TIMEOUT_S;
 }
 
 int dp_live_parse_arg(dp_live_def_t *d, const char *name, const char *value, char *err, size_t err_len)
@@ -576,8 +576,8 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
     sigaddset(&block, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &block, &l->old_mask);
     if (!(d->speed > 0.0) || d->speed > DP_LIVE_MAX_SPEED || !(d->grace >= 0.0) || !(d->flush_wait >= 0.0) ||
-        d->idle_timeout < 1) /* libmicrohttpd takes 0 as "never": an idle connection would hold a slot for good */
-        return fail(l, err, err_len, "live: speed, grace, flush_wait or idle_timeout out of range");
+        d->idle < 1) /* libmicrohttpd takes 0 as "never": an idle connection would hold a slot for good */
+        return fail(l, err, err_len, "live: speed, grace, flush_wait or idle out of range");
     if (!(l->rows = calloc((size_t)cfg->iterations, sizeof *l->rows)) || build_scene(l) != 0)
         return fail(l, err, err_len, "out of memory");
 
@@ -601,12 +601,11 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
     } else {
         return fail(l, err, err_len, "--bind: not a numeric IPv4 or IPv6 address");
     }
-    l->mhd = MHD_start_daemon(flags, (uint16_t)d->port, NULL, NULL, on_request, l, MHD_OPTION_SOCK_ADDR,
-                              (struct sockaddr *)&ss, MHD_OPTION_CONNECTION_LIMIT, (unsigned)DP_LIVE_MAX_CONNECTIONS,
-                              MHD_OPTION_CONNECTION_TIMEOUT, d->idle_timeout,
-                              MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)DP_LIVE_MEMORY_LIMIT,
-                              MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED, on_completed, l,
-                              MHD_OPTION_UNESCAPE_CALLBACK, keep_escapes, l, MHD_OPTION_END);
+    l->mhd = MHD_start_daemon(
+        flags, (uint16_t)d->port, NULL, NULL, on_request, l, MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&ss,
+        MHD_OPTION_CONNECTION_LIMIT, (unsigned)DP_LIVE_MAX_CONNECTIONS, MHD_OPTION_CONNECTION_TIMEOUT, d->idle,
+        MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)DP_LIVE_MEMORY_LIMIT, MHD_OPTION_STRICT_FOR_CLIENT, (int)1,
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, l, MHD_OPTION_UNESCAPE_CALLBACK, keep_escapes, l, MHD_OPTION_END);
     if (!l->mhd) {
         char why[160];
         snprintf(why, sizeof why, "cannot listen on %s port %u (in use, or not an address of this machine)", d->bind,
