@@ -7,13 +7,13 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/num.h"
 #include "dacpaint/replay.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerInitialize(int *argc, char ***argv);
 
-#define ERR_CAP 160 /* bytes, as cereb_replay's message buffer */
 
 static void fail(const char *what, const char *line, size_t len)
 {
@@ -39,23 +39,23 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     dp_config_t cfg;
     dp_config_default(&cfg);
     const char *why = NULL;
-    if (dp_coeffs_cereb(&cfg, &cfgs[0], &why) != DP_OK)
+    if (dp_config_map_cereb(&cfg, &cfgs[0], &why) != DP_OK)
         abort();
     cfg.delta = 0.0;
     cfg.eta = 0.5;
     cfg.k_noi = 1.0;
     cfg.weight_limit = 1e-6;
-    if (dp_coeffs_cereb(&cfg, &cfgs[1], &why) != DP_OK)
+    if (dp_config_map_cereb(&cfg, &cfgs[1], &why) != DP_OK)
         abort();
     return 0;
 }
 
-static void check_rejection(const char *err, const char *line, size_t len)
+static void check_rejection(const dp_error_t *err, const char *line, size_t len)
 {
-    size_t n = strnlen(err, ERR_CAP);
-    if (n == 0 || n == ERR_CAP)
+    size_t n = strnlen(err->message, sizeof err->message);
+    if (n == 0 || n == sizeof err->message)
         fail("rejected without a message (or an unterminated one)", line, len);
-    if (strchr(err, '\n'))
+    if (strchr(err->message, '\n'))
         fail("the message spans more than one line", line, len);
 }
 
@@ -100,16 +100,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         size_t end = nl ? (size_t)(nl - text) : size;
         const char *line = text + start;
         size_t len = end - start;
-        char err[ERR_CAP];
-        memset(err, 'X', sizeof err);
+        dp_error_t err;
+        memset(&err, 'X', sizeof err);
         if (first) {
-            if (dp_replay_check_header(line, len, err, sizeof err) != 0)
-                check_rejection(err, line, len);
+            if (dp_replay_check_header(line, len, &err) != 0)
+                check_rejection(&err, line, len);
             first = 0;
         } else {
             dp_replay_row_t row;
-            if (dp_replay_parse_row(line, len, &row, err, sizeof err) != 0)
-                check_rejection(err, line, len);
+            if (dp_replay_parse_row(line, len, &row, &err) != 0)
+                check_rejection(&err, line, len);
             else
                 step_all(&row, line, len);
         }

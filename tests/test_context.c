@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/config_map.h"
 #include "dacpaint/context.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/render.h"
@@ -488,7 +489,7 @@ static void base_config(dp_config_t *cfg, long iterations, long runs)
 }
 
 /* Shapes of this suite's own, in workspace coordinates (m); home [0, 0] lies inside each. */
-static void triangle(dp_shape_config_t *s, double scale)
+static void triangle(dp_shape_def_t *s, double scale)
 {
     static const double v[3][2] = {{-0.05, -0.05}, {0.05, -0.02}, {-0.03, 0.06}};
     memset(s, 0, sizeof *s);
@@ -504,7 +505,7 @@ static void l_shape(dp_config_t *cfg)
 {
     static const double v[6][2] = {{-0.05, -0.06}, {0.05, -0.06}, {0.05, -0.01},
                                    {0.0, -0.01},   {0.0, 0.06},   {-0.05, 0.06}};
-    dp_shape_config_t *s = &cfg->shape;
+    dp_shape_def_t *s = &cfg->shape;
     memset(s, 0, sizeof *s);
     s->type = DP_SHAPE_POLYGON;
     s->n_vertices = 6;
@@ -513,7 +514,7 @@ static void l_shape(dp_config_t *cfg)
     cfg->home[1] = -0.03;
 }
 
-static void circle(dp_shape_config_t *s, double diameter)
+static void circle(dp_shape_def_t *s, double diameter)
 {
     memset(s, 0, sizeof *s);
     s->type = DP_SHAPE_CIRCLE;
@@ -532,13 +533,13 @@ static thirds_t run_set(const dp_config_t *base, int with_layer)
 {
     dp_config_t cfg = *base;
     cfg.context_enabled = with_layer != 0;
-    char err[256];
-    CU_ASSERT_FATAL(dp_config_check(&cfg, &(dp_config_error_t){0}) == 0);
+    dp_error_t err;
+    CU_ASSERT_FATAL(dp_config_check(&cfg, &(dp_error_t){0}) == 0);
     dp_trace_t *t = calloc((size_t)cfg.runs, sizeof *t);
     CU_ASSERT_FATAL(t != NULL);
     thirds_t r = {{0, 0, 0}, 0, 0};
     for (long i = 0; i < cfg.runs; ++i) {
-        dp_run_t *run = dp_run_create(&cfg, DP_COND_ADAPTIVE, (uint32_t)(cfg.seed + (unsigned long)i), err, sizeof err);
+        dp_run_t *run = dp_run_create(&cfg, DP_COND_ADAPTIVE, (uint32_t)(cfg.seed + (unsigned long)i), &err);
         CU_ASSERT_FATAL(run != NULL);
         dp_run_execute(run, NULL, NULL);
         const dp_trace_t *rt = dp_run_trace(run);
@@ -546,7 +547,9 @@ static thirds_t run_set(const dp_config_t *base, int with_layer)
         memcpy(t[i].rows, rt->rows, rt->n * sizeof *rt->rows);
         t[i].n = rt->n;
         dp_metrics_t m;
-        CU_ASSERT_FATAL(dp_metrics_compute(rt, &cfg, &m) == 0);
+        dp_metrics_def_t md_;
+        dp_config_map_metrics(&cfg, &md_);
+        CU_ASSERT_FATAL(dp_metrics_compute(rt, &md_, &m) == 0);
         r.fb_last += m.us_frac_last / (double)cfg.runs;
         r.coverage += m.coverage / (double)cfg.runs;
         dp_run_destroy(run);
@@ -629,8 +632,8 @@ static void test_run_state(void)
     cfg.context_absence_after = 2.0;
     dp_config_t plain = cfg;
     plain.context_enabled = false;
-    char err[256];
-    dp_run_t *r = dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, err, sizeof err);
+    dp_error_t err;
+    dp_run_t *r = dp_run_create(&cfg, DP_COND_ADAPTIVE, 1, &err);
     CU_ASSERT_FATAL(r != NULL);
     dp_run_execute(r, NULL, NULL);
     CU_ASSERT(dp_run_ctrl(r)->context != NULL);
@@ -645,8 +648,8 @@ static void test_run_state(void)
     CU_ASSERT_EQUAL(n, 16u + nc + dp_context_save_size(dp_run_ctrl(r)->context));
     CU_ASSERT(memcmp(buf + 16, cb, nc) == 0);
 
-    dp_run_t *with = dp_run_create(&cfg, DP_COND_ADAPTIVE, 2, err, sizeof err);
-    dp_run_t *without = dp_run_create(&plain, DP_COND_ADAPTIVE, 2, err, sizeof err);
+    dp_run_t *with = dp_run_create(&cfg, DP_COND_ADAPTIVE, 2, &err);
+    dp_run_t *without = dp_run_create(&plain, DP_COND_ADAPTIVE, 2, &err);
     CU_ASSERT_FATAL(with && without);
     CU_ASSERT_EQUAL(dp_run_ctrl(without)->context, NULL);
     CU_ASSERT_EQUAL(dp_run_load_state(without, buf, n), DP_E_MISMATCH);
@@ -679,7 +682,7 @@ static void test_config(void)
     dp_config_default(&cfg);
     CU_ASSERT_EQUAL(cfg.context_enabled, false);
     CU_ASSERT_DOUBLE_EQUAL(cfg.context_absence_after, 30.0, 0.0);
-    dp_config_error_t err;
+    dp_error_t err;
     const char *good = "context:\n  enabled: true\n  absence_after: 7.5\n";
     CU_ASSERT_EQUAL_FATAL(dp_config_load_string(&cfg, good, strlen(good), "good.yaml", &err), 0);
     CU_ASSERT_EQUAL(cfg.context_enabled, true);
