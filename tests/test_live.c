@@ -1469,34 +1469,26 @@ static void test_idle_close(void)
     CU_ASSERT_PTR_NOT_NULL_FATAL(f.live);
     f.port = dp_live_port(f.live);
     CU_ASSERT_FATAL(pthread_create(&f.thread, NULL, run_thread, &f) == 0);
-    int s = connect_to(f.port);
-    CU_ASSERT_FATAL(s >= 0);
-    char req[256], buf[1 << 16];
-    int n = snprintf(req, sizeof req, "GET /app.js HTTP/1.1\r\nHost: 127.0.0.1:%u\r\n\r\n", f.port);
-    CU_ASSERT_EQUAL(send_all(s, req, (size_t)n), 0);
-    /* The whole answer (its Content-Length), then silence on both sides. */
-    size_t got = 0;
-    long want = -1;
-    while (got + 1 < sizeof buf) {
-        ssize_t r = recv(s, buf + got, sizeof buf - 1 - got, 0);
-        if (r <= 0)
-            break;
-        got += (size_t)r;
-        buf[got] = '\0';
-        const char *end = strstr(buf, "\r\n\r\n"), *cl = strstr(buf, "Content-Length: ");
-        if (end && cl && want < 0)
-            want = (long)(end + 4 - buf) + atol(cl + 16);
-        if (want >= 0 && (long)got >= want)
-            break;
-    }
-    CU_ASSERT(!strncmp(buf, "HTTP/1.1 200", 12) && want > 0 && (long)got == want);
+    /* The teacher's stream (its pings keep it busy), and a kept-alive grasp connection that then falls silent. */
+    char a[128], ev[4096], buf[256];
+    int st = teacher(f.port, a, sizeof a, ev, sizeof ev);
+    CU_ASSERT_FATAL(st >= 0);
+    keepalive_t ka = {f.port, -1, 0, ""};
+    snprintf(ka.cookie, sizeof ka.cookie, "%s", a);
+    CU_ASSERT_EQUAL(ka_grasp(&ka, "0", NULL), 200);
+    CU_ASSERT_FATAL(ka.s >= 0 && ka.reconnects == 1); /* kept alive after its answer */
     const double t0 = now_s();
-    ssize_t r = recv(s, buf, sizeof buf, 0); /* the client's own timeout is IO_TIMEOUT_S */
+    ssize_t r = recv(ka.s, buf, sizeof buf, 0); /* the client's own timeout is IO_TIMEOUT_S */
     const double waited = now_s() - t0;
-    printf("\n    answered, then silence: closed by the server after %.2f s (recv %zd)", waited, r);
+    printf("\n    a kept-alive connection, silent after its answer: closed by the server after %.2f s (recv %zd)",
+           waited, r);
     CU_ASSERT(r == 0 && waited >= 0.5 && waited < 3.5);
-    close(s);
-    CU_ASSERT_EQUAL(get(f.port, "/app.js", NULL, resp, sizeof resp), 200);
+    close(ka.s);
+    ka.s = -1;
+    CU_ASSERT_EQUAL(ka_grasp(&ka, "0", NULL), 200); /* the server goes on */
+    if (ka.s >= 0)
+        close(ka.s);
+    close(st);
     stop_early(&f);
 }
 
