@@ -114,21 +114,19 @@ def failed_tests(log):
 
 
 def suite_cmd(suite):
-    """A CUnit suite (build/tests/NAME), or make:TARGET for a script hooked into make test."""
-    if suite.startswith("make:"):
-        return f"make --no-print-directory {suite[5:]}", None
+    """A CUnit suite (build/tests/NAME): how to run it, and what to build for it."""
     return f"DP_BIN=build/bin build/tests/{suite}", f"build/tests/{suite}"
 
 
 def build_targets(suites):
-    return " ".join(t for t in (suite_cmd(s)[1] for s in suites) if t)
+    return " ".join(suite_cmd(s)[1] for s in suites)
 
 
 def check_suites(scratch, suites, logdir, tag):
     """{suite: (rc, failed test names, last line)} for one copy of the tree."""
     res = {}
     for s in suites:
-        log = os.path.join(logdir, f"{tag}.{s.replace(':', '_')}.log")
+        log = os.path.join(logdir, f"{tag}.{s}.log")
         rc = run(suite_cmd(s)[0], scratch, log)
         names, tail = failed_tests(log)
         res[s] = (rc, names, tail, log)

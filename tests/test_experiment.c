@@ -251,8 +251,8 @@ static void test_adaptive_learns(void)
     cfg.has_stop = true;
     cfg.stop_at = 3000;
     for (uint32_t s = 1; s <= 3; ++s) {
-        char err[256];
-        dp_run_t *r = dp_run_create(&cfg, DP_COND_ADAPTIVE, s, err, sizeof err);
+        dp_error_t err;
+        dp_run_t *r = dp_run_create(&cfg, DP_COND_ADAPTIVE, s, &err);
         CU_ASSERT_FATAL(r != NULL);
         dp_run_execute(r, NULL, NULL);
         const dp_trace_t *t = dp_run_trace(r);

@@ -497,7 +497,7 @@ static void test_killed_run_not_done(void)
     CU_ASSERT(access(summary, F_OK) != 0);
     dp_config_t c;
     dp_config_default(&c);
-    dp_config_error_t e;
+    dp_error_t e;
     CU_ASSERT_EQUAL(dp_config_load_file(&c, config, &e), 0); /* what is there is whole */
     CU_ASSERT_EQUAL(c.iterations, 200);
     remove(fifo);
