@@ -14,14 +14,18 @@
 #include "dacpaint/config_map.h"
 #include "dacpaint/context.h"
 #include "dacpaint/core_math.h"
+#include "dacpaint/crc32.h"
 #include "dacpaint/ctrl.h"
 #include "dacpaint/error.h"
 #include "dacpaint/experiment.h"
 #include "dacpaint/file_read.h"
 #include "dacpaint/fixed.h"
+#include "dacpaint/hil.h"
 #include "dacpaint/icub_kin.h"
+#include "dacpaint/link.h"
 #include "dacpaint/live.h"
 #include "dacpaint/num.h"
+#include "dacpaint/protocol.h"
 #include "dacpaint/reactable.h"
 #include "dacpaint/reactive.h"
 #include "dacpaint/render.h"
@@ -94,7 +98,8 @@ static void test_modules(void)
     CU_ASSERT_EQUAL(dp_sin_q30(0), 0);
 }
 
-// The host helpers: error.h, num.h, replay.h, trace.h, file_read.h, atomic_file.h, sweep.h, live.h, render.h.
+// The host helpers: error.h, num.h, protocol.h, replay.h, trace.h, file_read.h, atomic_file.h, sweep.h, live.h,
+// render.h.
 static void test_host_helpers(void)
 {
     dp_error_t e;
@@ -105,6 +110,10 @@ static void test_host_helpers(void)
     dp_error_set(&e, "plain");
     dp_error_format(&e, line, sizeof line);
     CU_ASSERT_STRING_EQUAL(line, "plain");
+    dp_protocol_def_t pd; // protocol.h
+    dp_protocol_def_default(&pd);
+    CU_ASSERT(pd.traces == 1 && pd.out_dir == nullptr);
+    CU_ASSERT_STRING_EQUAL(dp_summary_column(0), "condition");
     CU_ASSERT_STRING_EQUAL(dp_status_message(DP_E_RANGE), "a parameter is outside its range");
     long long v = 0;
     CU_ASSERT_EQUAL(dp_num_parse_integer("42", 2, &v), DP_NUM_OK);
@@ -130,6 +139,14 @@ static void test_host_helpers(void)
     dp_render_painting_opts_default(&po);
     CU_ASSERT_EQUAL(po.shape_index, -1);
     CU_ASSERT_STRING_EQUAL(dp_condition_name(DP_COND_ADAPTIVE), "adaptive");
+    const uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+    CU_ASSERT_EQUAL(dp_crc32(check, sizeof check), 0xCBF43926u);
+    uint8_t wire[DP_LINK_MAX_WIRE];
+    CU_ASSERT(dp_link_encode(DP_LINK_HELLO, 1, check, sizeof check, wire, sizeof wire) > 0);
+    dp_hil_def_t hd;
+    dp_hil_def_default(&hd);
+    hd.target = "/nonexistent-dir/tty";
+    CU_ASSERT_PTR_NULL(dp_hil_open(&hd, &e));
 }
 
 int main(void)

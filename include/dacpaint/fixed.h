@@ -14,7 +14,7 @@ extern "C" {
  *   _q28  int32_t, value = raw / 2^28, range [-8, 8), LSB 3.7e-9. Weights.
  *   _q31  int32_t, value = raw / 2^31, range [-1, 1), LSB 4.7e-10. Learning gains (eta, eta*e).
  *   _q29  int32_t, value = raw / 2^29, range [-4, 4), LSB 1.9e-9. The bases' second filter stage.
- *   _u16  uint16_t coefficient, value = raw / 2^16, range [0, 1). Filter gains (1 - a).
+ *   The filter gains (1 - a) are Q31 too (issue #22: U16 gains were the model's largest error).
  *   _q24  int32_t length, value = raw / 2^24 m, range [-128, 128) m, LSB 0.06 um. Positions, distances.
  *
  * Rounding: every helper that drops bits says whether it truncates (floor) or
@@ -75,16 +75,16 @@ static DP_ALWAYS_INLINE int64_t dp_asr_round_s64(int64_t x, unsigned s)
 #endif
 
 /*
- * The products of the cerebellum's bases loop, named after the Cortex-M4/M7
- * DSP instruction each one is (src/cereb/armv7m/cereb_bases_dsp.c uses the
+ * The product of the cerebellum's bases loop, named after the Cortex-M4/M7
+ * DSP instruction it is (src/cereb/armv7m/cereb_bases_dsp.c uses the
  * instruction, every other build this C, bit for bit the same):
  *
- *   dp_smmul_s32(a, b)  = floor(a b / 2^32)              (SMMUL, SMMLA: a filter stage)
- *   dp_smmulr_s32(a, b) = floor(a b / 2^32 + 1/2)        (SMMULR: the weight update, rounded half up)
+ *   dp_smmulr_s32(a, b) = floor(a b / 2^32 + 1/2)   (SMMULR, SMMLAR: the filter stages and the weight update,
+ *                                                    both rounded half up)
  *
  * Floors are exact divisions of a multiple of the divisor, (x - (x mod 2^s)) / 2^s:
  * defined C (no shift of a negative number), which compilers turn into one arithmetic
- * shift. Each has a wide form (one 64-bit product: Cortex-M3, RV32IM, x86-64) and a
+ * shift. It has a wide form (one 64-bit product: Cortex-M3, RV32IM, x86-64) and a
  * split form from 32-bit products for cores whose 64-bit multiply is a library call
  * (Cortex-M0/M0+, DP_MUL64_IS_CALL), exact over the operands the loop gives it;
  * tests/test_fixed.c holds both to a 128-bit reference.
@@ -94,24 +94,6 @@ static inline int32_t dp_floor16_s32(int32_t v)
     return (v - (int32_t)((uint32_t)v & 0xFFFFu)) / 65536;
 }
 
-static inline int32_t dp_smmul_s32_wide(int32_t a, int32_t b)
-{
-    const int64_t x = (int64_t)a * b;
-    return (int32_t)((x - (x & 0xFFFFFFFF)) / ((int64_t)1 << 32));
-}
-
-/*
- * The split form for b = 2^15 c with 0 <= c < 2^16 (a U16 filter gain): floor(a b / 2^32) = floor(a c /
- * 2^17); with a = 2^16 ah + al, a c = 2^16 ah c + al c, so it is floor((ah c + floor(al c / 2^16)) / 2),
- * where |ah c| < 2^31 - 2^16 and al c < 2^32: no 32-bit overflow.
- */
-static inline int32_t dp_smmul_s32_split(int32_t a, int32_t b)
-{
-    const int32_t c = (int32_t)((uint32_t)b >> 15);
-    const int32_t m = dp_floor16_s32(a) * c + (int32_t)((((uint32_t)a & 0xFFFFu) * (uint32_t)c) >> 16);
-    return (m - (int32_t)((uint32_t)m & 1u)) / 2;
-}
-
 static inline int32_t dp_smmulr_s32_wide(int32_t a, int32_t b)
 {
     const int64_t x = (int64_t)a * b + ((int64_t)1 << 31); /* |a b| <= 2^62: no overflow */
@@ -119,10 +101,11 @@ static inline int32_t dp_smmulr_s32_wide(int32_t a, int32_t b)
 }
 
 /*
- * The split form for 0 <= b < 2^30 (the bases' p values), a = 2^16 ah + al, b = 2^16 bh + bl:
+ * The split form for 0 <= b < 2^31 (a Q31 filter gain, or p_{k-D} < 2^29), a = 2^16 ah + al, b = 2^16 bh + bl:
  * a b + 2^31 = 2^32 ah bh + 2^16 (ah bl + al bh + floor(al bl / 2^16) + 2^15) + (al bl mod 2^16), so the
  * result is ah bh + floor(M / 2^16) with M = S + U, S = ah bl (|S| < 2^31) and U = al bh + floor(al bl /
- * 2^16) + 2^15 (0 <= U < 2^30 + 2^17): floor(M / 2^16) = floor(S / 2^16) + floor((U + S mod 2^16) / 2^16).
+ * 2^16) + 2^15 (0 <= U < 2^31 + 2^16): floor(M / 2^16) = floor(S / 2^16) + floor((U + S mod 2^16) / 2^16),
+ * where U + S mod 2^16 < 2^31 + 2^17 fits a uint32. Four 16 x 16 products.
  */
 static inline int32_t dp_smmulr_s32_split(int32_t a, int32_t b)
 {
@@ -133,13 +116,7 @@ static inline int32_t dp_smmulr_s32_split(int32_t a, int32_t b)
     return ah * bh + dp_floor16_s32(s) + (int32_t)(u >> 16);
 }
 
-/* Exact for every a; the split form needs b = 2^15 c, 0 <= c < 2^16. */
-static inline int32_t dp_smmul_s32(int32_t a, int32_t b)
-{
-    return DP_MUL64_IS_CALL ? dp_smmul_s32_split(a, b) : dp_smmul_s32_wide(a, b);
-}
-
-/* Exact for every a; the split form needs 0 <= b < 2^30. */
+/* Exact for every a; the split form needs 0 <= b < 2^31. */
 static inline int32_t dp_smmulr_s32(int32_t a, int32_t b)
 {
     return DP_MUL64_IS_CALL ? dp_smmulr_s32_split(a, b) : dp_smmulr_s32_wide(a, b);
