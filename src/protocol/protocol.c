@@ -355,20 +355,12 @@ static int stopped(int failed)
     return failed || atomic_load(&protocol_signal) != 0;
 }
 
-/* summary.csv, config.yaml and the saved state, each whole; 0 or -1 with err. */
+/* config.yaml and the saved state, each whole; 0 or -1 with err. */
 static int write_results(const dp_config_t *cfg, const dp_protocol_def_t *d, const dp_protocol_result_t *res,
                          dp_error_t *err)
 {
     char path[4096];
     dp_atomic_file_t a;
-    snprintf(path, sizeof path, "%s/summary.csv", d->out_dir);
-    if (dp_atomic_open(&a, path) != 0)
-        return dp_error_set(err, "%s: %s", path, strerror(errno));
-    (void)dp_summary_write(a.f, res);
-    if (dp_atomic_commit(&a) != 0)
-        return dp_error_set(err, "%s: %s", path, strerror(errno));
-    if (stopped(0))
-        return -1;
     snprintf(path, sizeof path, "%s/config.yaml", d->out_dir);
     if (dp_atomic_open(&a, path) != 0 || dp_config_write(cfg, a.f) != 0 || dp_atomic_commit(&a) != 0)
         return dp_error_set(err, "%s: %s", path, strerror(errno));
@@ -378,6 +370,24 @@ static int write_results(const dp_config_t *cfg, const dp_protocol_def_t *d, con
         return dp_error_set(err, "--save-weights: no adaptive run to save");
     if (write_bytes_atomic(d->save_state, res->state, res->state_len) != 0)
         return dp_error_set(err, "%s: %s", d->save_state, strerror(errno));
+    return 0;
+}
+
+/*
+ * summary.csv, whole, after every other file of the run: its presence says they are all whole, so that a sweep
+ * counts a point done by it alone (a run killed before it leaves the point to be redone; docs/sweep.md, "Done,
+ * and reruns"). 0 or -1 with err.
+ */
+static int write_summary(const dp_protocol_def_t *d, const dp_protocol_result_t *res, dp_error_t *err)
+{
+    char path[4096];
+    dp_atomic_file_t a;
+    snprintf(path, sizeof path, "%s/summary.csv", d->out_dir);
+    if (dp_atomic_open(&a, path) != 0)
+        return dp_error_set(err, "%s: %s", path, strerror(errno));
+    (void)dp_summary_write(a.f, res);
+    if (dp_atomic_commit(&a) != 0)
+        return dp_error_set(err, "%s: %s", path, strerror(errno));
     return 0;
 }
 
@@ -494,6 +504,8 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
         rc = write_results(cfg, d, res, err);
     if (rc == 0 && d->out_dir && d->render && !stopped(0))
         rc = write_pictures(cfg, d, res, err);
+    if (rc == 0 && d->out_dir && !stopped(0))
+        rc = write_summary(d, res, err);
     res->signal = atomic_load(&protocol_signal);
     if (d->signals) {
         sigaction(SIGINT, &old_int, NULL);
