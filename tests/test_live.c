@@ -1449,6 +1449,55 @@ static void test_program(void)
     }
 }
 
+/*
+ * The idle close: a connection kept alive after its answer and then silent is closed by the server after the
+ * def's idle seconds (1 here; DP_LIVE_IDLE_TIMEOUT_S = 15 by default), not held open for good; the server goes on.
+ */
+static void test_idle_close(void)
+{
+    fixture_t f;
+    memset(&f, 0, sizeof f);
+    dp_config_default(&f.cfg);
+    f.cfg.iterations = 300;
+    f.cfg.runs = 1;
+    dp_live_def_t d;
+    dp_live_def_default(&d);
+    CU_ASSERT_EQUAL(d.idle, DP_LIVE_IDLE_TIMEOUT_S);
+    d.speed = 2.0;
+    d.flush_wait = 0.0;
+    dp_error_t err;
+    d.idle = 0; /* "never" to libmicrohttpd: refused */
+    CU_ASSERT_PTR_NULL(dp_live_create(&d, &f.cfg, DP_COND_ADAPTIVE, &err));
+    d.idle = 1;
+    f.run = dp_run_create(&f.cfg, DP_COND_ADAPTIVE, 1, &err);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(f.run);
+    f.live = dp_live_create(&d, &f.cfg, DP_COND_ADAPTIVE, &err);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(f.live);
+    f.port = dp_live_port(f.live);
+    CU_ASSERT_FATAL(pthread_create(&f.thread, NULL, run_thread, &f) == 0);
+    /* The teacher's stream (its pings keep it busy), and a kept-alive grasp connection that then falls silent. */
+    char a[128], ev[4096], buf[256];
+    int st = teacher(f.port, a, sizeof a, ev, sizeof ev);
+    CU_ASSERT_FATAL(st >= 0);
+    keepalive_t ka = {f.port, -1, 0, ""};
+    snprintf(ka.cookie, sizeof ka.cookie, "%s", a);
+    CU_ASSERT_EQUAL(ka_grasp(&ka, "0", NULL), 200);
+    CU_ASSERT_FATAL(ka.s >= 0 && ka.reconnects == 1); /* kept alive after its answer */
+    const double t0 = now_s();
+    ssize_t r = recv(ka.s, buf, sizeof buf, 0); /* the client's own timeout is IO_TIMEOUT_S */
+    const double waited = now_s() - t0;
+    printf("\n    a kept-alive connection, silent after its answer: closed by the server after %.2f s (recv %zd)",
+           waited, r);
+    CU_ASSERT(r == 0 && waited >= 0.5 && waited < 3.5);
+    close(ka.s);
+    ka.s = -1;
+    CU_ASSERT_EQUAL(ka_grasp(&ka, "0", NULL), 200); /* the server goes on */
+    if (ka.s >= 0)
+        close(ka.s);
+    close(st);
+    stop_early(&f);
+}
+
 int main(void)
 {
     dp_test_tmpsub(tmpdir, sizeof tmpdir, "live");
@@ -1476,6 +1525,7 @@ int main(void)
     CU_add_test(s, "SIGINT and SIGTERM end the run early, each as itself", test_interrupt);
     CU_add_test(s, "--bind beyond loopback refused without allow_remote", test_bind_remote);
     CU_add_test(s, "paint_sim --serve: options, the line, 130/143 leave no file, --no-render runs", test_program);
+    CU_add_test(s, "an idle connection is closed after the def's idle seconds; the server goes on", test_idle_close);
     int rc = dp_cu_run();
     char path[320];
     snprintf(path, sizeof path, "%s/o", tmpdir);

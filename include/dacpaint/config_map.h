@@ -4,6 +4,7 @@
 
 #include <stdint.h>
 
+#include "dacpaint/camera.h"
 #include "dacpaint/cereb.h"
 #include "dacpaint/config.h"
 #include "dacpaint/context.h"
@@ -62,6 +63,9 @@ dp_status_t dp_config_map_skin(const dp_config_t *cfg, dp_skin_def_t *def, dp_sk
 
 /* The scene of a painting: area, home, links, shape and (with a switch) the second shape. */
 void dp_config_map_scene(const dp_config_t *cfg, dp_render_scene_t *s);
+
+/* The head camera's def (cs.source camera, docs/vision.md): the camera section; seed: its noise's stream. */
+void dp_config_map_camera(const dp_config_t *cfg, uint32_t seed, dp_camera_def_t *out);
 
 /* What the metrics need: the working area and the shape(s) shown. */
 void dp_config_map_metrics(const dp_config_t *cfg, dp_metrics_def_t *m);

@@ -205,3 +205,26 @@ void dp_config_map_metrics(const dp_config_t *cfg, dp_metrics_def_t *m)
     if (cfg->has_switch)
         m->shapes[1] = cfg->switch_shape;
 }
+
+/* The camera section (docs/vision.md gives the defaults' sources); the rest of the def keeps its defaults. */
+void dp_config_map_camera(const dp_config_t *cfg, uint32_t seed, dp_camera_def_t *out)
+{
+    dp_camera_def_t d = dp_camera_default_def();
+    d.width = cfg->camera_size[0];
+    d.height = cfg->camera_size[1];
+    d.fx = d.fy = cfg->camera_focal;
+    d.cx = (d.width - 1) / 2.0;
+    d.cy = (d.height - 1) / 2.0;
+    memcpy(d.position, cfg->camera_position, sizeof d.position);
+    memcpy(d.look_at, cfg->camera_look_at, sizeof d.look_at);
+    d.rate = cfg->camera_rate;
+    d.ink_width = cfg->camera_ink_width;
+    d.marker_radius = cfg->camera_marker_radius;
+    d.marker_radiance = cfg->camera_marker_radiance;
+    d.light = cfg->camera_light;
+    d.gain = cfg->camera_gain;
+    d.noise = cfg->camera_noise;
+    d.arm_height = cfg->camera_arm_height;
+    d.seed = seed;
+    *out = d;
+}

@@ -107,6 +107,7 @@ void dp_live_def_default(dp_live_def_t *d)
     d->speed = 1.0;
     d->grace = DP_LIVE_GRACE_S;
     d->flush_wait = 2.0;
+    d->idle = DP_LIVE_IDLE_TIMEOUT_S;
 }
 
 /* ---- responses ---------------------------------------------------------------------------------------- */
@@ -1053,8 +1054,9 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
     sigaddset(&block, SIGINT);
     sigaddset(&block, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &block, &l->old_mask);
-    if (!(d->speed > 0.0) || d->speed > DP_LIVE_MAX_SPEED || !(d->grace >= 0.0) || !(d->flush_wait >= 0.0))
-        return fail(l, err, "live: speed, grace or flush_wait out of range");
+    if (!(d->speed > 0.0) || d->speed > DP_LIVE_MAX_SPEED || !(d->grace >= 0.0) || !(d->flush_wait >= 0.0) ||
+        d->idle < 1) /* libmicrohttpd takes 0 as "never": an idle connection would hold a slot for good */
+        return fail(l, err, "live: speed, grace, flush_wait or idle out of range");
     if (!(l->rows = calloc((size_t)cfg->iterations, sizeof *l->rows)) || build_scene(l) != 0)
         return fail(l, err, "out of memory");
     char why[256];
@@ -1066,11 +1068,11 @@ dp_live_t *dp_live_create(const dp_live_def_t *d, const dp_config_t *cfg, dp_con
         return fail(l, err, "no pipe for the server's gate");
     unsigned flags = MHD_USE_THREAD_PER_CONNECTION | MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_POLL |
                      MHD_USE_NO_LISTEN_SOCKET | MHD_USE_ITC;
-    l->mhd = MHD_start_daemon(
-        flags, 0, NULL, NULL, on_request, l, MHD_OPTION_CONNECTION_LIMIT, (unsigned)DP_LIVE_MAX_CONNECTIONS,
-        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)DP_LIVE_IDLE_TIMEOUT_S, MHD_OPTION_CONNECTION_MEMORY_LIMIT,
-        (size_t)DP_LIVE_MEMORY_LIMIT, MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED, on_completed,
-        l, MHD_OPTION_UNESCAPE_CALLBACK, keep_escapes, l, MHD_OPTION_END);
+    l->mhd = MHD_start_daemon(flags, 0, NULL, NULL, on_request, l, MHD_OPTION_CONNECTION_LIMIT,
+                              (unsigned)DP_LIVE_MAX_CONNECTIONS, MHD_OPTION_CONNECTION_TIMEOUT, d->idle,
+                              MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)DP_LIVE_MEMORY_LIMIT,
+                              MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED, on_completed, l,
+                              MHD_OPTION_UNESCAPE_CALLBACK, keep_escapes, l, MHD_OPTION_END);
     if (!l->mhd)
         return fail(l, err, "the HTTP library (libmicrohttpd) did not start");
     if (pthread_create(&l->gate, NULL, gate_main, l) != 0)

@@ -39,6 +39,7 @@ void dp_protocol_def_default(dp_protocol_def_t *d)
     d->traces = 1;
     d->render = 1;
     d->signals = 1;
+    d->frames_every = 1;
 }
 
 int dp_protocol_check(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_error_t *err)
@@ -143,6 +144,10 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     dp_run_opts_t ro;
     dp_run_opts_default(&ro);
     ro.keep_trace = p->keep_traces;
+    if (idx == 0 && p->d->frames_dir) {
+        ro.frames_dir = p->d->frames_dir;
+        ro.frames_every = p->d->frames_every > 0 ? p->d->frames_every : 1;
+    }
     ro.backend = p->d->backend;
     if (p->d->out_dir && p->d->traces) {
         snprintf(path, sizeof path, "%s/trace_%s_%ld.csv", p->d->out_dir, dp_condition_name(c), run);
@@ -198,6 +203,15 @@ static int finish_one(protocol_t *p, long idx, dp_run_t *r)
     const dp_condition_t c = res->conditions[idx / cfg->runs];
     char *why = p->error[idx];
     int failed = 0;
+    dp_run_vision_t v;
+    if (idx == 0 && dp_run_vision(r, &v) == 0) {
+        const size_t n = (size_t)v.cfg.width * v.cfg.height;
+        res->vision_frame = malloc(n); /* written by this run's finisher only */
+        if (res->vision_frame) {
+            memcpy(res->vision_frame, v.frame, n);
+            res->vision_cfg = v.cfg;
+        }
+    }
     if (dp_run_metrics(r, &res->metrics[idx]) != 0) {
         snprintf(why, ERR_LEN, "metrics could not be computed");
         failed = 1;
@@ -341,20 +355,12 @@ static int stopped(int failed)
     return failed || atomic_load(&protocol_signal) != 0;
 }
 
-/* summary.csv, config.yaml and the saved state, each whole; 0 or -1 with err. */
+/* config.yaml and the saved state, each whole; 0 or -1 with err. */
 static int write_results(const dp_config_t *cfg, const dp_protocol_def_t *d, const dp_protocol_result_t *res,
                          dp_error_t *err)
 {
     char path[4096];
     dp_atomic_file_t a;
-    snprintf(path, sizeof path, "%s/summary.csv", d->out_dir);
-    if (dp_atomic_open(&a, path) != 0)
-        return dp_error_set(err, "%s: %s", path, strerror(errno));
-    (void)dp_summary_write(a.f, res);
-    if (dp_atomic_commit(&a) != 0)
-        return dp_error_set(err, "%s: %s", path, strerror(errno));
-    if (stopped(0))
-        return -1;
     snprintf(path, sizeof path, "%s/config.yaml", d->out_dir);
     if (dp_atomic_open(&a, path) != 0 || dp_config_write(cfg, a.f) != 0 || dp_atomic_commit(&a) != 0)
         return dp_error_set(err, "%s: %s", path, strerror(errno));
@@ -364,6 +370,24 @@ static int write_results(const dp_config_t *cfg, const dp_protocol_def_t *d, con
         return dp_error_set(err, "--save-weights: no adaptive run to save");
     if (write_bytes_atomic(d->save_state, res->state, res->state_len) != 0)
         return dp_error_set(err, "%s: %s", d->save_state, strerror(errno));
+    return 0;
+}
+
+/*
+ * summary.csv, whole, after every other file of the run: its presence says they are all whole, so that a sweep
+ * counts a point done by it alone (a run killed before it leaves the point to be redone; docs/sweep.md, "Done,
+ * and reruns"). 0 or -1 with err.
+ */
+static int write_summary(const dp_protocol_def_t *d, const dp_protocol_result_t *res, dp_error_t *err)
+{
+    char path[4096];
+    dp_atomic_file_t a;
+    snprintf(path, sizeof path, "%s/summary.csv", d->out_dir);
+    if (dp_atomic_open(&a, path) != 0)
+        return dp_error_set(err, "%s: %s", path, strerror(errno));
+    (void)dp_summary_write(a.f, res);
+    if (dp_atomic_commit(&a) != 0)
+        return dp_error_set(err, "%s: %s", path, strerror(errno));
     return 0;
 }
 
@@ -419,6 +443,11 @@ static int write_pictures(const dp_config_t *cfg, const dp_protocol_def_t *d, co
     }
     if (!failed && cfg->context_enabled && ad && (failed = render_context(rr, cfg, ad, d->out_dir)) != 0)
         snprintf(path, sizeof path, "%s/fig_context.png", d->out_dir);
+    if (!failed && res->vision_frame) {
+        snprintf(path, sizeof path, "%s/fig_vision.png", d->out_dir);
+        failed = dp_render_set_size(rr, 960, 400) != 0 ||
+                 dp_render_fig_vision(rr, &res->vision_cfg, res->vision_frame, path) != 0;
+    }
     if (failed)
         dp_error_set(err, "%s: %s", path, dp_render_error(rr));
     dp_render_destroy(rr);
@@ -475,6 +504,8 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
         rc = write_results(cfg, d, res, err);
     if (rc == 0 && d->out_dir && d->render && !stopped(0))
         rc = write_pictures(cfg, d, res, err);
+    if (rc == 0 && d->out_dir && !stopped(0))
+        rc = write_summary(d, res, err);
     res->signal = atomic_load(&protocol_signal);
     if (d->signals) {
         sigaction(SIGINT, &old_int, NULL);
@@ -497,5 +528,6 @@ void dp_protocol_result_free(dp_protocol_result_t *res)
     free(res->traces);
     free(res->metrics);
     free(res->state);
+    free(res->vision_frame);
     memset(res, 0, sizeof *res);
 }
