@@ -108,6 +108,31 @@ int dp_summary_write_header(FILE *f);
 int dp_summary_write_row(FILE *f, dp_condition_t c, long run, unsigned long seed, const dp_metrics_t *m);
 int dp_summary_write(FILE *f, const dp_protocol_result_t *res);
 
+/* summary.csv read back (results_md): a row per run, its condition and v[c] = column c's number (v[0] unused). */
+#define DP_SUMMARY_MAX_ROWS 20000 /* paint_sim's most: 2 conditions x 10^4 runs */
+typedef struct {
+    dp_condition_t cond; /* "adaptive", else reactive */
+    double v[DP_SUMMARY_N_COLUMNS];
+} dp_summary_row_t;
+typedef struct {
+    dp_summary_row_t *rows; /* DP_SUMMARY_MAX_ROWS of them allocated */
+    size_t n;
+} dp_summary_table_t;
+/*
+ * Reads path (the header must be dp_summary_header's, exactly; more than DP_SUMMARY_MAX_ROWS rows is an error, never
+ * a silent cut). 0, or -1 with err at FILE:LINE (nothing to free then).
+ */
+int dp_summary_read(const char *path, dp_summary_table_t *t, dp_error_t *err);
+void dp_summary_table_free(dp_summary_table_t *t);
+/*
+ * Mean and sample standard deviation of column over the rows of cond whose value is >= min_valid (a -1 "none" is
+ * skipped with min_valid 0). Returns the rows counted: 0 gives a NaN mean, 1 a zero std.
+ */
+int dp_summary_stats(const dp_summary_table_t *t, dp_condition_t cond, const char *column, double min_valid,
+                     double *mean, double *sd);
+/* The rows of cond. */
+int dp_summary_count(const dp_summary_table_t *t, dp_condition_t cond);
+
 #ifdef __cplusplus
 }
 #endif
