@@ -108,6 +108,18 @@ int dp_summary_write_header(FILE *f);
 int dp_summary_write_row(FILE *f, dp_condition_t c, long run, unsigned long seed, const dp_metrics_t *m);
 int dp_summary_write(FILE *f, const dp_protocol_result_t *res);
 
+/*
+ * render_trace's work: reads the trace CSVs at paths (trace_<condition>_<run>.csv, as dp_protocol_run names them) and
+ * draws, with cfg's scene and picture size, each one's painting paint_<stem>.png byte for byte as paint_sim drew it and,
+ * from the traces named by condition and ordered by run, the figures (dp_render_figures). Into out_dir (made when
+ * absent), or the folder of the first trace when NULL. 0; DP_PROTOCOL_BAD_INPUT (a trace unreadable, or rows of a
+ * second shape without a switch in cfg) or DP_PROTOCOL_NOT_WRITTEN (a folder, the renderer, a picture) with err.
+ */
+#define DP_PROTOCOL_BAD_INPUT (-1)
+#define DP_PROTOCOL_NOT_WRITTEN (-2)
+int dp_protocol_render_traces(const dp_config_t *cfg, const char *const *paths, size_t n, const char *out_dir,
+                              dp_error_t *err);
+
 /* summary.csv read back (results_md): a row per run, its condition and v[c] = column c's number (v[0] unused). */
 #define DP_SUMMARY_MAX_ROWS 20000 /* paint_sim's most: 2 conditions x 10^4 runs */
 typedef struct {
