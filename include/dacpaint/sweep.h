@@ -92,7 +92,8 @@ typedef struct {
  * (the same command as jobs.txt, without a shell), at most `jobs` at a time. Plans first. 0 when
  * every point is done afterwards; -1 with err (how many failed, or stopped) otherwise.
  */
-int dp_sweep_run_local(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, const dp_sweep_run_t *run, dp_error_t *err);
+int dp_sweep_run_local(const dp_sweep_t *s, const char *out_dir, const dp_sweep_plan_t *plan, const dp_sweep_run_t *run,
+                       dp_error_t *err);
 
 /*
  * out_dir/sweep.csv from the points' summary.csv (all must be done): `point`, one column per axis,

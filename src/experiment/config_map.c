@@ -99,7 +99,8 @@ dp_status_t dp_config_map_reactive(const dp_config_t *cfg, uint32_t seed, dp_rea
         (st = dp_q24_from_double(cfg->explore_distance[1] * cfg->explore_scale, &r.explore_std_q24)) != DP_OK ||
         r.explore_std_q24 < 0 || r.explore_mean_q24 > (1 << 24) || r.explore_mean_q24 < -(1 << 24) ||
         r.explore_std_q24 > (1 << 24)) {
-        return refuse(err, st != DP_OK ? st : DP_E_RANGE, "reactive.explore_distance x explore_scale: not within [-1, 1] m (std >= 0)");
+        return refuse(err, st != DP_OK ? st : DP_E_RANGE,
+                      "reactive.explore_distance x explore_scale: not within [-1, 1] m (std >= 0)");
     }
     if (!isfinite(cfg->move_time) || !isfinite(cfg->period) || cfg->period <= 0) {
         return refuse(err, DP_E_NOTFINITE, "reactive.move_time: not a number");

@@ -149,8 +149,7 @@ int dp_protocol_render_traces(const dp_config_t *cfg, const char *const *paths, 
     size_t n_rx = 0, n_ad = 0;
     dp_trace_t *rx = rc == 0 ? condition_traces(in, n_in, COND_REACTIVE, &n_rx) : NULL;
     dp_trace_t *ad = rc == 0 ? condition_traces(in, n_in, COND_ADAPTIVE, &n_ad) : NULL;
-    if (rc == 0 &&
-        dp_render_figures(r, &scene, cfg->render_size[0], cfg->render_size[1], rx, n_rx, ad, n_ad, dir) != 0)
+    if (rc == 0 && dp_render_figures(r, &scene, cfg->render_size[0], cfg->render_size[1], rx, n_rx, ad, n_ad, dir) != 0)
         rc = DP_PROTOCOL_NOT_WRITTEN, drawn = 1;
     if (drawn)
         dp_error_set(err, "%s", dp_render_error(r));

@@ -47,8 +47,8 @@ int dp_sweep_gather(const dp_sweep_t *s, const char *out_dir, dp_error_t *err)
     if (missing) {
         char dir[PATH_CAP];
         dp_sweep_point_dir(s, out_dir, first_missing, dir, sizeof dir);
-        return dp_error_set(err, "%zu of %zu points are not done (the first: %s): run them, then gather",
-                             missing, s->n_points, dir);
+        return dp_error_set(err, "%zu of %zu points are not done (the first: %s): run them, then gather", missing,
+                            s->n_points, dir);
     }
     dp_atomic_file_t a;
     if (dp_atomic_open(&a, path) != 0)
@@ -206,7 +206,8 @@ static int read_sweep_csv(const dp_sweep_t *s, const char *path, table_t *t, dp_
             }
             for (int m = 0; m < DP_SWEEP_N_PLOTS && rc == 0; m++)
                 if (col[m] < 0 || col_cond < 0)
-                    rc = dp_error_set_at(err, path, 0, 0, "no column '%s'", col_cond < 0 ? "condition" : dp_sweep_plot_metrics[m]);
+                    rc = dp_error_set_at(err, path, 0, 0, "no column '%s'",
+                                         col_cond < 0 ? "condition" : dp_sweep_plot_metrics[m]);
         } else {
             size_t r = t->n_rows;
             long long pt;

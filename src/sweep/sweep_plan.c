@@ -91,9 +91,9 @@ static int write_point_config(const dp_sweep_t *s, size_t p, const char *dir, dp
         char *have_text = dp_config_load_file(&have, path, &e) == 0 ? config_text(&have, &have_len) : NULL;
         if (!have_text || have_len != want_len || memcmp(have_text, want, want_len) != 0)
             rc = dp_error_set_at(err, path, 0, 0,
-                               "holds another config than point %zu of this spec (another sweep's folder?): "
-                               "use a new --out or remove it",
-                               p);
+                                 "holds another config than point %zu of this spec (another sweep's folder?): "
+                                 "use a new --out or remove it",
+                                 p);
         free(have_text);
     } else {
         dp_atomic_file_t a;
@@ -232,8 +232,8 @@ static int plan_abs(const dp_sweep_t *s, const char *out_dir, const dp_sweep_pla
     if (absolute_out(out_dir, out_abs, err))
         return -1;
     if (!plan->paint_sim || !realpath(plan->paint_sim, paint_sim) || access(paint_sim, X_OK) != 0)
-        return dp_error_set_at(err, plan->paint_sim ? plan->paint_sim : "(none given)", 0, 0, "not an executable paint_sim (%s)",
-                               strerror(errno));
+        return dp_error_set_at(err, plan->paint_sim ? plan->paint_sim : "(none given)", 0, 0,
+                               "not an executable paint_sim (%s)", strerror(errno));
     for (size_t p = 0; p < s->n_points; p++) {
         char dir[PATH_CAP];
         dp_sweep_point_dir(s, out_abs, p, dir, sizeof dir);
@@ -353,13 +353,11 @@ int dp_sweep_run_local(const dp_sweep_t *s, const char *out_dir, const dp_sweep_
     free(pids);
     free(which);
     if (stopping)
-        return dp_error_set(err, "stopped with %zu of %zu points done; rerun to finish the rest", done,
-                             total);
+        return dp_error_set(err, "stopped with %zu of %zu points done; rerun to finish the rest", done, total);
     if (failed) {
         char dir[PATH_CAP];
         dp_sweep_point_dir(s, out_abs, first_failed, dir, sizeof dir);
-        return dp_error_set(err, "%zu of %zu points failed (the first: %s); rerun to retry them", failed,
-                             total, dir);
+        return dp_error_set(err, "%zu of %zu points failed (the first: %s); rerun to retry them", failed, total, dir);
     }
     return 0;
 }
