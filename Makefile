@@ -101,7 +101,7 @@ HOST_CFLAGS := $(COMMON) $(WARN) -std=c11 -Wmissing-prototypes -D_POSIX_C_SOURCE
 HOST_CXXFLAGS := $(COMMON) $(WARN) -std=c++17 $(PKG_CFLAGS) $(TEST_CFLAGS)
 LDLIBS := $(PKG_LIBS) -lstdc++ -lm
 
-.PHONY: FORCE all clean format deps run tests run-suites run-tests test test-all test-host test-san bench cross install uninstall \
+.PHONY: FORCE all deps run tests run-suites run-tests test test-all test-host test-san bench cross install uninstall \
         clean format
 
 all: $(CORE_LIB) $(HOST_LIB) $(APPS)
