@@ -145,6 +145,20 @@ int dp_render_fig_switch(dp_render_t *r, const dp_render_scene_t *scene, const d
 int dp_render_fig_weights(dp_render_t *r, const double *w, const double *thresholds, size_t n_thresholds,
                           const double *tau_decay, size_t n_tau, double w_limit, const char *png_path);
 
+/*
+ * The compact record fig_feedback needs of one run instead of its trace: per window of `window` rows, the
+ * rows with US > 0 (hits[w], w < the returned count = t->n / window, at most max_windows).
+ */
+size_t dp_render_feedback_hits(const dp_trace_t *t, long window, uint32_t *hits, size_t max_windows);
+/* One run's hits (dp_render_feedback_hits): its windows and how many. */
+typedef struct {
+    const uint32_t *hits;
+    size_t n_windows;
+} dp_render_hits_t;
+/* fig_feedback from the runs' hits: the same picture, byte for byte, as dp_render_fig_feedback of their traces. */
+int dp_render_fig_feedback_hits(dp_render_t *r, const dp_render_hits_t *reactive, size_t n_reactive,
+                                const dp_render_hits_t *adaptive, size_t n_adaptive, long window, const char *png_path);
+
 /* Iterations per point of fig_feedback, as paint_sim and render_trace draw it. */
 #define DP_RENDER_FEEDBACK_WINDOW 100
 
@@ -196,6 +210,17 @@ int dp_render_fig_sweep(dp_render_t *r, const dp_render_sweep_plot_t *p, const c
 
 /* Writes h rows of w RGB pixels (top row first) as a PNG, atomically. 0, or -1 with errno. */
 int dp_render_write_png(const char *path, const uint8_t *rgb, int w, int h);
+/*
+ * The same PNG encoded into out (dp_atomic_open on path), left uncommitted: the caller commits it when the
+ * picture may appear, or aborts it (nothing appears). 0, or -1 with errno (nothing left open).
+ */
+int dp_render_png_stage(const char *path, const uint8_t *rgb, int w, int h, dp_atomic_file_t *out);
+
+/*
+ * Lets another thread use r next: r's GL context is made current in no thread (dp_render_begin makes it current
+ * in the calling thread again). The caller serialises the threads that share r.
+ */
+void dp_render_release(dp_render_t *r);
 
 #ifdef __cplusplus
 }

@@ -103,6 +103,25 @@ int dp_protocol_prepare_dir(const char *dir, dp_error_t *err)
  */
 typedef struct protocol protocol_t;
 
+/*
+ * The pictures as the runs go: each run's painting is drawn by the thread that finishes it (one renderer, taken
+ * in turn under a lock; the PNG is encoded outside the lock, so on every core) into a temporary committed after
+ * summary.csv, and the run leaves the figures its compact record (fig_feedback's hits per window). Only the
+ * traces a figure draws row by row are kept: run 0 of each condition (fig_trace, fig_switch), and the adaptive
+ * runs when fig_context is drawn (docs/rendering.md).
+ */
+typedef struct {
+    dp_render_t *rr;
+    pthread_mutex_t lock; /* rr is used by one finisher at a time */
+    dp_render_scene_t scene;
+    dp_atomic_file_t *painting; /* per run: its painting's PNG, staged */
+    int *staged;                /* per run: 1 when painting[i] is open */
+    uint32_t *hits;             /* per run, n_windows_max each */
+    dp_render_hits_t *runs;     /* per run: its hits */
+    size_t n_windows_max;
+    dp_trace_t *kept; /* per run: the trace of the runs a figure draws row by row, else empty */
+} pictures_t;
+
 /* The thread that finishes one run (finish_one), started by the job that ran it. */
 typedef struct {
     protocol_t *p;
@@ -121,7 +140,8 @@ struct protocol {
     atomic_long done_iter; /* iterations done over all runs, for the progress display */
     atomic_int jobs_left;  /* jobs still running */
     atomic_int failure;    /* a run failed: the others stop */
-    int keep_traces;       /* the pictures (or the caller) need every run's trace in memory */
+    int keep_traces;       /* the caller asked for every run's trace (res->traces) */
+    pictures_t *pic;       /* with pictures: what the runs leave for them as they finish; else NULL */
     char (*error)[ERR_LEN]; /* per run, written only by the job that ran it: "" or the run's one-line failure */
     finisher_t *finishers;
 };
@@ -142,7 +162,7 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     char path[4200];
     dp_run_opts_t ro;
     dp_run_opts_default(&ro);
-    ro.keep_trace = p->keep_traces;
+    ro.keep_trace = p->keep_traces || p->pic != NULL;
     if (p->d->out_dir && p->d->traces) {
         snprintf(path, sizeof path, "%s/trace_%s_%ld.csv", p->d->out_dir, dp_condition_name(c), run);
         ro.trace_path = path;
@@ -182,6 +202,63 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     return r;
 }
 
+static int copy_trace(const dp_trace_t *t, dp_trace_t *to)
+{
+    if (dp_trace_init(to, t->n) != 0)
+        return -1;
+    memcpy(to->rows, t->rows, t->n * sizeof *t->rows);
+    to->n = t->n;
+    return 0;
+}
+
+/* Whether a figure draws run idx's rows: run 0 of each condition, and with fig_context every adaptive run. */
+static int figure_needs_trace(const protocol_t *p, long idx)
+{
+    return idx % p->cfg->runs == 0 ||
+           (p->cfg->context_enabled && p->res->conditions[idx / p->cfg->runs] == DP_COND_ADAPTIVE);
+}
+
+/* Run idx's part of the pictures (pictures_t): its painting staged, its hits, its trace if a figure needs it. */
+static int picture_of_run(protocol_t *p, long idx, const dp_run_t *r, char *why)
+{
+    pictures_t *pic = p->pic;
+    const dp_config_t *cfg = p->cfg;
+    const dp_trace_t *t = dp_run_trace(r);
+    const long run = idx % cfg->runs;
+    const dp_condition_t c = p->res->conditions[idx / cfg->runs];
+    pic->runs[idx].hits = pic->hits + (size_t)idx * pic->n_windows_max;
+    pic->runs[idx].n_windows =
+        dp_render_feedback_hits(t, DP_RENDER_FEEDBACK_WINDOW, pic->hits + (size_t)idx * pic->n_windows_max,
+                                pic->n_windows_max);
+    if (!p->keep_traces && figure_needs_trace(p, idx) && copy_trace(t, &pic->kept[idx]) != 0) {
+        snprintf(why, ERR_LEN, "out of memory for the trace");
+        return -1;
+    }
+    char path[4200];
+    snprintf(path, sizeof path, "%s/paint_%s_%ld.png", p->d->out_dir, dp_condition_name(c), run);
+    const int w = cfg->render_size[0], h = cfg->render_size[1];
+    uint8_t *rgb = malloc((size_t)w * (size_t)h * 3);
+    if (!rgb) {
+        snprintf(why, ERR_LEN, "%.500s: out of memory", path);
+        return -1;
+    }
+    pthread_mutex_lock(&pic->lock);
+    int failed = dp_render_set_size(pic->rr, w, h) != 0 || dp_render_painting(pic->rr, &pic->scene, t, NULL) != 0;
+    if (failed)
+        snprintf(why, ERR_LEN, "%.500s: %s", path, dp_render_error(pic->rr));
+    else
+        memcpy(rgb, dp_render_frame(pic->rr), (size_t)w * (size_t)h * 3);
+    dp_render_release(pic->rr);
+    pthread_mutex_unlock(&pic->lock);
+    if (!failed && dp_render_png_stage(path, rgb, w, h, &pic->painting[idx]) != 0) {
+        snprintf(why, ERR_LEN, "%.500s: %s", path, strerror(errno));
+        failed = 1;
+    }
+    pic->staged[idx] = !failed;
+    free(rgb);
+    return failed ? -1 : 0;
+}
+
 /* A finished run to results: metrics, its trace file committed, its trace and weights kept; then destroyed. */
 static int finish_one(protocol_t *p, long idx, dp_run_t *r)
 {
@@ -200,16 +277,12 @@ static int finish_one(protocol_t *p, long idx, dp_run_t *r)
                  strerror(errno));
         failed = 1;
     }
-    if (!failed && p->keep_traces) {
-        const dp_trace_t *t = dp_run_trace(r);
-        if (dp_trace_init(&res->traces[idx], t->n) != 0) {
-            snprintf(why, ERR_LEN, "out of memory for the trace");
-            failed = 1;
-        } else {
-            memcpy(res->traces[idx].rows, t->rows, t->n * sizeof *t->rows);
-            res->traces[idx].n = t->n;
-        }
+    if (!failed && p->keep_traces && copy_trace(dp_run_trace(r), &res->traces[idx]) != 0) {
+        snprintf(why, ERR_LEN, "out of memory for the trace");
+        failed = 1;
     }
+    if (!failed && p->pic && picture_of_run(p, idx, r, why) != 0)
+        failed = 1;
     if (!failed && c == DP_COND_ADAPTIVE && run == cfg->runs - 1) {
         res->n_weights = dp_run_weights(r, res->weights, DP_CEREB_MAX_BASES);
         res->state_len = dp_run_save_state_size(r);
@@ -376,46 +449,115 @@ static int render_context(dp_render_t *rr, const dp_config_t *cfg, const dp_trac
     return failed;
 }
 
-/* The paintings and the figures from the kept traces; 0 or -1 with err. */
-static int write_pictures(const dp_config_t *cfg, const dp_protocol_def_t *d, const dp_protocol_result_t *res,
-                          dp_error_t *err)
+static int sized(dp_render_t *r, dp_render_picture_t which, const dp_config_t *cfg)
 {
-    dp_render_t *rr = dp_render_create(cfg->render_size[0], cfg->render_size[1]);
-    if (!rr)
-        return dp_error_set(err, "the off-screen renderer could not start (use --no-render)");
+    int w, h;
+    dp_render_picture_size(which, cfg->render_size[0], cfg->render_size[1], &w, &h);
+    return dp_render_set_size(r, w, h);
+}
+
+/*
+ * The paintings staged by the runs committed, then the figures from the runs' records (the same pictures, in the
+ * same order, as dp_render_figures draws from every trace); 0 or -1 with err.
+ */
+static int write_pictures(const dp_config_t *cfg, const dp_protocol_def_t *d, const dp_protocol_result_t *res,
+                          pictures_t *pic, dp_error_t *err)
+{
+    dp_render_t *rr = pic->rr;
     char path[4096];
     int failed = 0;
     const int n_cond = res->n_conditions;
-    const dp_trace_t *traces = res->traces;
-    dp_render_scene_t scene;
-    dp_config_map_scene(cfg, &scene);
+    const size_t runs = (size_t)cfg->runs;
+    const dp_trace_t *traces = res->traces ? res->traces : pic->kept;
+    const size_t ad_first = (size_t)(n_cond - 1) * runs;
     const dp_trace_t *rx = cfg->run_reactive ? &traces[0] : NULL;
-    const dp_trace_t *ad = cfg->run_adaptive ? &traces[(size_t)(n_cond - 1) * (size_t)cfg->runs] : NULL;
-    for (int ci = 0; ci < n_cond && !stopped(failed); ++ci)
-        for (long run = 0; run < cfg->runs && !stopped(failed); ++run) {
-            snprintf(path, sizeof path, "%s/paint_%s_%ld.png", d->out_dir, dp_condition_name(res->conditions[ci]), run);
-            if (dp_render_painting(rr, &scene, &traces[(size_t)ci * (size_t)cfg->runs + (size_t)run], path) != 0)
-                failed = 1;
-        }
-    if (!stopped(failed) && dp_render_figures(rr, &scene, cfg->render_size[0], cfg->render_size[1], rx,
-                                              rx ? (size_t)cfg->runs : 0, ad, ad ? (size_t)cfg->runs : 0, d->out_dir) != 0) {
-        snprintf(path, sizeof path, "%s/fig_*.png", d->out_dir);
-        failed = 1;
+    const dp_trace_t *ad = cfg->run_adaptive ? &traces[ad_first] : NULL;
+    for (size_t i = 0; i < (size_t)n_cond * runs && !stopped(failed); ++i) {
+        snprintf(path, sizeof path, "%s/paint_%s_%ld.png", d->out_dir, dp_condition_name(res->conditions[i / runs]),
+                 (long)(i % runs));
+        pic->staged[i] = 0;
+        if (dp_atomic_commit(&pic->painting[i]) != 0)
+            return dp_error_set(err, "%s: %s", path, strerror(errno));
     }
-    if (!stopped(failed) && res->n_weights > 0) {
-        int fw, fh;
-        dp_render_picture_size(DP_RENDER_FIG_WEIGHTS, cfg->render_size[0], cfg->render_size[1], &fw, &fh);
+    snprintf(path, sizeof path, "%s/fig_trace.png", d->out_dir);
+    failed = failed || stopped(0) || sized(rr, DP_RENDER_FIG_TRACE, cfg) != 0 ||
+             dp_render_fig_trace(rr, &pic->scene, rx, ad, path) != 0;
+    if (!failed && !stopped(0)) {
+        snprintf(path, sizeof path, "%s/fig_feedback.png", d->out_dir);
+        failed = sized(rr, DP_RENDER_FIG_FEEDBACK, cfg) != 0 ||
+                 dp_render_fig_feedback_hits(rr, pic->runs, rx ? runs : 0, pic->runs + ad_first, ad ? runs : 0,
+                                             DP_RENDER_FEEDBACK_WINDOW, path) != 0;
+    }
+    if (!failed && !stopped(0) && pic->scene.n_shapes == 2) {
+        snprintf(path, sizeof path, "%s/fig_switch.png", d->out_dir);
+        failed = sized(rr, DP_RENDER_FIG_SWITCH, cfg) != 0 ||
+                 dp_render_fig_switch(rr, &pic->scene, ad ? ad : rx, path) != 0;
+    }
+    if (!failed && !stopped(0) && res->n_weights > 0) {
         snprintf(path, sizeof path, "%s/fig_weights.png", d->out_dir);
-        failed = dp_render_set_size(rr, fw, fh) != 0 ||
+        failed = sized(rr, DP_RENDER_FIG_WEIGHTS, cfg) != 0 ||
                  dp_render_fig_weights(rr, res->weights, cfg->thresholds, DP_CONFIG_N_THRESHOLDS, cfg->tau_decay,
                                        (size_t)cfg->replicas, cfg->weight_limit, path) != 0;
     }
-    if (!failed && cfg->context_enabled && ad && (failed = render_context(rr, cfg, ad, d->out_dir)) != 0)
+    if (!failed && !stopped(0) && cfg->context_enabled && ad && (failed = render_context(rr, cfg, ad, d->out_dir)) != 0)
         snprintf(path, sizeof path, "%s/fig_context.png", d->out_dir);
     if (failed)
         dp_error_set(err, "%s: %s", path, dp_render_error(rr));
-    dp_render_destroy(rr);
     return failed || stopped(0) ? -1 : 0;
+}
+
+/* What the pictures need, before the runs: the renderer (released, for the finishers' threads) and the records. */
+static pictures_t *pictures_create(const dp_config_t *cfg, long n_runs, dp_error_t *err)
+{
+    pictures_t *pic = calloc(1, sizeof *pic);
+    if (!pic) {
+        dp_error_set(err, "out of memory");
+        return NULL;
+    }
+    pic->n_windows_max = (size_t)cfg->iterations / DP_RENDER_FEEDBACK_WINDOW;
+    pic->painting = calloc((size_t)n_runs, sizeof *pic->painting);
+    pic->staged = calloc((size_t)n_runs, sizeof *pic->staged);
+    pic->hits = calloc((size_t)n_runs * pic->n_windows_max + 1, sizeof *pic->hits);
+    pic->runs = calloc((size_t)n_runs, sizeof *pic->runs);
+    pic->kept = calloc((size_t)n_runs, sizeof *pic->kept);
+    pthread_mutex_init(&pic->lock, NULL);
+    dp_config_map_scene(cfg, &pic->scene);
+    if (!pic->painting || !pic->staged || !pic->hits || !pic->runs || !pic->kept)
+        dp_error_set(err, "out of memory");
+    else if (!(pic->rr = dp_render_create(cfg->render_size[0], cfg->render_size[1])))
+        dp_error_set(err, "the off-screen renderer could not start (use --no-render)");
+    else {
+        dp_render_release(pic->rr);
+        return pic;
+    }
+    free(pic->painting);
+    free(pic->staged);
+    free(pic->hits);
+    free(pic->runs);
+    free(pic->kept);
+    pthread_mutex_destroy(&pic->lock);
+    free(pic);
+    return NULL;
+}
+
+/* Every painting not committed is removed (a failure or a signal: nothing more appears). */
+static void pictures_destroy(pictures_t *pic, long n_runs)
+{
+    if (!pic)
+        return;
+    for (long i = 0; i < n_runs; ++i) {
+        if (pic->staged[i])
+            dp_atomic_abort(&pic->painting[i]);
+        dp_trace_free(&pic->kept[i]);
+    }
+    dp_render_destroy(pic->rr);
+    free(pic->painting);
+    free(pic->staged);
+    free(pic->hits);
+    free(pic->runs);
+    free(pic->kept);
+    pthread_mutex_destroy(&pic->lock);
+    free(pic);
 }
 
 int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_protocol_result_t *res, dp_error_t *err)
@@ -436,7 +578,9 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
     p.d = d;
     p.res = res;
     p.n_runs = (long)res->n_conditions * cfg->runs;
-    p.keep_traces = d->keep_traces || (d->out_dir && d->render);
+    p.keep_traces = d->keep_traces;
+    if (d->out_dir && d->render && !(p.pic = pictures_create(cfg, p.n_runs, err)))
+        return -1;
     res->metrics = calloc((size_t)p.n_runs, sizeof *res->metrics);
     res->traces = p.keep_traces ? calloc((size_t)p.n_runs, sizeof *res->traces) : NULL;
     p.error = calloc((size_t)p.n_runs, sizeof *p.error);
@@ -444,6 +588,7 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
     if (!res->metrics || (p.keep_traces && !res->traces) || !p.error || !p.finishers) {
         free(p.error);
         free(p.finishers);
+        pictures_destroy(p.pic, p.n_runs);
         return dp_error_set(err, "out of memory");
     }
 
@@ -466,8 +611,9 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
     free(p.finishers);
     if (rc == 0 && d->out_dir && !stopped(0))
         rc = write_results(cfg, d, res, err);
-    if (rc == 0 && d->out_dir && d->render && !stopped(0))
-        rc = write_pictures(cfg, d, res, err);
+    if (rc == 0 && p.pic && !stopped(0))
+        rc = write_pictures(cfg, d, res, p.pic, err);
+    pictures_destroy(p.pic, p.n_runs);
     res->signal = atomic_load(&protocol_signal);
     if (d->signals) {
         sigaction(SIGINT, &old_int, NULL);

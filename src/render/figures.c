@@ -235,21 +235,94 @@ size_t dp_render_feedback_stats(const dp_trace_t *runs, size_t n_runs, long wind
     return dp_render_window_share(runs, n_runs, window, has_feedback, mean, se, max_windows);
 }
 
+size_t dp_render_feedback_hits(const dp_trace_t *t, long window, uint32_t *hits, size_t max_windows)
+{
+    if (window <= 0)
+        return 0;
+    size_t nw = t->n / (size_t)window;
+    if (nw > max_windows)
+        nw = max_windows;
+    for (size_t w = 0; w < nw; ++w) {
+        uint32_t n = 0;
+        for (size_t k = w * (size_t)window; k < (w + 1) * (size_t)window; ++k)
+            n += has_feedback(&t->rows[k]) != 0;
+        hits[w] = n;
+    }
+    return nw;
+}
+
+/* dp_render_window_share's numbers from the runs' hits, in the same order of operations (the same doubles). */
+static size_t share_of_hits(const dp_render_hits_t *runs, size_t n_runs, long window, double *mean, double *se,
+                            size_t max_windows)
+{
+    if (n_runs == 0 || window <= 0)
+        return 0;
+    size_t nw = runs[0].n_windows;
+    for (size_t i = 1; i < n_runs; ++i)
+        if (runs[i].n_windows < nw)
+            nw = runs[i].n_windows;
+    if (nw > max_windows)
+        nw = max_windows;
+    for (size_t w = 0; w < nw; ++w) {
+        double sum = 0.0, sum2 = 0.0;
+        for (size_t i = 0; i < n_runs; ++i) {
+            double f = (double)runs[i].hits[w] / (double)window;
+            sum += f;
+            sum2 += f * f;
+        }
+        double m = sum / (double)n_runs;
+        mean[w] = m;
+        double var = n_runs > 1 ? (sum2 - (double)n_runs * m * m) / (double)(n_runs - 1) : 0.0;
+        se[w] = var > 0.0 ? sqrt(var / (double)n_runs) : 0.0;
+    }
+    return nw;
+}
+
 int dp_render_fig_feedback(dp_render_t *r, const dp_trace_t *reactive, size_t n_reactive, const dp_trace_t *adaptive,
                            size_t n_adaptive, long window, const char *png_path)
 {
     if (window <= 0)
         return dp_render_fail(r, "fig_feedback: window %ld is not positive", window);
+    const dp_trace_t *sets[2] = {reactive, adaptive};
+    size_t counts[2] = {n_reactive, n_adaptive}, total = 0;
+    for (int c = 0; c < 2; ++c)
+        for (size_t i = 0; i < counts[c]; ++i)
+            total += sets[c][i].n / (size_t)window;
+    dp_render_hits_t *runs = malloc((n_reactive + n_adaptive + 1) * sizeof *runs);
+    uint32_t *hits = malloc((total + 1) * sizeof *hits);
+    if (!runs || !hits) {
+        free(runs);
+        free(hits);
+        return dp_render_fail(r, "fig_feedback: out of memory");
+    }
+    size_t used = 0, n = 0;
+    for (int c = 0; c < 2; ++c)
+        for (size_t i = 0; i < counts[c]; ++i, ++n) {
+            runs[n].hits = hits + used;
+            runs[n].n_windows = dp_render_feedback_hits(&sets[c][i], window, hits + used, total - used);
+            used += runs[n].n_windows;
+        }
+    int rc = dp_render_fig_feedback_hits(r, runs, n_reactive, runs + n_reactive, n_adaptive, window, png_path);
+    free(runs);
+    free(hits);
+    return rc;
+}
+
+int dp_render_fig_feedback_hits(dp_render_t *r, const dp_render_hits_t *reactive, size_t n_reactive,
+                                const dp_render_hits_t *adaptive, size_t n_adaptive, long window, const char *png_path)
+{
+    if (window <= 0)
+        return dp_render_fail(r, "fig_feedback: window %ld is not positive", window);
     if (n_reactive + n_adaptive == 0)
         return dp_render_fail(r, "fig_feedback: no runs");
-    const dp_trace_t *sets[2] = {reactive, adaptive};
+    const dp_render_hits_t *sets[2] = {reactive, adaptive};
     size_t counts[2] = {n_reactive, n_adaptive};
     size_t longest = 0;
     for (int c = 0; c < 2; ++c)
         for (size_t i = 0; i < counts[c]; ++i)
-            if (sets[c][i].n > longest)
-                longest = sets[c][i].n;
-    size_t max_w = longest / (size_t)window + 1;
+            if (sets[c][i].n_windows > longest)
+                longest = sets[c][i].n_windows;
+    size_t max_w = longest + 1;
     double *buf = malloc(4 * max_w * sizeof *buf);
     if (!buf)
         return dp_render_fail(r, "fig_feedback: out of memory");
@@ -257,7 +330,7 @@ int dp_render_fig_feedback(dp_render_t *r, const dp_trace_t *reactive, size_t n_
     size_t nw[2];
     double top = 0.0;
     for (int c = 0; c < 2; ++c) {
-        nw[c] = counts[c] ? dp_render_feedback_stats(sets[c], counts[c], window, mean[c], se[c], max_w) : 0;
+        nw[c] = counts[c] ? share_of_hits(sets[c], counts[c], window, mean[c], se[c], max_w) : 0;
         for (size_t w = 0; w < nw[c]; ++w)
             top = fmax(top, mean[c][w] + se[c][w]);
     }

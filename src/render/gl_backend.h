@@ -23,6 +23,8 @@ typedef struct dp_glb dp_glb_t;
 dp_glb_t *dp_glb_create(int w, int h, char *err, size_t err_len);
 /* Makes the context current on the calling thread; 0 or -1. */
 int dp_glb_make_current(dp_glb_t *b);
+/* b's context current in no thread, when it is the calling thread's. */
+void dp_glb_release(dp_glb_t *b);
 /* The GL framebuffer name to resolve into (0 when the context's default framebuffer is the target). */
 unsigned dp_glb_framebuffer(const dp_glb_t *b);
 /* Waits for GL to finish and copies the frame into rgb: h rows of w pixels, top row first, 3 bytes each. */

@@ -133,6 +133,12 @@ int dp_glb_make_current(dp_glb_t *b)
     return 0;
 }
 
+void dp_glb_release(dp_glb_t *b)
+{
+    if (b->ctx && osm.GetCurrentContext() == b->ctx)
+        osm.MakeCurrent(NULL, NULL, GL_UNSIGNED_BYTE, 0, 0);
+}
+
 unsigned dp_glb_framebuffer(const dp_glb_t *b)
 {
     (void)b;

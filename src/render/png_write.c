@@ -33,7 +33,7 @@ static int encode(png_job_t *job, const uint8_t *rgb, int w, int h)
     return 0;
 }
 
-int dp_render_write_png(const char *path, const uint8_t *rgb, int w, int h)
+int dp_render_png_stage(const char *path, const uint8_t *rgb, int w, int h, dp_atomic_file_t *out)
 {
     if (w <= 0 || h <= 0 || !rgb) {
         errno = EINVAL;
@@ -62,5 +62,14 @@ int dp_render_write_png(const char *path, const uint8_t *rgb, int w, int h)
         errno = EIO;
         return -1;
     }
-    return dp_atomic_commit(&job.file);
+    *out = job.file;
+    return 0;
+}
+
+int dp_render_write_png(const char *path, const uint8_t *rgb, int w, int h)
+{
+    dp_atomic_file_t a;
+    if (dp_render_png_stage(path, rgb, w, h, &a) != 0)
+        return -1;
+    return dp_atomic_commit(&a);
 }

@@ -113,6 +113,12 @@ void dp_render_destroy(dp_render_t *r)
     free(r);
 }
 
+void dp_render_release(dp_render_t *r)
+{
+    if (r->glb)
+        dp_glb_release(r->glb);
+}
+
 int dp_render_set_size(dp_render_t *r, int w, int h)
 {
     if (w < RENDER_MIN_PX || h < RENDER_MIN_PX || w > RENDER_MAX_PX || h > RENDER_MAX_PX)
