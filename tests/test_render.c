@@ -624,6 +624,30 @@ static void test_all_pictures(void)
     CU_ASSERT(count_near(img, W, H, DP_RENDER_RGB_REACTIVE, 0) > 1000);
     CU_ASSERT(count_near(img, W, H, DP_RENDER_RGB_ADAPTIVE, 0) > 1000);
     CU_ASSERT_EQUAL(dp_render_fig_feedback(R, reactive, RUNS, adaptive, RUNS, 0, NULL), -1);
+    /* the runs' compact record (hits per window) draws the same picture as their traces */
+    {
+        uint8_t *want = malloc((size_t)W * H * 3);
+        CU_ASSERT_PTR_NOT_NULL_FATAL(want);
+        memcpy(want, img, (size_t)W * H * 3);
+        static uint32_t hits[2 * RUNS][N / 100];
+        dp_render_hits_t runs[2 * RUNS];
+        for (int i = 0; i < 2 * RUNS; ++i) {
+            const dp_trace_t *t = i < RUNS ? &reactive[i] : &adaptive[i - RUNS];
+            runs[i].hits = hits[i];
+            runs[i].n_windows = dp_render_feedback_hits(t, 100, hits[i], N / 100);
+            CU_ASSERT_EQUAL(runs[i].n_windows, (size_t)N / 100);
+            uint32_t direct = 0;
+            for (size_t k = 100; k < 200; ++k)
+                direct += t->rows[k].us > 0.0;
+            CU_ASSERT_EQUAL(hits[i][1], direct);
+        }
+        CU_ASSERT_EQUAL(dp_render_fig_feedback_hits(R, runs, RUNS, runs + RUNS, RUNS, 100, NULL), 0);
+        CU_ASSERT_EQUAL(memcmp(dp_render_frame(R), want, (size_t)W * H * 3), 0);
+        hits[RUNS][5] += 7; /* one window of one adaptive run changed: the picture changes */
+        CU_ASSERT_EQUAL(dp_render_fig_feedback_hits(R, runs, RUNS, runs + RUNS, RUNS, 100, NULL), 0);
+        CU_ASSERT_NOT_EQUAL(memcmp(dp_render_frame(R), want, (size_t)W * H * 3), 0);
+        free(want);
+    }
 
     dp_render_scene_t sw = s;
     sw.n_shapes = 2;
