@@ -136,6 +136,8 @@ void dp_run_profile(const dp_run_t *r, double seconds[DP_RUN_N_PARTS]);
 
 /* The rows kept in memory: all of them with keep_trace, none (n = 0) without. */
 const dp_trace_t *dp_run_trace(const dp_run_t *r);
+/* Moves the kept rows into *out (out's own rows, dp_trace_free them), leaving the run none: no copy of a long trace. */
+void dp_run_take_trace(dp_run_t *r, dp_trace_t *out);
 /* The latest row recorded, whether rows are kept or not (a live run streams it); NULL before the first step. */
 const dp_trace_row_t *dp_run_last_row(const dp_run_t *r);
 const dp_ctrl_t *dp_run_ctrl(const dp_run_t *r);

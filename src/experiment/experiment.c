@@ -317,6 +317,12 @@ const dp_trace_t *dp_run_trace(const dp_run_t *r)
     return &r->trace;
 }
 
+void dp_run_take_trace(dp_run_t *r, dp_trace_t *out)
+{
+    *out = r->trace;
+    memset(&r->trace, 0, sizeof r->trace);
+}
+
 const dp_trace_row_t *dp_run_last_row(const dp_run_t *r)
 {
     return r->n_rows > 0 ? &r->last : NULL;

@@ -218,7 +218,7 @@ static int figure_needs_trace(const protocol_t *p, long idx)
            (p->cfg->context_enabled && p->res->conditions[idx / p->cfg->runs] == DP_COND_ADAPTIVE);
 }
 
-/* Run idx's part of the pictures (pictures_t): its painting staged, its hits, its trace if a figure needs it. */
+/* Run idx's part of the pictures (pictures_t): its painting staged and its hits. */
 static int picture_of_run(protocol_t *p, long idx, const dp_run_t *r, char *why)
 {
     pictures_t *pic = p->pic;
@@ -230,10 +230,6 @@ static int picture_of_run(protocol_t *p, long idx, const dp_run_t *r, char *why)
     pic->runs[idx].n_windows =
         dp_render_feedback_hits(t, DP_RENDER_FEEDBACK_WINDOW, pic->hits + (size_t)idx * pic->n_windows_max,
                                 pic->n_windows_max);
-    if (!p->keep_traces && figure_needs_trace(p, idx) && copy_trace(t, &pic->kept[idx]) != 0) {
-        snprintf(why, ERR_LEN, "out of memory for the trace");
-        return -1;
-    }
     char path[4200];
     snprintf(path, sizeof path, "%s/paint_%s_%ld.png", p->d->out_dir, dp_condition_name(c), run);
     const int w = cfg->render_size[0], h = cfg->render_size[1];
@@ -294,6 +290,8 @@ static int finish_one(protocol_t *p, long idx, dp_run_t *r)
     }
     if (!failed && p->d->finished)
         p->d->finished(p->d->finished_ctx, idx, r);
+    if (!failed && p->pic && !p->keep_traces && figure_needs_trace(p, idx))
+        dp_run_take_trace(r, &p->pic->kept[idx]); /* the figures' rows, moved out of the run */
     dp_run_destroy(r);
     if (failed)
         atomic_store(&p->failure, 1);
