@@ -25,6 +25,7 @@ typedef struct {
     int substeps;            /* physics steps per period; default 10 (500 Hz); 1..DP_ARM2D_MAX_SUBSTEPS */
     int velocity_iterations; /* Box2D solver; default 8 */
     int position_iterations; /* Box2D solver; default 3 */
+    int warm_starting;       /* 1 (default): Box2D starts each step's solver from the last impulses; 0: from none */
 } dp_arm2d_def_t;
 
 /*

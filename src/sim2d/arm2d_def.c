@@ -45,6 +45,7 @@ void dp_arm2d_def_default(dp_arm2d_def_t *def)
     def->substeps = 10;
     def->velocity_iterations = 8;
     def->position_iterations = 3;
+    def->warm_starting = 1;
 }
 
 dp_arm2d_status_t dp_arm2d_def_check(const dp_arm2d_def_t *def)

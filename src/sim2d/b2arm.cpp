@@ -38,6 +38,7 @@ dp_arm2d_t *dp_arm2d_create(const dp_arm2d_def_t *def)
     arm->world->SetAllowSleeping(false);
     // No fixtures, hence no contacts: the time-of-impact pass has nothing to do.
     arm->world->SetContinuousPhysics(false);
+    arm->world->SetWarmStarting(def->warm_starting != 0);
 
     b2BodyDef gdef;
     gdef.type = b2_staticBody;
