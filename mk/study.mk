@@ -4,3 +4,8 @@ study-teacher: $(BUILD)/bin/paint_sim
 	$(Q)mkdir -p $(BUILD)/study-teacher docs/img
 	$(Q)nice -n 10 /usr/bin/python3 scripts/study_teacher.py $(BUILD)/bin $(BUILD)/study-teacher docs/comparison.md \
 	  docs/img/study_teacher.svg
+
+# make study-physics: the Box2D settings study of issue #22.3 (docs/simulation.md's table), callgrind counts.
+.PHONY: study-physics
+study-physics: $(BUILD)/bench/study_physics
+	$(Q)sh scripts/study_physics.sh $(BUILD)

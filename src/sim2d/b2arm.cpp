@@ -18,6 +18,22 @@ struct dp_arm2d {
     dp_arm2d_stats_t stats;
 };
 
+/*
+ * Box2D 2.4.1 times every b2World::Step for its b2Profile: 5 b2Timer constructions and 7 GetMilliseconds, 15
+ * gettimeofday calls per Step, 150 per iteration at 10 substeps; on this machine's kvm-clock one costs ~25 ns of
+ * CPU. Nothing here reads b2Profile, so the executable defines the timer's two out-of-line members itself: the
+ * dynamic linker binds libbox2d's calls (through its PLT) to these, and the clock is never read. The physics is
+ * untouched (docs/simulation.md, "The cost of Box2D's timers").
+ */
+void b2Timer::Reset()
+{
+}
+
+float b2Timer::GetMilliseconds() const
+{
+    return 0.0f;
+}
+
 extern "C" {
 
 dp_arm2d_t *dp_arm2d_create(const dp_arm2d_def_t *def)
