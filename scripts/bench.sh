@@ -73,6 +73,30 @@ subprocess.run(sys.argv[1:], check=True)
 print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)' \
     "$BUILD/bin/paint_sim" --quiet --no-render --condition adaptive --runs 1 --iterations 1000000 --out "$tmp/long")
   echo "BENCH long_run_peak_rss_mib $(awk "BEGIN{printf \"%.1f\", $rss/1024}") MiB"
+  # Issue #22.2: the default protocol with pictures against without (median of 3 each, target <= 1.5), and a
+  # 10^6-iteration run with pictures (target <= 64 MiB).
+  wr=$(for i in 1 2 3; do
+      rm -rf "$tmp/r"; t0=$(date +%s.%N); "$BUILD/bin/paint_sim" --quiet --out "$tmp/r"; t1=$(date +%s.%N)
+      awk "BEGIN{printf \"%.3f\n\", $t1-$t0}"; done | median3)
+  echo "BENCH protocol_pictures_vs_no_pictures_wall $(awk "BEGIN{printf \"%.2f\", $wr/$w}") x (target <= 1.5)"
+  rss=$(/usr/bin/python3 -c '
+import resource, subprocess, sys
+subprocess.run(sys.argv[1:], check=True)
+print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)' \
+    "$BUILD/bin/paint_sim" --quiet --trace none --condition adaptive --runs 1 --iterations 1000000 --out "$tmp/longp")
+  echo "BENCH long_run_pictures_peak_rss_mib $(awk "BEGIN{printf \"%.1f\", $rss/1024}") MiB (target <= 64)"
+  # Issue #22.3: the closed loop on one core (paint_sim, both conditions, one run of 3000 iterations each) against
+  # the pure-Python point-mass pen of the same protocol, CPU seconds of each whole process (target >= 2.5).
+  if [ -f "$BUILD/python/dacpaint/__init__.py" ]; then
+    cpu() { /usr/bin/python3 -c '
+import resource, subprocess, sys
+subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)
+r = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(r.ru_utime + r.ru_stime)' "$@"; }
+    c_s=$(for i in 1 2 3; do cpu "$BUILD/bin/paint_sim" --quiet --jobs 1 --runs 1 --no-render --trace none --out "$tmp/pm"; done | median3)
+    py_s=$(for i in 1 2 3; do PYTHONPATH="$BUILD/python" cpu /usr/bin/python3 python/examples/point_mass_pen.py; done | median3)
+    echo "BENCH closed_loop_vs_python_point_mass $(awk "BEGIN{printf \"%.2f\", $py_s/$c_s}") x (target >= 2.5)"
+  fi
   rm -rf "$tmp"
 fi
 if [ -x "$BUILD/tests/test_num" ]; then
