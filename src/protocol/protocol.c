@@ -2,6 +2,9 @@
 #include "dacpaint/protocol.h"
 
 #include <errno.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <pthread.h>
 #include <signal.h>
 #include <stdatomic.h>
@@ -108,7 +111,7 @@ typedef struct protocol protocol_t;
  * in turn under a lock; the PNG is encoded outside the lock, so on every core) into a temporary committed after
  * summary.csv, and the run leaves the figures its compact record (fig_feedback's hits per window). Only the
  * traces a figure draws row by row are kept: run 0 of each condition (fig_trace, fig_switch), and the adaptive
- * runs when fig_context is drawn (docs/rendering.md).
+ * runs when fig_context is drawn (docs/pictures.md).
  */
 typedef struct {
     dp_render_t *rr;
@@ -245,6 +248,11 @@ static int picture_of_run(protocol_t *p, long idx, const dp_run_t *r, char *why)
     else
         memcpy(rgb, dp_render_frame(pic->rr), (size_t)w * (size_t)h * 3);
     dp_render_release(pic->rr);
+#ifdef __GLIBC__
+    /* The driver's buffers for a long painting were taken from this thread's malloc arena; give them back, or the
+     * next picture, drawn from another thread's arena, stacks its own on top (a 2 x 10^5-iteration run: 379 MB). */
+    malloc_trim(0);
+#endif
     pthread_mutex_unlock(&pic->lock);
     if (!failed && dp_render_png_stage(path, rgb, w, h, &pic->painting[idx]) != 0) {
         snprintf(why, ERR_LEN, "%.500s: %s", path, strerror(errno));
