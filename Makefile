@@ -1,7 +1,7 @@
 # dacpaint: one Makefile for the freestanding core, the host libraries, the programs, the tests and the cross builds.
 #
 # Layout it relies on (modules are discovered, not listed):
-#   src/cereb, src/reactive, src/context  freestanding core  -> build/lib/libdacpaint_core.a (strict C99 flags)
+#   src/cereb, src/reactive, src/context, src/link  freestanding core  -> build/lib/libdacpaint_core.a (strict C99 flags)
 #   src/<other>/*.c|*.cpp        host modules       -> build/lib/libdacpaint.a
 #   apps/<name>.c                programs           -> build/bin/<name>
 #   tests/test_<module>.c|.cpp   one CUnit suite per module -> build/tests/test_<module>
@@ -47,7 +47,7 @@ HOST_PKGS := box2d osmesa yaml-0.1 libpng libmicrohttpd
 LINK_PKGS := $(filter-out osmesa,$(HOST_PKGS))
 TEST_PKGS := cunit eigen3
 
-CORE_DIRS := src/cereb src/reactive src/context
+CORE_DIRS := src/cereb src/reactive src/context src/link
 HOST_DIRS := $(filter-out $(CORE_DIRS),$(patsubst %/,%,$(sort $(dir $(wildcard src/*/*.c src/*/*.cpp)))))
 
 CORE_SRCS := $(foreach d,$(CORE_DIRS),$(wildcard $(d)/*.c))
@@ -59,7 +59,14 @@ SUPP_SRCS := $(wildcard tests/support/*.c tests/support/*.cpp)
 
 obj = $(patsubst %,$(BUILD)/obj/%.o,$(basename $(1)))
 
-CORE_OBJS := $(call obj,$(CORE_SRCS))
+# The host's core: the plain C, except where a tuned variant replaces a file on this host's architecture (its own
+# file in an arch folder, held to the plain one bit for bit by tests/test_cereb.c; the cross targets' variants are
+# in mk/cross.mk). x86-64: the SSE2 bases loop (SSE2 is the architecture's baseline: no -m flag needed).
+HOST_MACHINE := $(shell $(CC) -dumpmachine 2>/dev/null)
+HOST_TUNED := $(if $(filter x86_64-%,$(HOST_MACHINE)),src/cereb/cereb_bases.c:src/cereb/x86/cereb_bases_sse2.c)
+CORE_HOST_SRCS := $(filter-out $(foreach p,$(HOST_TUNED),$(word 1,$(subst :, ,$(p)))),$(CORE_SRCS)) \
+                  $(foreach p,$(HOST_TUNED),$(word 2,$(subst :, ,$(p))))
+CORE_OBJS := $(call obj,$(CORE_HOST_SRCS))
 HOST_OBJS := $(call obj,$(HOST_SRCS))
 SUPP_OBJS := $(call obj,$(SUPP_SRCS))
 APP_OBJS  := $(call obj,$(APP_SRCS))
@@ -105,6 +112,10 @@ deps:
 
 # The core's strict flags for the three core folders (a static pattern rule: it wins over the host rules below).
 $(CORE_OBJS): $(BUILD)/obj/%.o: %.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC    $<")
+	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@
+$(BUILD)/obj/src/link/%.o: src/link/%.c
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC    $<")
 	$(Q)$(CC) $(CORE_CFLAGS) -c $< -o $@

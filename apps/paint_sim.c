@@ -9,6 +9,7 @@
 #include "dacpaint/config.h"
 #include "dacpaint/error.h"
 #include "dacpaint/file_read.h"
+#include "dacpaint/hil.h"
 #include "dacpaint/live.h"
 #include "dacpaint/num.h"
 #include "dacpaint/protocol.h"
@@ -22,17 +23,21 @@ static const char usage[] =
     "                 [--save-weights FILE] [--load-weights FILE] [--jobs N] [--trace csv|none]\n"
     "                 [--no-render] [--quiet] [--help]\n"
     "                 [--serve PORT [--speed X] [--bind ADDR [--allow-remote]]]\n"
+    "                 [--hil qemu:m4|qemu:m0|qemu:rv32|DEVICE [--baud B]]\n"
     "Runs the paper's painting experiment; writes summary.csv, trace_<condition>_<run>.csv,\n"
     "paintings and figures (PNG) and config.yaml into DIR (default out/).\n"
     "--jobs N runs N runs at a time (default: the machine's cores); the outputs do not depend on N.\n"
     "--trace none writes no trace files.\n"
     "--save-weights FILE: '-' is stdout; a FIFO, device or symlink is written through, never replaced.\n"
+    "--hil: the controller runs on a board over its serial link, the runs one at a time; qemu:* starts the\n"
+    "project's board image under QEMU, a DEVICE (e.g. /dev/ttyACM0) is a real board at --baud (115200);\n"
+    "the outputs are the same as without --hil (docs/embedded.md, \"Hardware in the loop\").\n"
     "--serve: one run (adaptive unless --condition) paced in real time (x --speed), taught by a person\n"
     "in the browser at the address printed (docs/live.md). --bind beyond loopback needs --allow-remote.\n";
 
 typedef struct {
-    const char *config, *out, *save_weights, *load_weights, *condition;
-    long runs, iterations, jobs;
+    const char *config, *out, *save_weights, *load_weights, *condition, *hil;
+    long runs, iterations, jobs, baud;
     long long seed;
     int has_runs, has_iterations, has_seed, no_render, quiet, no_trace;
     int serve; /* --serve given: a live run (docs/live.md) */
@@ -128,7 +133,7 @@ static int parse_options(int argc, char **argv, options_t *o)
         } else if (!strcmp(a, "--config") || !strcmp(a, "--out") || !strcmp(a, "--save-weights") ||
                    !strcmp(a, "--load-weights") || !strcmp(a, "--condition") || !strcmp(a, "--runs") ||
                    !strcmp(a, "--seed") || !strcmp(a, "--iterations") || !strcmp(a, "--jobs") ||
-                   !strcmp(a, "--trace")) {
+                   !strcmp(a, "--trace") || !strcmp(a, "--hil") || !strcmp(a, "--baud")) {
             if (!v)
                 return bad_usage("%s: needs a value", a);
             ++i;
@@ -140,7 +145,13 @@ static int parse_options(int argc, char **argv, options_t *o)
                 o->save_weights = v;
             else if (!strcmp(a, "--load-weights"))
                 o->load_weights = v;
-            else if (!strcmp(a, "--condition")) {
+            else if (!strcmp(a, "--hil"))
+                o->hil = v;
+            else if (!strcmp(a, "--baud")) {
+                if (parse_long(v, 300, 4000000, &n) != 0)
+                    return bad_usage("--baud: '%s' is not a whole number in 300..4000000", v);
+                o->baud = (long)n;
+            } else if (!strcmp(a, "--condition")) {
                 if (strcmp(v, "reactive") && strcmp(v, "adaptive") && strcmp(v, "both"))
                     return bad_usage("--condition: '%s' is not reactive, adaptive or both", v);
                 o->condition = v;
@@ -246,8 +257,35 @@ int main(int argc, char **argv)
         free(weights);
         return 2;
     }
+    if (o.hil && (o.serve || (cfg.context_enabled && cfg.run_adaptive))) {
+        fprintf(stderr, PROG ": --hil: %s\n",
+                o.serve ? "not with --serve" : "the board images have no contextual layer (context.enabled)");
+        free(weights);
+        return 2;
+    }
+    /* --hil: the board first (an emulator started, or the device opened, and the handshake), before any file. */
+    dp_hil_t *hil = NULL;
+    dp_ctrl_backend_t backend;
+    if (o.hil) {
+        dp_hil_def_t hd;
+        dp_hil_def_default(&hd);
+        hd.target = o.hil;
+        if (o.baud)
+            hd.baud = o.baud;
+        hd.period = cfg.period;
+        hd.verbose = !o.quiet;
+        hil = dp_hil_open(&hd, &err);
+        if (!hil) {
+            dp_error_print(stderr, PROG, &err);
+            free(weights);
+            return 1;
+        }
+        dp_hil_backend(hil, &backend);
+        def.backend = &backend;
+    }
     if (dp_protocol_prepare_dir(o.out, &err) != 0) {
         dp_error_print(stderr, PROG, &err);
+        dp_hil_close(hil);
         free(weights);
         return 1;
     }
@@ -271,6 +309,12 @@ int main(int argc, char **argv)
     err.message[0] = '\0';
     int failed = dp_protocol_run(&cfg, &def, &res, &err) != 0;
     dp_live_destroy(def.live);
+    if (hil) {
+        dp_hil_stats_t hs;
+        if (!o.quiet && !failed)
+            (void)dp_hil_report(hil, &hs);
+        dp_hil_close(hil); /* the emulator, if any, stopped and reaped */
+    }
     free(weights);
     const int sig = res.signal;
     if (sig) {

@@ -62,7 +62,9 @@ xc_objs = $(patsubst %.c,$(XC)/$(1)-$(2)/obj/%.o,$(3))
 XC_DSP_TUNED := src/cereb/cereb_bases.c:src/cereb/armv7m/cereb_bases_dsp.c
 XC_M0_TUNED := src/cereb/cereb_bases.c:src/cereb/armv6m/cereb_bases_m0.c
 xc_tuned = $(if $(filter m4 m7,$(1)),$(XC_DSP_TUNED),$(if $(filter m0plus,$(1)),$(XC_M0_TUNED)))
-xc_core_srcs = $(filter-out $(foreach p,$(call xc_tuned,$(1)),$(word 1,$(subst :, ,$(p)))),$(CORE_SRCS)) \
+# The link's framing (src/link) is core code too, but only the HIL images link it (mk/hil.mk): the core's figures
+# stay the controller's.
+xc_core_srcs = $(filter-out $(foreach p,$(call xc_tuned,$(1)),$(word 1,$(subst :, ,$(p)))) src/link/%,$(CORE_SRCS)) \
                $(foreach p,$(call xc_tuned,$(1)),$(word 2,$(subst :, ,$(p))))
 
 define XC_RULES
@@ -138,7 +140,8 @@ $(XC)/gen/golden_bundle.c: $(XC)/gen/golden_bundle.bin $(XC)/tools/weights_to_c
 	$(Q)$(XC)/tools/weights_to_c $< dp_fw_bundle $@
 
 # The tuned variants against the plain C, on the targets that build them: firmware/tuned_main.c runs both loops
-# on the same random states and inputs (the plain one compiled under another name) and counts differences.
+# on the same random states and inputs (the plain one compiled under another name) and counts differences
+# (tests/support/tuned_check.c, which the host's test_cereb also runs against the host's tuned loop).
 XC_TUNED_TARGETS := m0plus m4 m7
 define XC_TUNED_RULES
 $(XC)/$(1)-$(2)/obj/plain/cereb_bases.o: src/cereb/cereb_bases.c
@@ -146,7 +149,8 @@ $(XC)/$(1)-$(2)/obj/plain/cereb_bases.o: src/cereb/cereb_bases.c
 	@$$(if $$(Q),echo "  XCC   $$@")
 	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(XC_CFLAGS_CORE) -Ddp_cereb_bases_step=dp_cereb_bases_step_plain \
 	  -c $$< -o $$@
-$(XC)/$(1)-$(2)/tuned.elf: $$(call xc_objs,$(1),$(2),firmware/tuned_main.c $$(XC_FW_COMMON) $$(call xc_board,$(1))) \
+$(XC)/$(1)-$(2)/tuned.elf: $$(call xc_objs,$(1),$(2),firmware/tuned_main.c tests/support/tuned_check.c $$(XC_FW_COMMON) \
+    $$(call xc_board,$(1))) \
     $(XC)/$(1)-$(2)/obj/plain/cereb_bases.o $$(XC_CORE_OBJS_$(1)_$(2)) firmware/cortexm.ld
 	@$$(if $$(Q),echo "  XLD   $$@")
 	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_ld,$(1)) -Wl,-Map=$$(@:.elf=.map) -o $$@ $$(filter %.o,$$^)
@@ -177,7 +181,7 @@ $(XC)/bench/manifest: mk/cross.mk
 	@mkdir -p $(@D)
 	$(Q)rm -f $@.tmp; $(foreach t,$(XC_TARGETS),$(foreach m,$(XC_BENCH_MODES),$(foreach o,$(call xc_bench_opts,$(m)),\
 	  echo "$(t) $(o) $(m) $(XC_BENCH_K_$(m))" >> $@.tmp;))) mv $@.tmp $@
-cross-bench: $(XC_BENCH_ELFS) $(XC)/bench/manifest $(XC)/m4-Os/core.list
+cross-bench: $(XC_BENCH_ELFS) $(XC)/bench/manifest $(XC)/m4-Os/core.list $(XC)/m4-Os/golden.elf
 
 # The embedded suite (tests/test_embedded.c) is a host program, built with the other suites (make tests needs no
 # cross compiler), that runs the firmware images under QEMU: it runs in each pass from here, after the images.

@@ -12,6 +12,7 @@
 #include "support/cereb_ref.h"
 #include "support/cu_run.h"
 #include "support/golden.h"
+#include "support/tuned_check.h"
 #include "support/xorshift32.h"
 
 /* A cerebellum with its own maximum-capacity memory. */
@@ -162,11 +163,12 @@ static void check_against_reference(int structured)
         printf("\n    config %d %-10s: exact-gain ref max|dCR| %.3g SNR %.1f dB; quantised-gain ref max|dCR| %.3g "
                "max|de| %.3g SNR %.1f dB",
                v, structured ? "structured" : "random", m.max_err, m.snr_db, q.max_err, q.max_err_e, q.snr_db);
-        CU_ASSERT(m.max_err <= 2e-3);
-        CU_ASSERT(m.snr_db >= 50.0);
-        /* Against the same gains, only the arithmetic differs: far tighter. */
+        /* Issue #12 asked for 2e-3 and 50 dB; with Q31 gains (issue #22) the core holds 10 times tighter. */
+        CU_ASSERT(m.max_err <= 2e-4);
+        CU_ASSERT(m.snr_db >= 90.0);
+        /* Against the same gains, only the arithmetic differs (the gains' quantisation is now far below it). */
         CU_ASSERT(q.max_err <= 2e-4);
-        CU_ASSERT(q.snr_db >= 70.0);
+        CU_ASSERT(q.snr_db >= 90.0);
     }
 }
 
@@ -178,6 +180,70 @@ static void test_reference_random(void)
 static void test_reference_structured(void)
 {
     check_against_reference(1);
+}
+
+/*
+ * Issue #22's sweep: where the model amplifies relative errors most (k_noi > 1, many replicas, a long delay).
+ * Ts 10 ms, τ_decay log-spaced over [0.03, 0.8] s, τ_rise = 0.2 τ_decay, η = 0.002, 12 000 steps of the random
+ * input above, against the exact-gain double reference. On this input the double model alone moves its CR by
+ * 2.4e-3 for a relative change of 1e-5 in η at k_noi 1.9, n 12, δ 0.4 s (docs/fixed-point.md, "Sensitivity").
+ * The bound is 2e-3, except where the double model itself moves by more than 1e-3 when only its weight updates
+ * are rounded to Q28's LSB (the resolution of any 32-bit weight): there the model is not defined to 2e-3 by
+ * 32-bit weights, and the core must stay within twice that spread (docs/fixed-point.md: one config of 24,
+ * k_noi 1.9, n 20, δ 0.4 s, whose amplification is about 30 times the issue's config's).
+ */
+typedef struct {
+    double err, spread;
+} sweep_res_t;
+static sweep_res_t sweep_run(double k_noi, int n, double delta)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    cfg.period = 0.01;
+    set_log_taus(&cfg, n, 0.03, 0.8, 0.2);
+    cfg.eta = 0.002;
+    cfg.k_noi = k_noi;
+    cfg.delta = delta;
+    static cereb_box_t b;
+    box_init(&b, &cfg);
+    dp_ref_cereb_t *r = dp_ref_cereb_create(&cfg), *rq = dp_ref_cereb_create(&cfg);
+    dp_ref_cereb_set_update_lsb(rq, ldexp(1.0, -28));
+    uint32_t s = 12345u;
+    uint8_t cs = 0;
+    double us = 0;
+    sweep_res_t res = {0, 0};
+    for (long k = 0; k < 12000; ++k) {
+        input_random(&s, &cs, &us);
+        dp_cereb_out_t out;
+        dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &out);
+        double cr_ref, cr_q, e_ref;
+        dp_ref_cereb_step(r, cs, us, &cr_ref, &e_ref);
+        dp_ref_cereb_step(rq, cs, us, &cr_q, &e_ref);
+        res.err = fmax(res.err, fabs(dp_q30_to_double(out.cr_q30) - cr_ref));
+        res.spread = fmax(res.spread, fabs(cr_q - cr_ref));
+    }
+    dp_ref_cereb_destroy(r);
+    dp_ref_cereb_destroy(rq);
+    return res;
+}
+
+static void test_sensitive_sweep(void)
+{
+    static const double k_nois[] = {0.5, 1.0, 1.5, 1.9}, deltas[] = {0.1, 0.4};
+    static const int ns[] = {5, 12, 20};
+    int ill = 0;
+    for (unsigned a = 0; a < 4; ++a)
+        for (unsigned b = 0; b < 3; ++b)
+            for (unsigned d = 0; d < 2; ++d) {
+                sweep_res_t m = sweep_run(k_nois[a], ns[b], deltas[d]);
+                const int ill_here = m.spread > 1e-3;
+                printf("\n    k_noi %.1f, n %2d, delta %.1f s: max|dCR| %.3g (the model with Q28 updates: %.3g)%s",
+                       k_nois[a], ns[b], deltas[d], m.err, m.spread,
+                       ill_here ? " ill-conditioned at 32-bit weights: bound 2x that" : "");
+                CU_ASSERT(m.err <= (ill_here ? 2.0 * m.spread : 2e-3));
+                ill += ill_here;
+            }
+    CU_ASSERT(ill <= 1);
 }
 
 /* One replica, one CS: the basis step and impulse responses against the closed form of the cascade. */
@@ -197,7 +263,7 @@ static void test_basis_closed_form(void)
             dp_cereb_out_t out;
             dp_cereb_step(&b.c, cs, 0, &out);
             for (int j = 0; j < 3; ++j) {
-                double a = 1.0 - b.c.cfg.c_rise_u16[j] / 65536.0, bb = 1.0 - b.c.cfg.c_decay_u16[j] / 65536.0;
+                double a = 1.0 - ldexp(b.c.cfg.c_rise_q31[j], -31), bb = 1.0 - ldexp(b.c.cfg.c_decay_q31[j], -31);
                 double ae = exp(-cfg.period / cfg.tau_rise[j]), be = exp(-cfg.period / cfg.tau_decay[j]);
                 double ref, ref_exact;
                 if (impulse) {
@@ -215,9 +281,9 @@ static void test_basis_closed_form(void)
         }
         printf("\n    %s response: max |p - closed form| %.3g (quantised gains), %.3g (exact gains)",
                impulse ? "impulse" : "step", max_err, max_err_exact);
-        /* Truncation loses < 1 LSB per stage per step; the cascade's gain keeps the sum small. */
-        CU_ASSERT(max_err < 2e-7);
-        CU_ASSERT(max_err_exact < 2e-4);
+        /* Rounding loses <= 1/2 LSB per stage per step; the cascade's gain keeps the sum small. */
+        CU_ASSERT(max_err < 5e-8);
+        CU_ASSERT(max_err_exact < 5e-8);
     }
 }
 
@@ -410,7 +476,7 @@ static void test_init_rejects(void)
     fc.delay = DP_CEREB_MAX_DELAY + 1;
     CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_RANGE);
     fc = b.c.cfg;
-    fc.c_decay_u16[3] = 0;
+    fc.c_decay_q31[3] = 0;
     CU_ASSERT_EQUAL(dp_cereb_init(&c, &fc, mem), DP_E_RANGE);
     fc = b.c.cfg;
     fc.k_noi_q30 = DP_CEREB_K_NOI_MAX_Q30 + 1;
@@ -432,7 +498,7 @@ static void test_init_rejects(void)
     CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_RANGE);
     CU_ASSERT_PTR_NOT_NULL(why);
     dp_config_default(&cfg);
-    cfg.tau_rise[0] = 1e-6; /* gain rounds to 2^16 */
+    cfg.tau_rise[0] = 1e-6; /* gain rounds to 2^31 */
     CU_ASSERT_EQUAL(dp_config_map_cereb(&cfg, &out, &why), DP_E_RANGE);
     /* k_noi: up to 1.95 (partial avoidance above 1), not beyond. */
     dp_config_default(&cfg);
@@ -484,11 +550,14 @@ static void test_save_load(void)
         memcpy(bad, img, m);
         bad[m / 2] ^= 0x40;
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_FORMAT);
-        /* Another version, and version 1 (Q30 second stages): refused as such, whatever the rest holds. */
+        /* Another version, version 1 (Q30 second stages) and 2 (U16 gains): refused as such, whatever the rest holds.
+         */
         memcpy(bad, img, m);
-        bad[4] = 3;
+        bad[4] = 4;
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_VERSION);
         bad[4] = 1;
+        CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_VERSION);
+        bad[4] = 2;
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, bad, m), DP_E_VERSION);
         CU_ASSERT_EQUAL(dp_cereb_load(&fresh.c, img, m - 1), DP_E_FORMAT);
         bad[0] = 'X';
@@ -517,14 +586,28 @@ static void test_save_layout(void)
         dp_cereb_step(&a.c, (uint8_t)(k % 7), 0, &o);
     static uint8_t img[4096];
     size_t n = dp_cereb_save(&a.c, img, sizeof img);
-    CU_ASSERT_EQUAL(n, 16u + 20u + 40u + 12u + 1000u + 75u + 16u + 4u);
+    CU_ASSERT_EQUAL(n, 16u + 20u + 80u + 12u + 1000u + 75u + 16u + 4u);
     CU_ASSERT(memcmp(img, "DPCB", 4) == 0);
-    CU_ASSERT_EQUAL(img[4] | img[5] << 8, 2);
+    CU_ASSERT_EQUAL(img[4] | img[5] << 8, 3);
     CU_ASSERT_EQUAL(img[6], 10);
     CU_ASSERT_EQUAL(img[8] | img[9] << 8, 15);
     CU_ASSERT_EQUAL(img[10] | img[11] << 8, 300 % 15);
     CU_ASSERT_EQUAL((uint32_t)img[12] | (uint32_t)img[13] << 8 | (uint32_t)img[14] << 16 | (uint32_t)img[15] << 24,
                     300u);
+}
+
+/*
+ * The host's tuned bases loop (x86-64: src/cereb/x86/cereb_bases_sse2.c, selected in the Makefile) against the
+ * plain C (tests/support/cereb_bases_plain.c), bit for bit: the check the boards run (firmware/tuned_main.c).
+ * On a host without a tuned loop both are the plain C and the check holds trivially.
+ */
+static void test_tuned_equals_plain(void)
+{
+    uint32_t saturations = 0;
+    const uint32_t mismatches = dp_tuned_check(20000, &saturations);
+    printf("\n    20000 cases, %u clamps, %u differences", (unsigned)saturations, (unsigned)mismatches);
+    CU_ASSERT_EQUAL(mismatches, 0u);
+    CU_ASSERT(saturations > 0u);
 }
 
 /* Determinism: the golden stream (the one the firmware runs too) hashes to the committed value. */
@@ -548,6 +631,7 @@ int main(void)
     CU_pSuite s = CU_add_suite("cereb", NULL, NULL);
     CU_add_test(s, "against the double reference, random input", test_reference_random);
     CU_add_test(s, "against the double reference, structured input", test_reference_structured);
+    CU_add_test(s, "issue #22 sweep: k_noi, replicas, delta where the model amplifies", test_sensitive_sweep);
     CU_add_test(s, "basis step and impulse responses", test_basis_closed_form);
     CU_add_test(s, "delayed bank equals stored history", test_delayed_bank_equals_history);
     CU_add_test(s, "conditioning leads the US by about delta", test_conditioning);
@@ -557,6 +641,7 @@ int main(void)
     CU_add_test(s, "init and the host boundary reject bad configs", test_init_rejects);
     CU_add_test(s, "save, load, identical continuation", test_save_load);
     CU_add_test(s, "save image layout", test_save_layout);
+    CU_add_test(s, "the host's tuned bases loop equals the plain C, bit for bit", test_tuned_equals_plain);
     CU_add_test(s, "golden hash", test_golden_hash);
     return dp_cu_run();
 }

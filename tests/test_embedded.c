@@ -166,7 +166,7 @@ static void test_weights_to_c(void)
     /* Its bytes, read back from the text, are the saved ones. */
     size_t n = read_file(src, (uint8_t *)out, sizeof out - 1);
     out[n] = '\0';
-    const char *p = strstr(out, "const uint8_t dp_fw_weights[1183] = {");
+    const char *p = strstr(out, "const uint8_t dp_fw_weights[1223] = {");
     CU_ASSERT_FATAL(p != NULL);
     size_t k = 0;
     while ((p = strstr(p, "0x")) != NULL && k < sizeof built) {
@@ -175,10 +175,10 @@ static void test_weights_to_c(void)
     }
     CU_ASSERT_EQUAL(k, sizeof saved);
     CU_ASSERT(memcmp(built, saved, sizeof saved) == 0);
-    CU_ASSERT(strstr(out, "const size_t dp_fw_weights_size = 1183;") != NULL);
+    CU_ASSERT(strstr(out, "const size_t dp_fw_weights_size = 1223;") != NULL);
 
-    /* A version-1 image (before the Q29 filter states) is refused with its version named. */
-    saved[4] = 1u;
+    /* A version-2 image (before the Q31 filter gains) is refused with its version named. */
+    saved[4] = 2u;
     f = fopen(bin, "wb");
     CU_ASSERT_FATAL(f != NULL);
     CU_ASSERT(fwrite(saved, 1, sizeof saved, f) == sizeof saved);
@@ -186,9 +186,9 @@ static void test_weights_to_c(void)
     remove(src);
     snprintf(cmd, sizeof cmd, XC "/tools/weights_to_c %s dp_fw_weights %s", bin, src);
     CU_ASSERT_EQUAL(run_capture(cmd, out, sizeof out), 1);
-    CU_ASSERT(strstr(out, "image version 1; this build reads version 2") != NULL);
+    CU_ASSERT(strstr(out, "image version 2; this build reads version 3") != NULL);
     CU_ASSERT(access(src, F_OK) != 0);
-    saved[4] = 2u;
+    saved[4] = 3u;
 
     /* A corrupted or truncated file is refused and nothing is written. */
     saved[40] ^= 0x10u;

@@ -33,6 +33,7 @@ typedef struct {
     const char *state_name;  /* the state's file, named in messages */
     const char *save_state;  /* NULL, or the file the last adaptive run's state goes to ("-": stdout; atomic_file.h) */
     dp_live_t *live;         /* NULL, or the live server (live.h) pacing the one run, taught from the browser */
+    const dp_ctrl_backend_t *backend; /* NULL, or the controller on a board (hil.h): the runs go one at a time */
     int progress;            /* 1: a progress bar on stderr while the runs go; 0 (default) */
     int signals;             /* 1 (default): SIGINT and SIGTERM stop every run and leave no partial file */
     /* Called once per finished run, before it is destroyed, from the thread that finishes it (concurrently for

@@ -54,16 +54,17 @@ int32_t dp_q24_from_double_sat(double v)
     return to_fixed_sat(v, 24);
 }
 
-dp_status_t dp_u16_gain_from_tau(double period, double tau, uint16_t *out)
+/* 1 - exp(-Ts/tau) from expm1 (no cancellation for tau >> Ts), rounded to Q31: relative error <= 2^-32 / gain. */
+dp_status_t dp_q31_gain_from_tau(double period, double tau, int32_t *out)
 {
     if (!isfinite(period) || !isfinite(tau))
         return DP_E_NOTFINITE;
     if (period <= 0.0 || tau <= 0.0)
         return DP_E_RANGE;
-    double r = floor(-expm1(-period / tau) * 65536.0 + 0.5);
-    if (r < 1.0 || r > 65535.0)
+    double r = floor(ldexp(-expm1(-period / tau), 31) + 0.5);
+    if (r < 1.0 || r > (double)INT32_MAX)
         return DP_E_RANGE;
-    *out = (uint16_t)r;
+    *out = (int32_t)r;
     return DP_OK;
 }
 

@@ -166,6 +166,7 @@ static dp_run_t *run_one(protocol_t *p, long idx)
     dp_run_opts_t ro;
     dp_run_opts_default(&ro);
     ro.keep_trace = p->keep_traces || p->pic != NULL;
+    ro.backend = p->d->backend;
     if (p->d->out_dir && p->d->traces) {
         snprintf(path, sizeof path, "%s/trace_%s_%ld.csv", p->d->out_dir, dp_condition_name(c), run);
         ro.trace_path = path;
@@ -184,8 +185,9 @@ static dp_run_t *run_one(protocol_t *p, long idx)
         return NULL;
     }
     if (p->d->live) {
-        if (dp_live_execute(p->d->live, r) != 0) { /* Ctrl-C or SIGTERM (taken by the live loop) */
-            atomic_store(&protocol_signal, SIGINT);
+        int sig = dp_live_execute(p->d->live, r);
+        if (sig != 0) { /* Ctrl-C or SIGTERM (taken by the live loop): its number */
+            atomic_store(&protocol_signal, sig);
             dp_run_destroy(r);
             return NULL;
         }
@@ -202,6 +204,11 @@ static dp_run_t *run_one(protocol_t *p, long idx)
             }
         }
     atomic_fetch_add(&p->done_iter, k % 100);
+    if (dp_run_error(r)) { /* the board failed: the run stops here, its trace's temporary removed */
+        dp_error_format(dp_run_error(r), why, ERR_LEN);
+        dp_run_destroy(r);
+        return NULL;
+    }
     return r;
 }
 
@@ -607,7 +614,7 @@ int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_proto
         sigaction(SIGINT, &sa, &old_int);
         sigaction(SIGTERM, &sa, &old_term);
     }
-    long n_jobs = d->live ? 1 : d->jobs;
+    long n_jobs = d->live || d->backend ? 1 : d->jobs; /* one person, one board: one run at a time */
     if (n_jobs <= 0) {
         long cores = sysconf(_SC_NPROCESSORS_ONLN);
         n_jobs = cores < 1 ? 1 : (cores > MAX_JOBS ? MAX_JOBS : cores);
