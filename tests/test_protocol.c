@@ -4,11 +4,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
 
 #include "dacpaint/config.h"
+#include "dacpaint/file_read.h"
 #include "dacpaint/protocol.h"
+#include "dacpaint/config_map.h"
+#include "dacpaint/render.h"
 #include "support/cu_run.h"
+#include "support/skip.h"
 #include "support/tmpdir.h"
 
 /* The header as docs/interfaces spells it, written out here rather than taken from the library. */
@@ -251,6 +256,84 @@ static void test_report(void)
     free(text);
 }
 
+/* The folder's entries that are neither "." nor "..". */
+static int entries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    for (struct dirent *e; d && (e = readdir(d)) != NULL;)
+        n += strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0;
+    if (d)
+        closedir(d);
+    return n;
+}
+
+/*
+ * Pictures drawn as the runs finish (one renderer taken in turn, PNGs staged then committed): with 1 job and with 3,
+ * each file whole and no temporary left, and the bytes those of the same runs' whole traces drawn at the end (the
+ * figures' records: hits per window, run 0's traces). Without a renderer: dp_test_skip.
+ */
+static void test_pictures_any_jobs(void)
+{
+    dp_config_t cfg;
+    small_config(&cfg);
+    char dir[2][512];
+    dp_error_t err;
+    static const char *const names[] = {"paint_reactive_0.png", "paint_reactive_2.png", "paint_adaptive_1.png",
+                                        "fig_trace.png", "fig_feedback.png", "fig_weights.png"};
+    for (int j = 0; j < 2; ++j) {
+        dp_test_tmpsub(dir[j], sizeof dir[j], j ? "pic3" : "pic1");
+        CU_ASSERT_EQUAL_FATAL(dp_protocol_prepare_dir(dir[j], &err), 0);
+        dp_protocol_def_t d;
+        dp_protocol_def_default(&d);
+        d.out_dir = dir[j];
+        d.traces = 0;
+        d.signals = 0;
+        d.jobs = j ? 3 : 1;
+        dp_protocol_result_t res;
+        int rc = dp_protocol_run(&cfg, &d, &res, &err);
+        dp_protocol_result_free(&res);
+        if (rc != 0 && strstr(err.message, "renderer could not start")) {
+            dp_test_skip("protocol pictures: %s", err.message);
+            return;
+        }
+        CU_ASSERT_EQUAL_FATAL(rc, 0);
+        CU_ASSERT_PTR_NULL(res.traces);
+        /* summary.csv, config.yaml, 6 paintings, fig_trace, fig_feedback, fig_weights: nothing else */
+        CU_ASSERT_EQUAL(entries(dir[j]), 11);
+    }
+    /* The reference: the same runs' whole traces (kept in memory), drawn as dp_render_figures and
+     * dp_render_painting draw them, into dir[1] over the protocol's files. */
+    dp_protocol_def_t d;
+    dp_protocol_def_default(&d);
+    d.keep_traces = 1;
+    d.signals = 0;
+    dp_protocol_result_t res;
+    CU_ASSERT_EQUAL_FATAL(dp_protocol_run(&cfg, &d, &res, &err), 0);
+    dp_render_t *rr = dp_render_create(cfg.render_size[0], cfg.render_size[1]);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(rr);
+    dp_render_scene_t scene;
+    dp_config_map_scene(&cfg, &scene);
+    char path[700];
+    snprintf(path, sizeof path, "%s/paint_adaptive_1.png", dir[1]);
+    CU_ASSERT_EQUAL(dp_render_painting(rr, &scene, &res.traces[(size_t)cfg.runs + 1], path), 0);
+    CU_ASSERT_EQUAL(dp_render_figures(rr, &scene, cfg.render_size[0], cfg.render_size[1], res.traces, (size_t)cfg.runs,
+                                      res.traces + cfg.runs, (size_t)cfg.runs, dir[1]), 0);
+    dp_render_destroy(rr);
+    dp_protocol_result_free(&res);
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
+        char a[700], b[700];
+        snprintf(a, sizeof a, "%s/%s", dir[0], names[i]);
+        snprintf(b, sizeof b, "%s/%s", dir[1], names[i]);
+        size_t na = 0, nb = 0;
+        char *x = dp_file_read_all(a, 1u << 24, &na), *y = dp_file_read_all(b, 1u << 24, &nb);
+        CU_ASSERT_PTR_NOT_NULL(x);
+        CU_ASSERT(x && y && na > 1000 && na == nb && memcmp(x, y, na) == 0);
+        free(x);
+        free(y);
+    }
+}
+
 int main(void)
 {
     if (CU_initialize_registry() != CUE_SUCCESS)
@@ -262,5 +345,6 @@ int main(void)
     CU_add_test(s, "into a folder: traces, summary, config, state; refusals", test_run_into_folder);
     CU_add_test(s, "kept traces bounded only with pictures", test_check_kept_rows);
     CU_add_test(s, "the report: one line per condition, mean ± sd", test_report);
+    CU_add_test(s, "pictures as the runs finish: same bytes with 1 and 3 jobs, no temporary", test_pictures_any_jobs);
     return dp_cu_run();
 }
