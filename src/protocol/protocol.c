@@ -23,6 +23,7 @@
 #define MAX_JOBS 256
 #define MAX_KEPT_ROWS 33554432.0 /* 2^25 rows of 120 B: 3.75 GiB of kept traces */
 #define ERR_LEN 600
+#define TRIM_ROWS 100000 /* a painting of this many rows or more gives its driver buffers back */
 
 /*
  * Set by SIGINT/SIGTERM while a protocol with def.signals runs: a signal handler reaches nothing but a
@@ -257,8 +258,10 @@ static int picture_of_run(protocol_t *p, long idx, const dp_run_t *r, char *why)
     dp_render_release(pic->rr);
 #ifdef __GLIBC__
     /* The driver's buffers for a long painting were taken from this thread's malloc arena; give them back, or the
-     * next picture, drawn from another thread's arena, stacks its own on top (a 2 x 10^5-iteration run: 379 MB). */
-    malloc_trim(0);
+     * next picture, drawn from another thread's arena, stacks its own on top (a 2 x 10^5-iteration run: 379 MB).
+     * Short paintings' buffers are small and reused: trimming them only costs page faults. */
+    if (t->n >= TRIM_ROWS)
+        malloc_trim(0);
 #endif
     pthread_mutex_unlock(&pic->lock);
     if (!failed && dp_render_png_stage(path, rgb, w, h, &pic->painting[idx]) != 0) {
