@@ -36,6 +36,13 @@ int32_t dp_normal_q24(dp_crng_t *r);
 /* floor(sqrt(x)) for a 64-bit x, by the bitwise method (no division). */
 uint32_t dp_isqrt_u64(uint64_t x);
 
+/*
+ * The polar form of (x, y), Q30 each with |x|, |y| <= 1: the magnitude (Q30, truncated, saturated at 2^31 - 1)
+ * and, in *turn, the angle (turns x 2^32, counter-clockwise from +x; 0 for (0, 0)). A 16-step CORDIC on the
+ * values halved (no overflow): |angle error| < 2^-15 turn, |magnitude error| < 2^-14.
+ */
+int32_t dp_polar_q30(int32_t x_q30, int32_t y_q30, uint32_t *turn);
+
 #ifdef __cplusplus
 }
 #endif

@@ -90,7 +90,7 @@ void dp_protocol_result_free(dp_protocol_result_t *res);
 void dp_protocol_report(FILE *f, const char *prog, const dp_protocol_result_t *res);
 
 /* summary.csv (docs/interfaces): one row per run; the header, exactly, without its newline. */
-#define DP_SUMMARY_N_COLUMNS 15
+#define DP_SUMMARY_N_COLUMNS 16
 const char *dp_summary_header(void);
 /* Column i's name (0..DP_SUMMARY_N_COLUMNS-1), NULL past the last: condition, run, seed, then dp_metrics_t's fields. */
 const char *dp_summary_column(size_t i);

@@ -6,10 +6,10 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "dacpaint/num.h"
 #include "config_schema.h"
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
+#include "dacpaint/num.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
 
@@ -59,6 +59,8 @@ const dp_cfg_field_t dp_cfg_fields[] = {
         "s, learning delay, at most 100 periods"),
     NUM(DP_CFG_KEY_WEIGHT_LIMIT, "cerebellum", "weight_limit", DP_CFG_DOUBLE, weight_limit, 1, 0, 7.99, true, false,
         "w_max: weights stay in [-w_max, w_max]"),
+    NUM(DP_CFG_KEY_DIRECTIONAL, "cerebellum", "directional", DP_CFG_BOOL, directional, 1, 0, 1, false, false,
+        "direction-tuned microzones (adaptive condition)"),
     NUM(DP_CFG_KEY_EPSILON, "reactive", "epsilon", DP_CFG_DOUBLE, epsilon, 1, 0, 1, false, true,
         "go home when h > epsilon"),
     NUM(DP_CFG_KEY_EXPLORE_DISTANCE, "reactive", "explore_distance", DP_CFG_DOUBLE, explore_distance, 2, 0, 10, false,
@@ -66,6 +68,17 @@ const dp_cfg_field_t dp_cfg_fields[] = {
     NUM(DP_CFG_KEY_EXPLORE_SCALE, "reactive", "explore_scale", DP_CFG_DOUBLE, explore_scale, 1, 0, 1, true, false, "m"),
     NUM(DP_CFG_KEY_MOVE_TIME, "reactive", "move_time", DP_CFG_DOUBLE, move_time, 1, 0, 10, true, false,
         "s, one movement, at least one period"),
+    {DP_CFG_KEY_RESPONSE,
+     "reactive",
+     "response",
+     DP_CFG_RESPONSE,
+     OFF(response_correct),
+     1,
+     {0, 0, false, false},
+     DP_CFG_NO_FLAG,
+     "home | correct (along a confident direction)"},
+    NUM(DP_CFG_KEY_CORRECT_DISTANCE, "reactive", "correct_distance", DP_CFG_DOUBLE, correct_distance, 1, 0, 0.3, true,
+        false, "m, a correction's length at h = 1"),
     {DP_CFG_KEY_TEACHER_MODEL,
      "teacher",
      "model",
@@ -100,6 +113,15 @@ const dp_cfg_field_t dp_cfg_fields[] = {
         "person: a seen crossing is grasped even if the pen came back"),
     NUM(DP_CFG_KEY_INSIST, "teacher", "insist", DP_CFG_DOUBLE, insist, 1, 0, 10, false, false,
         "s, person: an ignored grasp grows toward 1 with this time constant (0: never)"),
+    NUM(DP_CFG_KEY_PUSH, "teacher", "push", DP_CFG_BOOL, push, 1, 0, 1, false, false,
+        "the hand pushes toward the shape, felt through the forearm skin"),
+    NUM(DP_CFG_KEY_PUSH_ERROR, "teacher", "push_error", DP_CFG_DOUBLE, push_error, 1, 0, 180, false, false,
+        "degrees, std of the push's angular error"),
+    NUM(DP_CFG_KEY_SKIN_NOISE, "skin", "noise", DP_CFG_DOUBLE, skin_noise, 1, 0, 50, false, false,
+        "raw units, std of the readings' noise"),
+    NUM(DP_CFG_KEY_SKIN_DEAD, "skin", "dead", DP_CFG_DOUBLE, skin_dead, 1, 0, 1, false, false, "share of dead taxels"),
+    NUM(DP_CFG_KEY_SKIN_DRIFT, "skin", "drift", DP_CFG_DOUBLE, skin_drift, 1, -10, 10, false, false,
+        "raw units per s, baseline drift"),
     NUM(DP_CFG_KEY_LINKS, "arm", "links", DP_CFG_DOUBLE, links, 3, 0, 1, true, false, "m, upper arm, forearm, hand"),
     NUM(DP_CFG_KEY_MASSES, "arm", "masses", DP_CFG_DOUBLE, masses, 3, 0, 100, true, false, "kg"),
     NUM(DP_CFG_KEY_PHYSICS_RATE, "arm", "physics_rate", DP_CFG_DOUBLE, physics_rate, 1, 0, 20000, true, false,
@@ -113,6 +135,8 @@ const dp_cfg_field_t dp_cfg_fields[] = {
         "the contextual layer against extinction (adaptive condition)"),
     NUM(DP_CFG_KEY_CONTEXT_ABSENCE, "context", "absence_after", DP_CFG_DOUBLE, context_absence_after, 1, 0, 3600, true,
         false, "s, no feedback for this long: the teacher is taken to be gone"),
+    NUM(DP_CFG_KEY_CONTEXT_ABSENCE_SEEN, "context", "absence_seen", DP_CFG_DOUBLE, context_absence_seen, 1, 0, 10,
+        false, false, "s, the pen seen outside this long with no grasp: the teacher is gone (0: off)"),
     /* 4096: a 4096 x 4096 picture already peaks at 1.07 GB (4x multisampled target + OSMesa + frame; docs/config.md) */
     NUM(DP_CFG_KEY_RENDER_SIZE, "render", "size", DP_CFG_INT, render_size, 2, 64, 4096, false, false,
         "px, width, height"),
@@ -200,6 +224,9 @@ void dp_config_default(dp_config_t *cfg)
 
     cfg->context_enabled = false;
     cfg->context_absence_after = 30.0;
+    cfg->correct_distance = 0.03;
+    cfg->push_error = 15.0;
+    cfg->skin_noise = 1.0;
 
     cfg->render_size[0] = 1200;
     cfg->render_size[1] = 600;
@@ -357,9 +384,47 @@ static double field_value(const dp_config_t *cfg, const dp_cfg_field_t *f, size_
     }
 }
 
+static const dp_cfg_field_t *numeric_field(const char *key)
+{
+    for (size_t i = 0; i < dp_cfg_n_fields; i++) {
+        const dp_cfg_field_t *f = &dp_cfg_fields[i];
+        size_t ls = strlen(f->section);
+        if (f->name && strncmp(key, f->section, ls) == 0 && key[ls] == '.' && strcmp(key + ls + 1, f->name) == 0)
+            return f->kind == DP_CFG_LONG || f->kind == DP_CFG_ULONG || f->kind == DP_CFG_INT ||
+                           f->kind == DP_CFG_DOUBLE || f->kind == DP_CFG_BOOL
+                       ? f
+                       : NULL;
+    }
+    return NULL;
+}
+
+int dp_config_numeric_key(const char *key, dp_config_num_kind_t *kind, size_t *count)
+{
+    const dp_cfg_field_t *f = numeric_field(key);
+    if (!f)
+        return -1;
+    *kind = f->kind == DP_CFG_DOUBLE ? DP_CONFIG_NUM_REAL
+            : f->kind == DP_CFG_BOOL ? DP_CONFIG_NUM_BOOL
+                                     : DP_CONFIG_NUM_INTEGER;
+    *count = f->count;
+    return 0;
+}
+
+int dp_config_number(const dp_config_t *cfg, const char *key, size_t index, double *value)
+{
+    const dp_cfg_field_t *f = numeric_field(key);
+    if (!f || index >= f->count)
+        return -1;
+    if (f->kind == DP_CFG_BOOL)
+        *value = ((const bool *)(const void *)((const char *)cfg + f->offset))[index] ? 1.0 : 0.0;
+    else
+        *value = field_value(cfg, f, index);
+    return 0;
+}
+
 /* The shape stays inside the working area: every vertex, or the circle's bounding box. */
-static int shape_inside(const dp_shape_def_t *s, const double half[2], const char *path,
-                        const dp_cfg_shape_marks_t *m, dp_cfg_mark_t fallback, dp_cfg_errctx_t *e)
+static int shape_inside(const dp_shape_def_t *s, const double half[2], const char *path, const dp_cfg_shape_marks_t *m,
+                        dp_cfg_mark_t fallback, dp_cfg_errctx_t *e)
 {
     if (s->type == DP_SHAPE_POLYGON) {
         for (size_t i = 0; i < s->n_vertices; i++) {
@@ -381,7 +446,8 @@ static int shape_inside(const dp_shape_def_t *s, const double half[2], const cha
             return dp_cfg_fail(e, at,
                                "%s: the %s of size %.10g m at [%.10g, %.10g] reaches outside the working area "
                                "(x within +-%.10g m, y within +-%.10g m)",
-                               path, dp_shape_type_name(s->type), s->size, s->center[0], s->center[1], half[0], half[1]);
+                               path, dp_shape_type_name(s->type), s->size, s->center[0], s->center[1], half[0],
+                               half[1]);
         }
     }
     return 0;
@@ -493,18 +559,18 @@ int dp_cfg_check(const dp_config_t *cfg, const dp_cfg_marks_t *marks, dp_cfg_err
             return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_WS_SIZE]),
                                "experiment.switch.home = [%.10g, %.10g] lies outside the working area", h2[0], h2[1]);
         if (!home_in_shape(&cfg->switch_shape, h2))
-            return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_SWITCH_SHAPE],
-                                             &k[DP_CFG_KEY_HOME]),
+            return dp_cfg_fail(e,
+                               FIRST_MARK(&k[DP_CFG_KEY_SWITCH_HOME], &k[DP_CFG_KEY_SWITCH_SHAPE], &k[DP_CFG_KEY_HOME]),
                                "the home after the switch, [%.10g, %.10g], is not inside experiment.switch.shape "
                                "(set experiment.switch.home)",
                                h2[0], h2[1]);
     }
 
     if (dp_arm2d_substeps(cfg->physics_rate, cfg->period) == 0)
-        return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_PHYSICS_RATE], &k[DP_CFG_KEY_PERIOD]),
-                           "arm.physics_rate * experiment.period = %.10g physics steps per iteration: "
-                           DP_ARM2D_SUBSTEPS_RULE,
-                           cfg->physics_rate * cfg->period);
+        return dp_cfg_fail(
+            e, FIRST_MARK(&k[DP_CFG_KEY_PHYSICS_RATE], &k[DP_CFG_KEY_PERIOD]),
+            "arm.physics_rate * experiment.period = %.10g physics steps per iteration: " DP_ARM2D_SUBSTEPS_RULE,
+            cfg->physics_rate * cfg->period);
     long delay = dp_coeffs_delay_iterations(cfg->delta, cfg->period);
     if (delay > DP_CEREB_MAX_DELAY)
         return dp_cfg_fail(e, FIRST_MARK(&k[DP_CFG_KEY_DELTA], &k[DP_CFG_KEY_PERIOD]),

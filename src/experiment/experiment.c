@@ -11,12 +11,16 @@
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config_map.h"
+#include "dacpaint/dirzones.h"
 #include "dacpaint/icub_kin.h"
-#include "dacpaint/rng.h"
 #include "dacpaint/reactable.h"
+#include "dacpaint/rng.h"
 #include "dacpaint/shape.h"
 #include "dacpaint/sim2d.h"
+#include "dacpaint/skin_sim.h"
 #include "dacpaint/teacher.h"
+
+#define PI 3.14159265358979323846
 
 struct dp_run {
     dp_config_t cfg;
@@ -33,14 +37,24 @@ struct dp_run {
     dp_context_t context; /* joined to ctrl when the config enables it (adaptive runs) */
     dp_context_storage_t context_mem;
     int32_t switch_home_q24[2]; /* home from the switch on */
-    bool external; /* dp_run_set_external_us: US comes from outside, the simulated teacher is off */
+    bool external;              /* dp_run_set_external_us: US comes from outside, the simulated teacher is off */
     double external_us;
+    bool external_push; /* dp_run_set_external_push: the outside person pushes toward external_push_angle */
+    double external_push_angle;
+    /* teacher.push: the hand's push felt through the forearm skin, decoded by the core (docs/skin.md) */
+    dp_rng_t skin_rng, push_rng;
+    dp_push_t push;
+    dp_skin_sim_t *skin; /* NULL without teacher.push */
+    dp_skin_config_t skin_cfg;
+    dp_skin_out_t skin_out;  /* the last step's decoding */
+    dp_dirzones_t *dirzones; /* cerebellum.directional, adaptive runs */
+    dp_dirzones_storage_t *dirzones_mem;
     dp_run_opts_t opts;
-    dp_trace_t trace;            /* every row with opts.keep_trace */
-    dp_trace_writer_t writer;    /* the streamed CSV with opts.trace_path */
-    dp_metrics_acc_t *metrics;   /* on the fly, always */
-    dp_trace_row_t last;         /* the latest row, kept or not (dp_run_last_row) */
-    long n_rows;                 /* rows recorded so far */
+    dp_trace_t trace;                          /* every row with opts.keep_trace */
+    dp_trace_writer_t writer;                  /* the streamed CSV with opts.trace_path */
+    dp_metrics_acc_t *metrics;                 /* on the fly, always */
+    dp_trace_row_t last;                       /* the latest row, kept or not (dp_run_last_row) */
+    long n_rows;                               /* rows recorded so far */
     double profile[DP_RUN_N_PARTS], profile_t; /* s per part, and the clock at the last stamp */
     bool backend_started;
     bool backend_failed;
@@ -50,6 +64,15 @@ struct dp_run {
 const char *dp_condition_name(dp_condition_t c)
 {
     return c == DP_COND_ADAPTIVE ? "adaptive" : "reactive";
+}
+
+/* An angle (rad) as turns x 2^32, wrapped into [0, 2^32). */
+static uint32_t turn_of(double rad)
+{
+    double f = rad / (2.0 * PI);
+    f -= floor(f);
+    const double t = floor(f * 4294967296.0 + 0.5);
+    return t >= 4294967296.0 ? 0u : (uint32_t)t;
 }
 
 static dp_run_t *fail(dp_run_t *r, dp_error_t *err, const char *what)
@@ -122,7 +145,23 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
             return fail(r, err, "experiment.switch.home: outside the working area");
     if (dp_ctrl_init(&r->ctrl, &cc, dp_cereb_storage_mem(&r->cereb_mem), &rc, cond == DP_COND_ADAPTIVE) != DP_OK)
         return fail(r, err, "controller config refused by the core");
-    if (cfg->context_enabled && cond == DP_COND_ADAPTIVE) {
+    if (cfg->directional && cond == DP_COND_ADAPTIVE) {
+        r->dirzones = malloc(sizeof *r->dirzones);
+        r->dirzones_mem = malloc(sizeof *r->dirzones_mem);
+        if (!r->dirzones || !r->dirzones_mem)
+            return fail(r, err, "out of memory");
+        if (dp_dirzones_init(r->dirzones, &cc, r->dirzones_mem) != DP_OK)
+            return fail(r, err, "cerebellum.directional: config refused by the core");
+        r->ctrl.dirzones = r->dirzones;
+        if (cfg->context_enabled) { /* the contextual layer's gate, on the zones */
+            dp_context_config_t xc;
+            if (dp_config_map_context(cfg, &xc, &reason) != DP_OK)
+                return fail(r, err, reason ? reason : "context: config refused");
+            r->dirzones->absence_iterations = xc.absence_iterations;
+            r->dirzones->seen_iterations = xc.seen_iterations;
+        }
+    }
+    if (cfg->context_enabled && cond == DP_COND_ADAPTIVE && !r->dirzones) {
         dp_context_config_t xc;
         if (dp_config_map_context(cfg, &xc, &reason) != DP_OK ||
             dp_context_init(&r->context, &xc, dp_context_storage_mem(&r->context_mem), &r->ctrl.cereb) != DP_OK)
@@ -133,6 +172,18 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     /* The person, and the table's sensor noise, on streams of their own. */
     dp_rng_seed(&r->teacher_rng, seed, DP_RNG_STREAM_TEACHER);
     dp_rng_seed(&r->sensor_rng, seed, DP_RNG_STREAM_SENSOR);
+    if (cfg->push) {
+        dp_rng_seed(&r->skin_rng, seed, DP_RNG_STREAM_SKIN);
+        dp_rng_seed(&r->push_rng, seed, DP_RNG_STREAM_PUSH);
+        dp_push_init(&r->push, cfg->push_error * (PI / 180.0), &r->push_rng);
+        dp_skin_def_t sd;
+        r->skin = malloc(sizeof *r->skin);
+        if (!r->skin)
+            return fail(r, err, "out of memory");
+        if (dp_config_map_skin(cfg, &sd, &r->skin_cfg) != DP_OK ||
+            dp_skin_sim_init(r->skin, &sd, &r->skin_rng) != DP_OK)
+            return fail(r, err, "skin: parameters out of range");
+    }
     dp_teacher_params_t tp;
     dp_config_map_teacher(cfg, &tp);
     if (dp_teacher_init(&r->teacher, &tp, &r->teacher_rng) != DP_OK)
@@ -198,6 +249,9 @@ void dp_run_destroy(dp_run_t *r)
         return;
     if (r->arm)
         dp_arm2d_destroy(r->arm);
+    free(r->skin);
+    free(r->dirzones);
+    free(r->dirzones_mem);
     dp_trace_writer_abort(&r->writer); /* nothing when committed or never opened */
     dp_metrics_acc_destroy(r->metrics);
     dp_trace_free(&r->trace);
@@ -260,7 +314,21 @@ int dp_run_step(dp_run_t *r)
 
     /* 2. the person watches the true pen */
     const dp_teacher_obs_t obs = {inside, {tip_ws[0], tip_ws[1]}, {home[0], home[1]}};
-    const double us = r->external ? r->external_us : dp_teacher_step(&r->teacher, &obs);
+    double us = r->external ? r->external_us : dp_teacher_step(&r->teacher, &obs);
+    double push_angle = 0.0;
+    if (r->skin) {
+        /* The hand on the forearm: a squeeze of strength US, pushing toward the inside (docs/teacher.md); the
+           robot feels the skin, and the core decodes US and the push's direction from it. */
+        double out_n[2];
+        (void)dp_shape_outward(shape, tip_ws, out_n);
+        const double inward[2] = {-out_n[0], -out_n[1]};
+        push_angle = r->external ? r->external_push_angle : dp_push_step(&r->push, us > 0.0, inward);
+        const bool pushing = r->external ? r->external_push && us > 0.0 : us > 0.0;
+        const double forearm = q[0] + q[1];
+        dp_skin_sim_step(r->skin, us, pushing, push_angle - forearm);
+        dp_skin_decode(&r->skin_cfg, &r->skin->comp, turn_of(forearm), &r->skin_out);
+        us = dp_q30_to_double(r->skin_out.us_q30);
+    }
     stamp(r, DP_RUN_PART_TEACHER);
 
     /* 3-5. cs, cerebellum, reactive layer: the core, in its formats */
@@ -269,8 +337,16 @@ int dp_run_step(dp_run_t *r)
     in.x_q24[1] = dp_q24_from_double_sat(rd.xy[1]);
     in.d_q24 = dp_q24_from_double_sat(rd.d);
     in.us_q30 = dp_q30_from_double_sat(us);
+    in.push.turn = r->skin ? r->skin_out.dir_turn : 0u;
+    in.push.valid = r->skin ? r->skin_out.confident : 0u;
+    double out_m[2];
+    (void)dp_shape_outward(shape, rd.xy, out_m);
+    in.outward_turn = turn_of(atan2(out_m[1], out_m[0]));
+    in.inside = rd.inside;
     dp_ctrl_out_t out;
-    if (!be)
+    if (!be && r->dirzones)
+        dp_ctrl_step_directional(&r->ctrl, &in, &out);
+    else if (!be)
         dp_ctrl_step(&r->ctrl, &in, &out);
     else if (be->step(be->ctx, &in, new_home ? r->switch_home_q24 : NULL, &out, &r->backend_error) != 0)
         return backend_failed(r);
@@ -290,13 +366,17 @@ int dp_run_step(dp_run_t *r)
     row.us = us;
     row.cr = dp_q30_to_double(out.cr_q30);
     row.h = dp_q30_to_double(out.h_q30);
-    row.mode = out.mode != DP_RX_HOME ? DP_MODE_EXPLORE
-                                      : (out.cause == DP_RX_CAUSE_ANTICIP ? DP_MODE_HOME_ANTICIP : DP_MODE_HOME_GRASP);
+    row.mode = out.mode != DP_RX_HOME && out.mode != DP_RX_CORRECT
+                   ? DP_MODE_EXPLORE
+                   : (out.cause == DP_RX_CAUSE_ANTICIP ? DP_MODE_HOME_ANTICIP : DP_MODE_HOME_GRASP);
     row.tx = target[0];
     row.ty = target[1];
     memcpy(row.q, q, sizeof row.q);
     row.shape_index = si;
     row.issued = out.new_target;
+    row.dir = (double)out.dir.turn * (2.0 * PI / 4294967296.0);
+    row.dir_valid = out.dir.valid;
+    row.skin_conf = r->skin ? (double)r->skin_out.conf_q15 / 32768.0 : 0.0;
     record(r, &row);
 
     /* 6. the Cartesian controller and the physics advance by one period */
@@ -320,6 +400,17 @@ void dp_run_set_external_us(dp_run_t *r, double us)
 {
     r->external = true;
     r->external_us = us > 1.0 ? 1.0 : (us > 0.0 ? us : 0.0); /* NaN fails both tests: 0 */
+}
+
+void dp_run_set_external_push(dp_run_t *r, int pushing, double angle)
+{
+    r->external_push = pushing && isfinite(angle);
+    r->external_push_angle = r->external_push ? angle : 0.0;
+}
+
+int dp_run_has_skin(const dp_run_t *r)
+{
+    return r->skin != NULL;
 }
 
 void dp_run_execute(dp_run_t *r, void (*progress)(void *ctx, long k), void *ctx)

@@ -9,10 +9,12 @@
 static const char *const columns[DP_SUMMARY_N_COLUMNS] = {
     "condition",     "run",          "seed",    "iterations",    "us_episodes",
     "us_width_mean", "us_width_std", "us_frac", "us_frac_first", "us_frac_last",
-    "outside_frac",  "coverage",     "spill",   "anticipations", "first_anticipation"};
+    "outside_frac",  "coverage",     "spill",   "anticipations", "first_anticipation",
+    "rim_coverage"};
 
 static const char header[] = "condition,run,seed,iterations,us_episodes,us_width_mean,us_width_std,us_frac,"
-                             "us_frac_first,us_frac_last,outside_frac,coverage,spill,anticipations,first_anticipation";
+                             "us_frac_first,us_frac_last,outside_frac,coverage,spill,anticipations,first_anticipation,"
+                             "rim_coverage";
 
 const char *dp_summary_header(void)
 {
@@ -31,9 +33,10 @@ int dp_summary_write_header(FILE *f)
 
 int dp_summary_write_row(FILE *f, dp_condition_t c, long run, unsigned long seed, const dp_metrics_t *m)
 {
-    return fprintf(f, "%s,%ld,%lu,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%ld,%ld\n", dp_condition_name(c), run,
-                   seed, m->iterations, m->us_episodes, m->us_width_mean, m->us_width_std, m->us_frac, m->us_frac_first,
-                   m->us_frac_last, m->outside_frac, m->coverage, m->spill, m->anticipations, m->first_anticipation) < 0
+    return fprintf(f, "%s,%ld,%lu,%ld,%ld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%ld,%ld,%.6f\n", dp_condition_name(c),
+                   run, seed, m->iterations, m->us_episodes, m->us_width_mean, m->us_width_std, m->us_frac,
+                   m->us_frac_first, m->us_frac_last, m->outside_frac, m->coverage, m->spill, m->anticipations,
+                   m->first_anticipation, m->rim_coverage) < 0
                ? -1
                : 0;
 }
