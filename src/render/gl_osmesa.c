@@ -133,12 +133,6 @@ int dp_glb_make_current(dp_glb_t *b)
     return 0;
 }
 
-void dp_glb_release(dp_glb_t *b)
-{
-    if (b->ctx && osm.GetCurrentContext() == b->ctx)
-        osm.MakeCurrent(NULL, NULL, GL_UNSIGNED_BYTE, 0, 0);
-}
-
 unsigned dp_glb_framebuffer(const dp_glb_t *b)
 {
     (void)b;
@@ -156,6 +150,12 @@ int dp_glb_read_rgb(dp_glb_t *b, uint8_t *rgb)
         rgb[2] = s[2];
     }
     return dp_gl.GetError() == GL_NO_ERROR ? 0 : -1;
+}
+
+void dp_glb_release(dp_glb_t *b)
+{
+    if (b && b->ctx && osm.GetCurrentContext() == b->ctx)
+        osm.MakeCurrent(NULL, NULL, GL_UNSIGNED_BYTE, 0, 0);
 }
 
 void dp_glb_destroy(dp_glb_t *b)
