@@ -19,6 +19,8 @@ import sys
 
 import numpy as np
 
+from study_util import write_whole, replace_block
+
 ITER = 6000
 RUNS = 10
 WINDOW = 500  # iterations per point of the coverage-over-time curves
@@ -253,13 +255,6 @@ def svg_curves(curves, path, title):
     write_whole(path, "\n".join(out) + "\n")
 
 
-def write_whole(path, text):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
-
-
 def main():
     global ITER, RUNS
     bin_dir, out_dir, doc, img = sys.argv[1:5]
@@ -395,14 +390,7 @@ def main():
         L.append("%s: " % shape_name + " ".join("![%s](%s)" % (shape_name, p) for p in cells))
         L.append("")
     L.append("<!-- study-direction:end -->")
-    text = open(doc).read()
-    a, b = "<!-- study-direction:begin", "<!-- study-direction:end -->"
-    if a in text:
-        i, j = text.index(a), text.index(b) + len(b)
-        text = text[:i] + "\n".join(L) + text[j:]
-    else:
-        text = text.rstrip("\n") + "\n\n" + "\n".join(L) + "\n"
-    write_whole(doc, text)
+    replace_block(doc, "study-direction", L, append=True)
     print("study-direction: %s, %s" % (doc, os.path.join(img, "direction_curves.svg")))
 
 

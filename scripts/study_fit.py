@@ -16,6 +16,8 @@ import subprocess
 import sys
 import time
 
+from study_util import replace_block
+
 POINTS, RUNS, SEED, LHS_SEED = 96, 4, 1, 26
 TARGETS = ["reactive.width_mean=40.4", "reactive.width_std=33.0", "adaptive.width_mean=14.0",
            "adaptive.width_std=2.6", "feedback_ratio=0.25/0.25", "first_anticipation=154/400"]
@@ -144,16 +146,7 @@ def main():
              row("best point on the search seeds %d-%d" % (SEED, SEED + RUNS - 1), best),
              row("configs/paper.yaml, seeds 1001-1030", paper)] + [row(n, s) for n, s in val] + [
              "", "<!-- study-fit:end -->"]
-    with open(doc) as f:
-        text = f.read()
-    b, e = text.find("<!-- study-fit:begin"), text.find("<!-- study-fit:end -->")
-    if b < 0 or e < 0:
-        sys.exit("study_fit.py: %s has no study-fit markers" % doc)
-    text = text[:b] + "\n".join(lines) + text[e + len("<!-- study-fit:end -->"):]
-    tmp = doc + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, doc)
+    replace_block(doc, "study-fit", lines)
     print("study-fit: %s and %s written" % (doc, fit_yaml))
 
 

@@ -13,6 +13,8 @@ import os
 import subprocess
 import sys
 
+from study_util import write_whole, replace_block
+
 FACTORS = (0.5, 0.75, 1.0, 1.5, 2.0)
 PERIODS = (0.01, 0.04)  # s; the default is 0.02
 RUNS, SEED = 10, 101
@@ -92,13 +94,6 @@ def svg_plot(results, path):
     write_whole(path, "\n".join(s) + "\n")
 
 
-def write_whole(path, text):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
-
-
 def main():
     if len(sys.argv) != 5:
         sys.exit(__doc__)
@@ -136,13 +131,7 @@ def main():
                         a["ant"], b["ant"], a["spill"], b["spill"], a["us_last"], b["us_last"]))
     lines += ["", "![feedback in the first 300 iterations, fresh and continued](img/study_speed.svg)", "",
               "<!-- study-speed:end -->"]
-    with open(doc) as f:
-        text = f.read()
-    b, e = text.find("<!-- study-speed:begin"), text.find("<!-- study-speed:end -->")
-    if b < 0 or e < 0:
-        sys.exit("study_speed.py: %s has no study-speed markers" % doc)
-    text = text[:b] + "\n".join(lines) + text[e + len("<!-- study-speed:end -->"):]
-    write_whole(doc, text)
+    replace_block(doc, "study-speed", lines)
     svg_plot(results, svg)
     print("study-speed: %s and %s written" % (doc, svg))
 

@@ -13,6 +13,8 @@ import statistics
 import subprocess
 import sys
 
+from study_util import write_whole, replace_block
+
 PAPER = {"r_mean": 40.4, "r_std": 33.0, "a_mean": 14.0, "a_std": 2.6}
 
 # The candidate models: YAML overlays on configs/default.yaml (the paper's protocol).
@@ -171,13 +173,6 @@ def svg_plot(results, path):
     write_whole(path, "\n".join(s) + "\n")
 
 
-def write_whole(path, text):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
-
-
 def main():
     if len(sys.argv) != 5:
         sys.exit("usage: study_teacher.py BIN_DIR OUT_DIR DOC_MD SVG")
@@ -207,14 +202,8 @@ def main():
         lines.append(model_row(name, mname, r))
     lines += ["", "![pooled widths per model](img/study_teacher.svg)", "",
               "<!-- study-teacher:end -->"]
-    with open(doc) as f:
-        text = f.read()
-    b, e = text.find("<!-- study-teacher:begin"), text.find("<!-- study-teacher:end -->")
-    if b < 0 or e < 0:
-        sys.exit("study_teacher.py: %s has no study-teacher markers" % doc)
-    text = text[:b] + "\n".join(lines) + text[e + len("<!-- study-teacher:end -->"):]
     svg_plot(results, svg)
-    write_whole(doc, text)
+    replace_block(doc, "study-teacher", lines)
     print("study-teacher: %s and %s written" % (doc, svg))
 
 
