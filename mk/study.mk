@@ -5,6 +5,11 @@ study-teacher: $(BUILD)/bin/paint_sim
 	$(Q)nice -n 10 /usr/bin/python3 scripts/study_teacher.py $(BUILD)/bin $(BUILD)/study-teacher docs/comparison.md \
 	  docs/img/study_teacher.svg
 
+# make study-physics: the Box2D settings study of issue #22.3 (docs/simulation.md's table), callgrind counts.
+.PHONY: study-physics
+study-physics: $(BUILD)/bench/study_physics
+	$(Q)sh scripts/study_physics.sh $(BUILD)
+
 # make study-speed: speed generalization of issue #26 (docs/comparison.md's study-speed block, docs/img/study_speed.svg).
 .PHONY: study-speed
 study-speed: $(BUILD)/bin/paint_sim
