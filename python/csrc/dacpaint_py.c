@@ -221,9 +221,9 @@ int pydp_vision_init(pydp_vision_t *p, const dp_config_t *cfg, char *err, size_t
 {
     memset(p, 0, sizeof *p);
     dp_cereb_config_t cc;
-    const char *reason = NULL;
-    if (dp_config_map_cereb(cfg, &cc, &reason) != DP_OK) {
-        snprintf(err, err_len, "%s", reason ? reason : "cerebellum config refused");
+    dp_error_t why;
+    if (dp_config_map_cereb(cfg, &cc, &why) != DP_OK) {
+        snprintf(err, err_len, "%s", why.message);
         return -1;
     }
     if (dp_shape_init(&p->shape, &cfg->shape) != DP_SHAPE_OK) {
