@@ -25,12 +25,14 @@ dp_status_t dp_ctrl_init(dp_ctrl_t *c, const dp_cereb_config_t *cc, dp_cereb_mem
 }
 
 /* The reactive layer on h = US + CR (or the contextual layer's recall), then the step's outputs. */
-/* Inlined into both steps: one frame less on the deepest path (the correction's sine, docs/embedded.md). */
-static DP_ALWAYS_INLINE void react(dp_ctrl_t *c, const dp_ctrl_in_t *in, uint8_t cs, dp_rx_dir_t *dir,
-                                   dp_ctrl_out_t *out)
+/* Inlined into both steps: one frame less on the deepest path (the correction's sine, docs/embedded.md). The
+ * direction is built in out->dir, the caller's memory, not in a local: a local dp_rx_dir_t put 16 B on the M0+'s
+ * deepest path (issue #12's 256 B, docs/embedded.md). */
+static DP_ALWAYS_INLINE void react(dp_ctrl_t *c, const dp_ctrl_in_t *in, uint8_t cs, dp_ctrl_out_t *out)
 {
     dp_cereb_out_t *co = &c->cereb_out;
     dp_reactive_out_t *ro = &c->reactive_out;
+    dp_rx_dir_t *dir = &out->dir;
     dir->back_q24 = in->inside ? 0 : in->d_q24; /* a correction from outside first comes back in */
     /* A retrieval by the contextual layer sends the pen home once, as a CR at its maximum would. */
     const int32_t cr_rx = c->context && c->context->recall ? DP_Q30_ONE : co->cr_q30;
@@ -44,9 +46,7 @@ static DP_ALWAYS_INLINE void react(dp_ctrl_t *c, const dp_ctrl_in_t *in, uint8_t
     out->new_target = ro->new_target;
     out->mode = ro->mode;
     out->cause = ro->cause;
-    if (c->reactive.cfg.response == DP_RX_RESPONSE_CORRECT) {
-        out->dir = *dir;
-    } else {
+    if (c->reactive.cfg.response != DP_RX_RESPONSE_CORRECT) {
         out->dir.turn = 0;
         out->dir.valid = 0;
         out->dir.back_q24 = 0;
@@ -66,10 +66,13 @@ void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
         dp_cereb_step(&c->cereb, cs, in->us_q30, co);
     }
     /* The direction a response follows: the skin's push during a grasp; a CR alone goes home. */
-    dp_rx_dir_t dir = {0, 0, 0};
-    if (in->us_q30 > 0)
-        dir = in->push;
-    react(c, in, cs, &dir, out);
+    if (in->us_q30 > 0) {
+        out->dir = in->push;
+    } else {
+        out->dir.turn = 0;
+        out->dir.valid = 0;
+    }
+    react(c, in, cs, out);
 }
 
 void dp_ctrl_step_directional(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
@@ -86,10 +89,10 @@ void dp_ctrl_step_directional(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_
     dp_dirzones_step_seen(c->dirzones, in->d_q24, in->outward_turn, in->us_q30, &in->push, (uint8_t)!in->inside,
                           &co->cr_q30, &learned, &cs);
     /* The skin's push during a grasp, the learned direction for a CR alone. */
-    dp_rx_dir_t dir = in->us_q30 > 0 ? in->push : learned;
+    out->dir = in->us_q30 > 0 ? in->push : learned;
     if (c->dirzones->recall) { /* the gate stands in for the teacher: home, as a CR at its maximum */
         co->cr_q30 = DP_Q30_ONE;
-        dir.valid = 0;
+        out->dir.valid = 0;
     }
-    react(c, in, cs, &dir, out);
+    react(c, in, cs, out);
 }
