@@ -61,7 +61,7 @@ xc_objs = $(patsubst %.c,$(XC)/$(1)-$(2)/obj/%.o,$(3))
 
 # The core's sources per target: the plain C everywhere, except where a tuned variant replaces a file (its own
 # file beside it in an arch folder, tested bit for bit against the plain one: XC_TUNED_IMAGES below).
-XC_DSP_TUNED := src/cereb/cereb_bases.c:src/cereb/armv7m/cereb_bases_dsp.c
+XC_DSP_TUNED := src/cereb/cereb_bases.c:src/cereb/armv7m/cereb_bases_dsp.c src/skin/skin_modules.c:src/skin/armv7m/skin_modules_dsp.c
 XC_M0_TUNED := src/cereb/cereb_bases.c:src/cereb/armv6m/cereb_bases_m0.c
 xc_tuned = $(if $(filter m4 m7,$(1)),$(XC_DSP_TUNED),$(if $(filter m0plus,$(1)),$(XC_M0_TUNED)))
 # The link's framing (src/link) is core code too, but only the HIL images link it (mk/hil.mk): the core's figures

@@ -2,6 +2,7 @@
 #include "dacpaint/skin.h"
 
 #include "dacpaint/assert.h"
+#include "skin_modules.h"
 
 /* atan(2^-i) in turns x 2^32, rounded to nearest: the CORDIC's rotation angles. */
 static const uint32_t atan_turn[16] = {536870912u, 316933406u, 167458907u, 85004756u, 42667331u, 21354465u,
@@ -10,7 +11,6 @@ static const uint32_t atan_turn[16] = {536870912u, 316933406u, 167458907u, 85004
 #define CORDIC_STEPS 16
 #define CORDIC_INV_GAIN_U16 39797u       /* 2^16 / Π sqrt(1 + 2^-2i), i < 16, rounded */
 #define CORDIC_LIMIT ((uint64_t)1 << 29) /* inputs below this: x grows by at most 1.65, stays below 2^31 */
-#define PAD_MASK 0xff00ffffu             /* words 1 and 2 of a module: byte 2 is a thermal pad (points 6 and 10) */
 
 dp_status_t dp_skin_config_check(const dp_skin_config_t *cfg)
 {
@@ -21,33 +21,17 @@ dp_status_t dp_skin_config_check(const dp_skin_config_t *cfg)
     return DP_OK;
 }
 
-/* floor(v / 2^s) for a 32-bit signed v: the bias keeps the shift on an unsigned value (defined arithmetic). */
-static inline int32_t asr32(int32_t v, unsigned s)
+/* The number of significant bits of v (0 for 0): CLZ where the target has it (M3/M4/M7; a libgcc routine on
+ * M0+ and RV32IMAC), the same value everywhere. */
+static inline unsigned bit_length32(uint32_t v)
 {
-    return (int32_t)((((uint32_t)v ^ 0x80000000u) >> s) - (0x80000000u >> s));
+    return v ? 32u - (unsigned)__builtin_clz(v) : 0u;
 }
 
-/* The 10 taxels of module m: two 16-bit lanes per word sum 6 bytes each (<= 1530), folded at the end. */
-static inline uint32_t module_sum(const uint32_t *w)
-{
-    const uint32_t lanes = 0x00ff00ffu;
-    const uint32_t w1 = w[1] & PAD_MASK, w2 = w[2] & PAD_MASK;
-    const uint32_t s = (w[0] & lanes) + ((w[0] >> 8) & lanes) + (w1 & lanes) + ((w1 >> 8) & lanes) + (w2 & lanes) +
-                       ((w2 >> 8) & lanes);
-    return (s & 0xffffu) + (s >> 16);
-}
-
-/* The number of significant bits of v (0 for 0), by halving: six steps, no loop over the bits. */
 static inline unsigned bit_length64(uint64_t v)
 {
-    unsigned n = 0;
-    for (unsigned step = 32; step > 0; step >>= 1) {
-        if (v >> step) {
-            v >>= step;
-            n += step;
-        }
-    }
-    return n + (unsigned)(v != 0);
+    const uint32_t hi = (uint32_t)(v >> 32);
+    return hi ? 32u + bit_length32(hi) : bit_length32((uint32_t)v);
 }
 
 /* |v| >> s with v's sign: truncation toward zero, the same on both signs. */
@@ -61,21 +45,10 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
                     dp_skin_out_t *out)
 {
     DP_ASSERT(cfg && frame && out);
-    uint32_t n = 0, t = 0;
-    int32_t va = 0, vl = 0;   /* Σ v_m over the touched modules, Q12 */
-    int32_t sva = 0, svl = 0; /* Σ S_m v_m, Q12 x pressure units: |.| <= 61200 x 2^15 < 2^31 */
-    for (unsigned m = 0; m < DP_SKIN_N_MODULES; ++m) {
-        const uint32_t s = module_sum(&frame->w[3 * m]);
-        if (s < cfg->active_min)
-            continue;
-        const int32_t a = dp_skin_module_q12[m][0], l = dp_skin_module_q12[m][1];
-        ++n;
-        t += s;
-        va += a;
-        vl += l;
-        sva += (int32_t)s * a;
-        svl += (int32_t)s * l;
-    }
+    dp_skin_sums_t sums;
+    dp_skin_modules(cfg->active_min, frame, &sums);
+    const uint32_t n = sums.n, t = sums.t;
+    const int32_t va = sums.va, vl = sums.vl, sva = sums.sva, svl = sums.svl;
     out->n_active = (uint8_t)n;
     if (n == 0) {
         out->us_q30 = 0;
@@ -102,15 +75,18 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
         y = -y;
         ang = 0x80000000u;
     }
+    /* x >= 0 throughout (it only grows), so its shift is a plain one; y's floor(y / 2^i) is y >> i for y > 0 and
+       -ceil(-y / 2^i) for y <= 0 (|y| < 2^31): the floor the rotation is defined with, no shift of a negative. */
+#pragma GCC unroll 16
     for (unsigned i = 0; i < CORDIC_STEPS; ++i) {
-        const int32_t dx = asr32(y, i), dy = asr32(x, i);
+        const uint32_t ux = (uint32_t)x;
         if (y > 0) {
-            x += dx;
-            y -= dy;
+            x += (int32_t)((uint32_t)y >> i);
+            y -= (int32_t)(ux >> i);
             ang += atan_turn[i];
         } else {
-            x -= dx;
-            y += dy;
+            x += (int32_t)(((uint32_t)-y + ((1u << i) - 1u)) >> i);
+            y += (int32_t)(ux >> i);
             ang -= atan_turn[i];
         }
     }
@@ -122,7 +98,7 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
     /* n T <= 24 x 61200 < 2^21: both truncated by the same shift so that den 2^15 fits 32 bits (den >= 2^15 then,
        so the relative error stays below 2^-15: at most 1 LSB of the result). */
     const uint32_t den_full = n * t;
-    const unsigned dsh = bit_length64(den_full) > 16u ? bit_length64(den_full) - 16u : 0u;
+    const unsigned dbits = bit_length32(den_full), dsh = dbits > 16u ? dbits - 16u : 0u;
     const uint32_t den = den_full >> dsh;
     const uint64_t num_s = num >> dsh;
     uint32_t q = 0;
@@ -130,6 +106,7 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
         q = 32767;
     } else {
         uint32_t r = (uint32_t)num_s; /* < den 2^15 <= 2^31 */
+#pragma GCC unroll 15
         for (int b = 14; b >= 0; --b) {
             if (r >= den << b) {
                 r -= den << b;
