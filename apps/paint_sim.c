@@ -21,13 +21,15 @@ static const char usage[] =
     "usage: paint_sim [--config FILE.yaml] [--out DIR] [--runs N] [--seed S]\n"
     "                 [--condition reactive|adaptive|both] [--iterations N]\n"
     "                 [--save-weights FILE] [--load-weights FILE] [--jobs N] [--trace csv|none]\n"
-    "                 [--no-render] [--quiet] [--help]\n"
+    "                 [--frames DIR] [--frames-every N] [--no-render] [--quiet] [--help]\n"
     "                 [--serve PORT [--speed X] [--bind ADDR [--allow-remote]]]\n"
     "                 [--hil qemu:m4|qemu:m0|qemu:rv32|DEVICE [--baud B]]\n"
     "Runs the paper's painting experiment; writes summary.csv, trace_<condition>_<run>.csv,\n"
     "paintings and figures (PNG) and config.yaml into DIR (default out/).\n"
     "--jobs N runs N runs at a time (default: the machine's cores); the outputs do not depend on N.\n"
     "--trace none writes no trace files.\n"
+    "--frames DIR: with cs.source camera, every N-th camera frame (--frames-every, default 1) as PNG in DIR,\n"
+    "  of the first run only (DIR/frame_NNNNNN.png, N the frame's number).\n"
     "--save-weights FILE: '-' is stdout; a FIFO, device or symlink is written through, never replaced.\n"
     "--hil: the controller runs on a board over its serial link, the runs one at a time; qemu:* starts the\n"
     "project's board image under QEMU, a DEVICE (e.g. /dev/ttyACM0) is a real board at --baud (115200);\n"
@@ -36,8 +38,8 @@ static const char usage[] =
     "in the browser at the address printed (docs/live.md). --bind beyond loopback needs --allow-remote.\n";
 
 typedef struct {
-    const char *config, *out, *save_weights, *load_weights, *condition, *hil;
-    long runs, iterations, jobs, baud;
+    const char *config, *out, *save_weights, *load_weights, *condition, *frames, *hil;
+    long runs, iterations, jobs, frames_every, baud;
     long long seed;
     int has_runs, has_iterations, has_seed, no_render, quiet, no_trace;
     int serve; /* --serve given: a live run (docs/live.md) */
@@ -112,6 +114,7 @@ static int parse_options(int argc, char **argv, options_t *o)
 {
     memset(o, 0, sizeof *o);
     o->out = "out";
+    o->frames_every = 1;
     dp_live_def_default(&o->live);
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
@@ -133,7 +136,8 @@ static int parse_options(int argc, char **argv, options_t *o)
         } else if (!strcmp(a, "--config") || !strcmp(a, "--out") || !strcmp(a, "--save-weights") ||
                    !strcmp(a, "--load-weights") || !strcmp(a, "--condition") || !strcmp(a, "--runs") ||
                    !strcmp(a, "--seed") || !strcmp(a, "--iterations") || !strcmp(a, "--jobs") ||
-                   !strcmp(a, "--trace") || !strcmp(a, "--hil") || !strcmp(a, "--baud")) {
+                   !strcmp(a, "--trace") || !strcmp(a, "--frames") || !strcmp(a, "--frames-every") ||
+                   !strcmp(a, "--hil") || !strcmp(a, "--baud")) {
             if (!v)
                 return bad_usage("%s: needs a value", a);
             ++i;
@@ -168,6 +172,12 @@ static int parse_options(int argc, char **argv, options_t *o)
                 if (strcmp(v, "csv") && strcmp(v, "none"))
                     return bad_usage("--trace: '%s' is not csv or none", v);
                 o->no_trace = !strcmp(v, "none");
+            } else if (!strcmp(a, "--frames")) {
+                o->frames = v;
+            } else if (!strcmp(a, "--frames-every")) {
+                if (parse_long(v, 1, 100000000, &n))
+                    return bad_usage("--frames-every: '%s' is not a whole number in 1..100000000", v);
+                o->frames_every = (long)n;
             } else if (!strcmp(a, "--iterations")) {
                 if (parse_long(v, 1, 100000000, &n))
                     return bad_usage("--iterations: '%s' is not a whole number in 1..100000000", v);
@@ -248,6 +258,8 @@ int main(int argc, char **argv)
     def.save_state = o.save_weights;
     def.state_name = o.load_weights;
     def.progress = isatty(2) && !o.quiet;
+    def.frames_dir = o.frames;
+    def.frames_every = o.frames_every;
     uint8_t *weights = NULL;
     if (o.load_weights && read_weights(o.load_weights, &weights, &def.state_len) != 0)
         return 2;
@@ -283,7 +295,7 @@ int main(int argc, char **argv)
         dp_hil_backend(hil, &backend);
         def.backend = &backend;
     }
-    if (dp_protocol_prepare_dir(o.out, &err) != 0) {
+    if (dp_protocol_prepare_dir(o.out, &err) != 0 || (o.frames && dp_protocol_prepare_dir(o.frames, &err) != 0)) {
         dp_error_print(stderr, PROG, &err);
         dp_hil_close(hil);
         free(weights);

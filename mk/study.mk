@@ -5,6 +5,11 @@ study-teacher: $(BUILD)/bin/paint_sim
 	$(Q)nice -n 10 /usr/bin/python3 scripts/study_teacher.py $(BUILD)/bin $(BUILD)/study-teacher docs/comparison.md \
 	  docs/img/study_teacher.svg
 
+# make study-physics: the Box2D settings study of issue #22.3 (docs/simulation.md's table), callgrind counts.
+.PHONY: study-physics
+study-physics: $(BUILD)/bench/study_physics
+	$(Q)sh scripts/study_physics.sh $(BUILD)
+
 # make study-speed: speed generalization of issue #26 (docs/comparison.md's study-speed block, docs/img/study_speed.svg).
 .PHONY: study-speed
 study-speed: $(BUILD)/bin/paint_sim
@@ -38,3 +43,9 @@ $(BUILD)/study/fixed_budget: study/fixed_budget.c
 	$(Q)$(CC) $(OPT) -ffp-contract=off $(WARN) -std=c11 $(SANFLAGS) -o $@ $< -lm
 study-fixed: $(BUILD)/study/fixed_budget
 	$(Q)$<
+
+# make study-vision: issue #24's study, the seen CS against the given CS (docs/vision.md includes docs/vision_study.md).
+.PHONY: study-vision
+study-vision: $(BUILD)/bin/paint_sim
+	$(Q)mkdir -p $(BUILD)/study-vision
+	$(Q)nice -n 10 /usr/bin/python3 scripts/study_vision.py $(BUILD)/bin $(BUILD)/study-vision docs/vision_study.md
