@@ -142,6 +142,7 @@ $(XC)/gen/golden_bundle.c: $(XC)/gen/golden_bundle.bin $(XC)/tools/weights_to_c
 	$(Q)$(XC)/tools/weights_to_c $< dp_fw_bundle $@
 
 # The tuned variants against the plain C, on the targets that build them: firmware/tuned_main.c runs both loops
+# (the cerebellum's bases loop, and the skin decoder's module pass: tests/support/tuned_check_skin.c)
 # on the same random states and inputs (the plain one compiled under another name) and counts differences
 # (tests/support/tuned_check.c, which the host's test_cereb also runs against the host's tuned loop).
 XC_TUNED_TARGETS := m0plus m4 m7
@@ -151,9 +152,14 @@ $(XC)/$(1)-$(2)/obj/plain/cereb_bases.o: src/cereb/cereb_bases.c
 	@$$(if $$(Q),echo "  XCC   $$@")
 	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(XC_CFLAGS_CORE) -Ddp_cereb_bases_step=dp_cereb_bases_step_plain \
 	  -c $$< -o $$@
-$(XC)/$(1)-$(2)/tuned.elf: $$(call xc_objs,$(1),$(2),firmware/tuned_main.c tests/support/tuned_check.c $$(XC_FW_COMMON) \
-    $$(call xc_board,$(1))) \
-    $(XC)/$(1)-$(2)/obj/plain/cereb_bases.o $$(XC_CORE_OBJS_$(1)_$(2)) firmware/cortexm.ld
+$(XC)/$(1)-$(2)/obj/plain/skin_modules.o: src/skin/skin_modules.c
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  XCC   $$@")
+	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(XC_CFLAGS_CORE) -Ddp_skin_modules=dp_skin_modules_plain -c $$< -o $$@
+$(XC)/$(1)-$(2)/tuned.elf: $$(call xc_objs,$(1),$(2),firmware/tuned_main.c tests/support/tuned_check.c \
+    tests/support/tuned_check_skin.c $$(XC_FW_COMMON) $$(call xc_board,$(1))) \
+    $(XC)/$(1)-$(2)/obj/plain/cereb_bases.o $(XC)/$(1)-$(2)/obj/plain/skin_modules.o $$(XC_CORE_OBJS_$(1)_$(2)) \
+    firmware/cortexm.ld
 	@$$(if $$(Q),echo "  XLD   $$@")
 	$$(Q)$$(call xc_cc,$(1)) $$(XC_ARCH_$(1)) -$(2) $$(call xc_ld,$(1)) -Wl,-Map=$$(@:.elf=.map) -o $$@ $$(filter %.o,$$^)
 XC_TUNED_ELFS += $(XC)/$(1)-$(2)/tuned.elf

@@ -10,11 +10,11 @@
 #include "dacpaint/config.h"
 #include "dacpaint/config_map.h"
 #include "support/cu_run.h"
-#include "support/tmpdir.h"
 #include "support/golden.h"
 #include "support/golden_context.h"
 #include "support/golden_skin.h"
 #include "support/golden_vision.h"
+#include "support/tmpdir.h"
 
 /* What mk/cross.mk builds: every target at both levels, each a golden and a deployment image. */
 static const char *const targets[] = {"m0plus", "m3", "m4", "m7", "rv32"};
@@ -240,8 +240,8 @@ static void test_targets_golden(void)
             int f8;
             uint32_t skin = field(out, "DPHASH skin", &f8); /* the skin decoder's stream (test_skin) */
             int ok = st == 0 && f1 && f2 && f3 && f4 && f5 && f6 && cereb == want_cereb && edge == want_edge &&
-                     ctrl == want_ctrl && probed == want_ctrl && overflow == 0 && strstr(out, "DPDONE") != NULL &&
-                     f7 && context == DP_GOLDEN_CONTEXT_HASH && f8 && skin == DP_GOLDEN_SKIN_HASH;
+                     ctrl == want_ctrl && probed == want_ctrl && overflow == 0 && strstr(out, "DPDONE") != NULL && f7 &&
+                     context == DP_GOLDEN_CONTEXT_HASH && f8 && skin == DP_GOLDEN_SKIN_HASH;
             printf("\n    %-6s -%s: %s, one dp_ctrl_step used %u B of stack", targets[t], opts[o],
                    ok ? "hashes equal the host's" : "MISMATCH", (unsigned)stack);
             if (!ok)
@@ -266,10 +266,11 @@ static void test_targets_vision(void)
                      opts[o]);
             const int st = run_capture(cmd, out, sizeof out);
             int f1, f2;
-            const uint32_t h = field(out, "DPHASH vision", &f1), work_bytes = field(out, "DPINFO vision_work_bytes", &f2);
+            const uint32_t h = field(out, "DPHASH vision", &f1),
+                           work_bytes = field(out, "DPINFO vision_work_bytes", &f2);
             const int ok = st == 0 && f1 && f2 && h == want && strstr(out, "DPDONE") != NULL;
-            printf("\n    %-6s -%s: %s, %u B of work memory", targets[t], opts[o], ok ? "vision hash equals the host's" : "MISMATCH",
-                   (unsigned)work_bytes);
+            printf("\n    %-6s -%s: %s, %u B of work memory", targets[t], opts[o],
+                   ok ? "vision hash equals the host's" : "MISMATCH", (unsigned)work_bytes);
             if (!ok)
                 printf(" (status %d)\n%s", st, out);
             CU_ASSERT(ok);
@@ -315,7 +316,8 @@ static void test_targets_load(void)
     }
 }
 
-/* The tuned bases loops (Cortex-M0+, M4, M7) against the plain C one, on random states and inputs, under QEMU. */
+/* The tuned bases loops (Cortex-M0+, M4, M7) and skin module pass (M4, M7) against the plain C ones, on random
+ * states, inputs and frames, under QEMU. */
 static void test_targets_tuned(void)
 {
     static const char *const tuned[] = {"m0plus", "m4", "m7"};
@@ -329,11 +331,18 @@ static void test_targets_tuned(void)
             int f1, f2, f3;
             uint32_t cases = field(out, "DPINFO tuned_cases", &f1), sats = field(out, "DPINFO tuned_saturations", &f2);
             uint32_t mismatches = field(out, "DPINFO tuned_mismatches", &f3);
+            int f4, f5, f6; /* the skin's module pass (tests/support/tuned_check_skin.c) */
+            uint32_t skin_cases = field(out, "DPINFO skin_cases", &f4),
+                     touched = field(out, "DPINFO skin_touched", &f5);
+            uint32_t skin_mismatches = field(out, "DPINFO skin_mismatches", &f6);
             /* The random cases reach the clamps too (w_max down to 1 LSB, gains up to ±0.975 and beyond). */
             int ok = st == 0 && f1 && f2 && f3 && cases >= 1000 && sats > 0 && mismatches == 0 &&
-                     strstr(out, "DPDONE") != NULL;
-            printf("\n    %-6s -%s: %u cases, %u clamps, %u differences", tuned[t], opts[o], (unsigned)cases,
-                   (unsigned)sats, (unsigned)mismatches);
+                     strstr(out, "DPDONE") != NULL && f4 && f5 && f6 && skin_cases >= 100 && touched > 0 &&
+                     skin_mismatches == 0;
+            printf("\n    %-6s -%s: %u cases, %u clamps, %u differences; skin: %u frames, %u touched modules, %u "
+                   "differences",
+                   tuned[t], opts[o], (unsigned)cases, (unsigned)sats, (unsigned)mismatches, (unsigned)skin_cases,
+                   (unsigned)touched, (unsigned)skin_mismatches);
             if (!ok)
                 printf(" (status %d)\n%s", st, out);
             CU_ASSERT(ok);
