@@ -24,11 +24,11 @@ FUZZ_HOST_CFLAGS := $(FUZZ_COMMON) $(WARN) -std=c11 -Wmissing-prototypes -D_POSI
 FUZZ_CORE_CFLAGS := $(FUZZ_COMMON) $(CORE_WARN) -ffreestanding
 
 # What the loader links against: shape checks, the arm's steps rule, the config map (and the defs it fills:
-# kinematics, teacher with its rng), coeffs, the assert hook.
+# kinematics, teacher with its rng, the skin and the camera defs), coeffs, the assert hook.
 FUZZ_LIB_SRCS := src/config/config.c src/config/config_load.c src/config/config_write.c src/num/num.c \
   src/coeffs/coeffs.c src/sim2d/shape.c src/sim2d/arm2d_def.c src/sim2d/rng.c src/sim2d/teacher.c \
   src/icub_kin/icub_kin.c src/experiment/config_map.c src/util/assert.c src/util/error.c src/util/file_read.c src/cereb/cereb.c src/cereb/cereb_bases.c \
-  src/replay/replay.c
+  src/replay/replay.c src/render/camera_def.c src/sim2d/skin_sim.c src/sim2d/skin_layout.c src/skin/skin_decode.c src/skin/skin_geom.c src/skin/skin_modules.c
 FUZZ_LIB_OBJS := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_LIB_SRCS))
 FUZZ_OBJS := $(FUZZ_LIB_OBJS) $(patsubst %,$(FUZZ_DIR)/obj/fuzz/fuzz_%.o,$(FUZZ_TARGETS))
 FUZZ_LIBS := $(shell pkg-config --libs yaml-0.1 2>/dev/null) -lm

@@ -57,13 +57,13 @@ int32_t dp_q30_from_double_sat(double v);
 
 typedef struct {
     uint32_t explore_clipped; uint32_t home_clipped; uint32_t h_clamp; uint32_t go_home;
-    uint32_t anticipations; uint32_t explorations;
+    uint32_t anticipations; uint32_t explorations; uint32_t corrections;
 } dp_reactive_stats_t;
 typedef struct { dp_reactive_stats_t stats; ...; } dp_reactive_t;
 typedef struct { dp_cereb_t cereb; dp_reactive_t reactive; uint8_t adaptive; ...; } dp_ctrl_t;
 typedef struct {
     int32_t target_q24[2]; int32_t h_q30; int32_t cr_q30; int32_t e_q30;
-    uint8_t cs; uint8_t new_target; uint8_t mode; uint8_t cause;
+    uint8_t cs; uint8_t new_target; uint8_t mode; uint8_t cause; ...;
 } dp_ctrl_out_t;
 
 typedef enum { DP_MODE_EXPLORE = 0, DP_MODE_HOME_GRASP = 1, DP_MODE_HOME_ANTICIP = 2 } dp_mode_t;
