@@ -35,7 +35,8 @@ int main(int argc, char **argv)
     for (long k = 0; k < steps; ++k) {
         int32_t ax = x[0] < 0 ? -x[0] : x[0], ay = x[1] < 0 ? -x[1] : x[1];
         int32_t m = ax > ay ? ax : ay, half = 838861; /* 5 cm, Q24 */
-        dp_ctrl_in_t in = {{x[0], x[1]}, m > half ? m - half : half - m, m > half ? 966367642 : 0};
+        dp_ctrl_in_t in = {
+            .x_q24 = {x[0], x[1]}, .d_q24 = m > half ? m - half : half - m, .us_q30 = m > half ? 966367642 : 0};
         dp_ctrl_out_t out;
         dp_ctrl_step(&c, &in, &out);
         x[0] += (out.target_q24[0] - x[0]) / 8;
