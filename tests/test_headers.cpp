@@ -102,7 +102,8 @@ static void test_modules(void)
     uint32_t turn = 1;
     CU_ASSERT_EQUAL(dp_polar_q30(0, 0, &turn), 0);
     /* the skin: its def, the decoder's config and one empty frame (issue #23) */
-    dp_skin_def_t sd = dp_skin_default_def();
+    dp_skin_def_t sd;
+    dp_skin_def_default(&sd);
     dp_skin_config_t sc;
     CU_ASSERT_EQUAL(dp_skin_decoder_config(&sd, 0.15, &sc), DP_OK);
     static dp_skin_frame_t frame;

@@ -147,7 +147,8 @@ static dp_skin_config_t default_decoder(const dp_skin_def_t *d)
 /* At rest the readings sit at about 235 and the compensated values at 0: no contact decoded. */
 static void test_rest(void)
 {
-    dp_skin_def_t d = dp_skin_default_def();
+    dp_skin_def_t d;
+    dp_skin_def_default(&d);
     dp_rng_t rng;
     dp_rng_seed(&rng, 7, DP_RNG_STREAM_SKIN);
     static dp_skin_sim_t s;
@@ -171,7 +172,8 @@ static void test_rest(void)
 /* A squeeze of strength g decodes as US ~ g; a push toward psi decodes as psi, with a confidence ~ β. */
 static void test_squeeze_and_push(void)
 {
-    dp_skin_def_t d = dp_skin_default_def();
+    dp_skin_def_t d;
+    dp_skin_def_default(&d);
     dp_rng_t rng;
     dp_rng_seed(&rng, 3, DP_RNG_STREAM_SKIN);
     static dp_skin_sim_t s;
@@ -212,7 +214,8 @@ static void test_squeeze_and_push(void)
 /* Dead taxels and drift: the direction survives 10 % dead taxels, the compensation a drift of 2 units/s. */
 static void test_dead_and_drift(void)
 {
-    dp_skin_def_t d = dp_skin_default_def();
+    dp_skin_def_t d;
+    dp_skin_def_default(&d);
     d.dead = 0.1;
     d.drift = -2.0; /* readings fall: uncompensated, this would look like pressure */
     dp_rng_t rng;
@@ -269,14 +272,15 @@ static void test_ranges(void)
     c = dp_golden_skin_config;
     c.us_gain_q30 = 0;
     CU_ASSERT_EQUAL(dp_skin_config_check(&c), DP_E_RANGE);
-    dp_skin_def_t d = dp_skin_default_def();
+    dp_skin_def_t d;
+    dp_skin_def_default(&d);
     CU_ASSERT_EQUAL(dp_skin_def_check(&d), DP_OK);
     d.noise = NAN;
     CU_ASSERT_EQUAL(dp_skin_def_check(&d), DP_E_NOTFINITE);
-    d = dp_skin_default_def();
+    dp_skin_def_default(&d);
     d.dead = 1.5;
     CU_ASSERT_EQUAL(dp_skin_def_check(&d), DP_E_RANGE);
-    d = dp_skin_default_def();
+    dp_skin_def_default(&d);
     dp_skin_config_t dc;
     CU_ASSERT_EQUAL(dp_skin_decoder_config(&d, 1.5, &dc), DP_E_RANGE);
     /* the default mapping is the golden stream's config */

@@ -87,7 +87,8 @@ static const double ws_origin[2] = {0.235, 0.0};
 
 static void default_config(dp_vision_config_t *c)
 {
-    dp_camera_def_t d = dp_camera_default_def();
+    dp_camera_def_t d;
+    dp_camera_def_default(&d);
     double g[9];
     dp_camera_homography(&d, ws_origin, g);
     *c = dp_golden_vision_config;
@@ -102,7 +103,8 @@ static void test_homography_round_trip(void)
     /* The golden stream's constants are the default camera's. */
     CU_ASSERT_EQUAL(memcmp(c.h_q30, dp_golden_vision_config.h_q30, sizeof c.h_q30), 0);
     CU_ASSERT_EQUAL(memcmp(c.g_num_q16, dp_golden_vision_config.g_num_q16, sizeof c.g_num_q16), 0);
-    const dp_camera_def_t d = dp_camera_default_def();
+    dp_camera_def_t d;
+    dp_camera_def_default(&d);
     double worst_m = 0, worst_px = 0;
     for (double x = -0.075; x <= 0.0751; x += 0.015)
         for (double y = -0.15; y <= 0.1501; y += 0.025) {
@@ -194,7 +196,8 @@ static void test_segmentation_synthetic(void)
 static void test_rendered_frames(void)
 {
     char err[256];
-    dp_camera_def_t d = dp_camera_default_def();
+    dp_camera_def_t d;
+    dp_camera_def_default(&d);
     dp_camera_t *cam = dp_camera_create(&d, err, sizeof err);
     CU_ASSERT_FATAL(cam != NULL);
     static uint8_t img[DP_VISION_MAX_W * DP_VISION_MAX_H];

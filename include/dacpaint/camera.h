@@ -13,7 +13,7 @@ extern "C" {
 
 /*
  * The camera's definition (docs/vision.md gives the sources of the defaults). Positions are in the shoulder
- * frame (x forward, y left, m) with z up from the table's surface. dp_camera_default_def fills it.
+ * frame (x forward, y left, m) with z up from the table's surface. dp_camera_def_default fills it.
  */
 typedef struct {
     int width, height;      /* px; 160 x 120 by default, the iCub's 320 x 240 halved */
@@ -33,7 +33,7 @@ typedef struct {
     uint32_t seed;          /* the noise's stream */
 } dp_camera_def_t;
 
-dp_camera_def_t dp_camera_default_def(void);
+void dp_camera_def_default(dp_camera_def_t *d);
 /* 0, or -1 with the offending field's name and range in err. */
 int dp_camera_def_check(const dp_camera_def_t *def, char *err, size_t err_len);
 

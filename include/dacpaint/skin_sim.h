@@ -49,7 +49,7 @@ typedef struct {
     double track_rate; /* 1/s: how fast the baseline estimate follows an untouched taxel; [0, 100] */
 } dp_skin_def_t;
 
-dp_skin_def_t dp_skin_default_def(void); /* 0.02 s, 235, 100, 0.5, noise 1, dead 0, drift 0, threshold 4, 1/s */
+void dp_skin_def_default(dp_skin_def_t *d); /* 0.02 s, 235, 100, 0.5, noise 1, dead 0, drift 0, threshold 4, 1/s */
 dp_status_t dp_skin_def_check(const dp_skin_def_t *d); /* DP_OK, DP_E_NOTFINITE or DP_E_RANGE */
 
 typedef struct {

@@ -172,7 +172,7 @@ void dp_config_map_teacher(const dp_config_t *cfg, dp_teacher_params_t *p)
 
 dp_status_t dp_config_map_skin(const dp_config_t *cfg, dp_skin_def_t *def, dp_skin_config_t *decoder)
 {
-    *def = dp_skin_default_def();
+    dp_skin_def_default(def);
     def->period = cfg->period;
     def->noise = cfg->skin_noise;
     def->dead = cfg->skin_dead;
@@ -210,7 +210,8 @@ void dp_config_map_metrics(const dp_config_t *cfg, dp_metrics_def_t *m)
 /* The camera section (docs/vision.md gives the defaults' sources); the rest of the def keeps its defaults. */
 void dp_config_map_camera(const dp_config_t *cfg, uint32_t seed, dp_camera_def_t *out)
 {
-    dp_camera_def_t d = dp_camera_default_def();
+    dp_camera_def_t d;
+    dp_camera_def_default(&d);
     d.width = cfg->camera_size[0];
     d.height = cfg->camera_size[1];
     d.fx = d.fy = cfg->camera_focal;

@@ -5,7 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
-dp_camera_def_t dp_camera_default_def(void)
+void dp_camera_def_default(dp_camera_def_t *def)
 {
     dp_camera_def_t d;
     memset(&d, 0, sizeof d);
@@ -35,7 +35,7 @@ dp_camera_def_t dp_camera_default_def(void)
     d.arm_width[2] = 0.04;
     d.pen_reach = 0.035;
     d.seed = 1;
-    return d;
+    *def = d;
 }
 
 int dp_camera_def_check(const dp_camera_def_t *d, char *err, size_t n)

@@ -6,7 +6,7 @@
 
 #include "dacpaint/assert.h"
 
-dp_skin_def_t dp_skin_default_def(void)
+void dp_skin_def_default(dp_skin_def_t *def)
 {
     dp_skin_def_t d;
     memset(&d, 0, sizeof d);
@@ -17,7 +17,7 @@ dp_skin_def_t dp_skin_default_def(void)
     d.noise = 1.0;
     d.threshold = 4.0;
     d.track_rate = 1.0;
-    return d;
+    *def = d;
 }
 
 dp_status_t dp_skin_def_check(const dp_skin_def_t *d)

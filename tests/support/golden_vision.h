@@ -14,7 +14,7 @@ extern "C" {
 /* The committed hash: test_vision computes it on the host, every target under QEMU in make test (test_embedded). */
 #define DP_GOLDEN_VISION_HASH 0x1cb77fe2u
 
-/* The default head camera's calibration (dp_camera_homography of dp_camera_default_def) in the core's formats. */
+/* The default head camera's calibration (dp_camera_homography of dp_camera_def_default) in the core's formats. */
 extern const dp_vision_config_t dp_golden_vision_config;
 
 /*
