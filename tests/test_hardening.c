@@ -378,9 +378,13 @@ static void soak_run(const dp_config_t *cfg, uint64_t seed, long steps, ctrl_box
     uint32_t h = 2166136261u;
 
     for (long k = 0; k < steps; ++k) {
+        /* Zeroed first: the fields the generator leaves (the push, the outward normal, inside) are the default
+         * controller's "none", and the output's padding, hashed below, is the same every step. */
         dp_ctrl_in_t in;
+        memset(&in, 0, sizeof in);
         soak_inputs(&gen, &s, &cc, &rc, &in);
         dp_ctrl_out_t out;
+        memset(&out, 0, sizeof out);
         dp_ctrl_step(&box->ctrl, &in, &out);
         h = fnv1a(h, &out, sizeof out);
 

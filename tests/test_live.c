@@ -986,8 +986,10 @@ static void test_grasp_recorded(void)
     pthread_join(f.thread, NULL);
     const dp_trace_t *t = dp_run_trace(f.run);
     CU_ASSERT_EQUAL(t->n, 600u);
+    printf("\n  acknowledged at k = %ld %ld %ld %ld %ld", k[0], k[1], k[2], k[3], k[4]);
     for (int i = 0; i < 5; ++i)
-        CU_ASSERT(k[i] > 0 && k[i] < 600 && (i == 0 || k[i] > k[i - 1]));
+        /* an acknowledgement at iteration 0 is one (a grasp before the first step); -1 is none */
+        CU_ASSERT(k[i] >= 0 && k[i] < 600 && (i == 0 || k[i] > k[i - 1]));
     long wrong = 0;
     for (size_t r = 0; r < (size_t)k[4]; ++r) {
         double want = 0.0;
