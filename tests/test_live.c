@@ -5,6 +5,7 @@
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <pthread.h>
@@ -65,13 +66,19 @@ static void *run_thread(void *arg)
     return NULL;
 }
 
-/* A run of n iterations at speed, its seat kept grace s after a disconnect, on bind:port; started. 0 or -1. */
-static int start_on(fixture_t *f, long n, double speed, double grace, const char *bind, unsigned port)
+/*
+ * A run of n iterations at speed, its seat kept grace s after a disconnect, on bind:port; started. 0 or -1.
+ * push: the run of a pushing teacher (teacher.push, reactive.response: correct), which feels the grasp and its
+ * push through the forearm skin.
+ */
+static int start_on(fixture_t *f, long n, double speed, double grace, const char *bind, unsigned port, int push)
 {
     memset(f, 0, sizeof *f);
     dp_config_default(&f->cfg);
     f->cfg.iterations = n;
     f->cfg.runs = 1;
+    f->cfg.push = push != 0;
+    f->cfg.response_correct = push != 0;
     dp_live_def_t d;
     dp_live_def_default(&d);
     d.speed = speed;
@@ -93,7 +100,7 @@ static int start_on(fixture_t *f, long n, double speed, double grace, const char
 
 static int start(fixture_t *f, long n, double speed, double grace)
 {
-    return start_on(f, n, speed, grace, "127.0.0.1", 0);
+    return start_on(f, n, speed, grace, "127.0.0.1", 0, 0);
 }
 
 static void finish(fixture_t *f)
@@ -309,6 +316,7 @@ typedef struct {
     long n_rows;             /* rows seen: k = 0 .. n_rows - 1 when the stream started at row 0 */
     long first_k;            /* the first row's k */
     double us[READER_MAX];   /* by k */
+    double dir[READER_MAX];  /* by k: the direction the robot decoded (rad), NAN when the row carries none */
     double seen[READER_MAX]; /* monotonic s when row k arrived */
     int closed;
 } reader_t;
@@ -325,10 +333,18 @@ static void reader_parse(reader_t *r, double t)
             long k;
             double us;
             if (sscanf(q, "[%ld,%*[^,],%*[^,],%*[^,],%*[^,],%lf", &k, &us) == 2 && k >= 0 && k < READER_MAX) {
+                /* the direction, when the row has one, is its 14th field (docs/live.md) */
+                const char *row_end = strchr(q, ']'), *field = q;
+                int commas = 0;
+                for (const char *c = q; row_end && c < row_end; ++c)
+                    if (*c == ',' && ++commas == 13)
+                        field = c + 1;
+                const double dir = commas == 13 ? strtod(field, NULL) : NAN;
                 pthread_mutex_lock(&r->mu);
                 if (r->n_rows == 0)
                     r->first_k = k;
                 r->us[k] = us;
+                r->dir[k] = dir;
                 r->seen[k] = t;
                 r->n_rows = k + 1;
                 pthread_mutex_unlock(&r->mu);
@@ -531,7 +547,7 @@ static void test_host(void)
 
     /* Port 80 (on a loopback address of its own, free of other servers): browsers send Host without ":80". */
     const char *ip = "127.0.80.1";
-    int started = start_on(&f, 100, 4.0, 0.2, ip, 80) == 0;
+    int started = start_on(&f, 100, 4.0, 0.2, ip, 80, 0) == 0;
     if (!started)
         CU_FAIL("port 80 on 127.0.80.1: cannot listen (this test needs root or ip_unprivileged_port_start <= 80)");
     if (started) {
@@ -997,6 +1013,103 @@ static void test_grasp_recorded(void)
         wrong += t->rows[r].us != want;
     }
     CU_ASSERT_EQUAL(wrong, 0);
+    dp_live_destroy(f.live);
+    dp_run_destroy(f.run);
+}
+
+#define PUSH_TOL_DEG 3.0    /* decoded vs sent: the skin decodes within 0.75 deg at the default noise (docs/skin.md) */
+#define APPLIED_TOL_DEG 5.0 /* the correction's step: the decoded direction, from the pen as sensed (0.5 mm noise) */
+
+/* The angle from b to a in degrees, wrapped to [-180, 180). */
+static double angle_diff_deg(double a_rad, double b_deg)
+{
+    double d = fmod(a_rad * (180.0 / 3.14159265358979323846) - b_deg, 360.0);
+    d = d < -180.0 ? d + 360.0 : d;
+    return d >= 180.0 ? d - 360.0 : d;
+}
+
+/*
+ * The person's push (issue #23), as the page sends it ("G D"), reaches the run through the forearm skin and
+ * comes back on the stream: a run with teacher.push and reactive.response: correct, three grasps held in turn
+ * ("0.9 30", "0.9" and "0.9 -120"). While a pushed grasp holds, every row carries the decoded direction within
+ * PUSH_TOL_DEG of the sent one; a grasp without a direction, and no grasp, carry none; the first correction of the
+ * first push steps along it.
+ */
+static void test_push_direction(void)
+{
+    fixture_t f;
+    const long n = 400;
+    CU_ASSERT_FATAL(start_on(&f, n, 4.0, 5.0, "127.0.0.1", 0, 1) == 0);
+    char a[128], ev[4096];
+    int s = teacher(f.port, a, sizeof a, ev, sizeof ev);
+    reader_t rd;
+    reader_start(&rd, s);
+    keepalive_t ka = {f.port, -1, 0, ""};
+    snprintf(ka.cookie, sizeof ka.cookie, "%s", a);
+    const char *g[] = {"0.9 30", "0.9", "0.9 -120", "0"};
+    const double deg[] = {30.0, NAN, -120.0, NAN};
+    long k[5];
+    for (int i = 0; i < 4; ++i) {
+        k[i] = -1;
+        CU_ASSERT_EQUAL(ka_grasp(&ka, g[i], &k[i]), 200);
+        for (int beat = 0; i < 3 && beat < 6; ++beat) { /* held: confirmed each beat for 0.3 s (60 iterations) */
+            sleep_s(DP_LIVE_GRASP_BEAT_S);
+            CU_ASSERT_EQUAL(ka_grasp(&ka, g[i], NULL), 200);
+        }
+    }
+    k[4] = n;
+    if (ka.s >= 0)
+        close(ka.s);
+    CU_ASSERT(reader_wait(&rd, n - 1, IO_TIMEOUT_S) >= 0.0);
+    pthread_join(f.thread, NULL);
+    reader_stop(&rd);
+    for (int i = 0; i < 4; ++i)
+        CU_ASSERT_FATAL(k[i] > 0 && k[i] < n && (i == 0 || k[i] > k[i - 1]));
+    /* the rows the seat's first read took with the hello came before the first grasp: the trace has them */
+    CU_ASSERT_FATAL(rd.first_k <= k[0] && rd.n_rows == n);
+    const dp_trace_t *t = dp_run_trace(f.run);
+    CU_ASSERT_FATAL(t->n == (size_t)n);
+    long held[4] = {0}, wrong[4] = {0}, stray = 0, unlike_trace = 0;
+    double worst[4] = {0.0};
+    for (long r = 0; r < n; ++r) {
+        int i = -1; /* the grasp posted last before row r */
+        for (int j = 0; j < 4; ++j)
+            i = r >= k[j] ? j : i;
+        const int seen = r >= rd.first_k;
+        const double dir = seen ? rd.dir[r] : (t->rows[r].dir_valid ? t->rows[r].dir : NAN);
+        const double us = seen ? rd.us[r] : t->rows[r].us;
+        const int has = !isnan(dir);
+        unlike_trace += has != (t->rows[r].dir_valid != 0) || (has && fabs(dir - t->rows[r].dir) > 1e-4);
+        if (i < 0 || isnan(deg[i]) || us == 0.0) { /* no push: no grasp, a plain grasp, or let go */
+            stray += has;
+            if (i >= 0)
+                held[i] += us > 0.0;
+            continue;
+        }
+        ++held[i];
+        const double e = has ? fabs(angle_diff_deg(dir, deg[i])) : 180.0;
+        worst[i] = e > worst[i] ? e : worst[i];
+        wrong[i] += e > PUSH_TOL_DEG;
+    }
+    /* the first correction of the first push: from the pen along the direction, unless the area clipped it */
+    double applied = -1.0;
+    for (long r = k[0]; r < k[1] && applied < 0.0; ++r) {
+        const dp_trace_row_t *w = &t->rows[r];
+        if (!w->issued || w->us == 0.0)
+            continue;
+        const int clipped = fabs(w->tx) >= 0.5 * f.cfg.ws_size[0] - 1e-6 || fabs(w->ty) >= 0.5 * f.cfg.ws_size[1] - 1e-6;
+        applied = clipped ? 0.0 : fabs(angle_diff_deg(atan2(w->ty - w->y, w->tx - w->x), deg[0]));
+    }
+    printf("\n  push: stream from k=%ld, grasps from k=%ld,%ld,%ld,%ld; rows held %ld/%ld/%ld, worst decoded error %.2f/%.2f deg "
+           "(tolerance %.1f), rows out of tolerance %ld/%ld, stray directions %ld, first correction %.2f deg off",
+           rd.first_k, k[0], k[1], k[2], k[3], held[0], held[1], held[2], worst[0], worst[2], PUSH_TOL_DEG, wrong[0], wrong[2],
+           stray, applied);
+    for (int i = 0; i < 3; ++i)
+        CU_ASSERT(held[i] >= 40); /* most of each grasp's 60 iterations held (the dead-man may drop a late beat) */
+    CU_ASSERT(wrong[0] == 0 && wrong[2] == 0);
+    CU_ASSERT_EQUAL(stray, 0);
+    CU_ASSERT_EQUAL(unlike_trace, 0);
+    CU_ASSERT(applied >= 0.0 && applied <= APPLIED_TOL_DEG);
     dp_live_destroy(f.live);
     dp_run_destroy(f.run);
 }
@@ -1518,6 +1631,8 @@ int main(void)
     CU_add_test(s, "the stream drops while grasps still come: let go within 250 ms, grasps refused",
                 test_stream_drop_lets_go);
     CU_add_test(s, "the grasps confirmed are the run's US from the acknowledged iteration", test_grasp_recorded);
+    CU_add_test(s, "a pushed grasp (\"G D\") comes back as the decoded direction; a plain grasp has none",
+                test_push_direction);
     CU_add_test(s, "200 slow connections reopened as refused: the teacher's grasps on the stream within 100 ms",
                 test_flood);
     CU_add_test(s, "pace kept with a stalled reader, a slow sender, or no page", test_pace);
