@@ -1091,19 +1091,19 @@ static void test_push_direction(void)
         worst[i] = e > worst[i] ? e : worst[i];
         wrong[i] += e > PUSH_TOL_DEG;
     }
-    /* the first correction of the first push: from the pen along the direction, unless the area clipped it */
+    /* The first correction of the first push steps from the pen along it: the pen is still near home when the
+       first grasp comes (a few iterations in), far from the area's edges that would clip the step. */
     double applied = -1.0;
     for (long r = k[0]; r < k[1] && applied < 0.0; ++r) {
         const dp_trace_row_t *w = &t->rows[r];
-        if (!w->issued || w->us == 0.0)
-            continue;
-        const int clipped = fabs(w->tx) >= 0.5 * f.cfg.ws_size[0] - 1e-6 || fabs(w->ty) >= 0.5 * f.cfg.ws_size[1] - 1e-6;
-        applied = clipped ? 0.0 : fabs(angle_diff_deg(atan2(w->ty - w->y, w->tx - w->x), deg[0]));
+        if (w->issued && w->us > 0.0)
+            applied = fabs(angle_diff_deg(atan2(w->ty - w->y, w->tx - w->x), deg[0]));
     }
-    printf("\n  push: stream from k=%ld, grasps from k=%ld,%ld,%ld,%ld; rows held %ld/%ld/%ld, worst decoded error %.2f/%.2f deg "
-           "(tolerance %.1f), rows out of tolerance %ld/%ld, stray directions %ld, first correction %.2f deg off",
-           rd.first_k, k[0], k[1], k[2], k[3], held[0], held[1], held[2], worst[0], worst[2], PUSH_TOL_DEG, wrong[0], wrong[2],
-           stray, applied);
+    printf("\n  push: stream from k=%ld, grasps from k=%ld,%ld,%ld,%ld; rows held %ld/%ld/%ld, worst decoded error "
+           "%.2f/%.2f deg (tolerance %.1f), rows out of tolerance %ld/%ld, stray directions %ld, first correction %.2f "
+           "deg off",
+           rd.first_k, k[0], k[1], k[2], k[3], held[0], held[1], held[2], worst[0], worst[2], PUSH_TOL_DEG, wrong[0],
+           wrong[2], stray, applied);
     for (int i = 0; i < 3; ++i)
         CU_ASSERT(held[i] >= 40); /* most of each grasp's 60 iterations held (the dead-man may drop a late beat) */
     CU_ASSERT(wrong[0] == 0 && wrong[2] == 0);
