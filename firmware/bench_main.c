@@ -28,10 +28,14 @@
 #error "DP_BENCH_STEPS exceeds the recording"
 #endif
 
+/* What the default controller reads of its input (the golden stream's push and outward normal are zero), kept
+ * compact so that 200 records and the largest state (the contextual layer's, the float cerebellum's) fit the
+ * 16 KiB of the smallest board (cortexm.ld): the whole dp_ctrl_in_t is 36 B since the skin's push. */
 typedef struct {
-    dp_ctrl_in_t in;
-    float us; /* the same US as a float, converted while recording */
+    int32_t x_q24[2], d_q24, us_q30;
+    uint8_t inside;
     uint8_t cs;
+    float us; /* the same US as a float, converted while recording */
 } bench_rec_t;
 
 static bench_rec_t rec[BENCH_RECORD];
@@ -42,12 +46,29 @@ static void record_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out
 {
     dp_ctrl_step(c, in, out);
     if (n_rec < BENCH_RECORD) {
-        rec[n_rec].in = *in;
+        rec[n_rec].x_q24[0] = in->x_q24[0];
+        rec[n_rec].x_q24[1] = in->x_q24[1];
+        rec[n_rec].d_q24 = in->d_q24;
+        rec[n_rec].us_q30 = in->us_q30;
+        rec[n_rec].inside = in->inside;
         rec[n_rec].us = (float)in->us_q30 * (1.0f / 1073741824.0f);
         rec[n_rec].cs = out->cs;
         ++n_rec;
     }
 }
+
+/* The controller's input from record k: the fields the default controller reads (a few loads and stores per step,
+ * in the counts), the others zero. */
+#if DP_BENCH_MODE == 1 || DP_BENCH_MODE == 4
+static void input_of(const bench_rec_t *r, dp_ctrl_in_t *in)
+{
+    in->x_q24[0] = r->x_q24[0];
+    in->x_q24[1] = r->x_q24[1];
+    in->d_q24 = r->d_q24;
+    in->us_q30 = r->us_q30;
+    in->inside = r->inside;
+}
+#endif
 
 /* Written after every step so that no step can be optimised away. */
 static volatile int32_t sink;
@@ -55,6 +76,9 @@ static volatile float sink_f32;
 
 int main(void)
 {
+#if DP_BENCH_MODE == 1 || DP_BENCH_MODE == 4
+    static dp_ctrl_in_t in; /* zero: no push, no outward normal */
+#endif
     if (dp_golden_ctrl_init(&box) != DP_OK)
         return 1;
     (void)dp_golden_ctrl_run(&box, BENCH_RECORD, record_step);
@@ -63,7 +87,8 @@ int main(void)
         return 1;
     for (int k = 0; k < DP_BENCH_STEPS; ++k) {
         dp_ctrl_out_t out;
-        dp_ctrl_step(&box.ctrl, &rec[k].in, &out);
+        input_of(&rec[k], &in);
+        dp_ctrl_step(&box.ctrl, &in, &out);
         sink = out.cr_q30;
     }
 #elif DP_BENCH_MODE == 2
@@ -71,7 +96,7 @@ int main(void)
         return 1;
     for (int k = 0; k < DP_BENCH_STEPS; ++k) {
         dp_cereb_out_t out;
-        dp_cereb_step(&box.ctrl.cereb, rec[k].cs, rec[k].in.us_q30, &out);
+        dp_cereb_step(&box.ctrl.cereb, rec[k].cs, rec[k].us_q30, &out);
         sink = out.cr_q30;
     }
 #elif DP_BENCH_MODE == 3
@@ -104,7 +129,8 @@ int main(void)
         return 1;
     for (int k = 0; k < DP_BENCH_STEPS; ++k) {
         dp_ctrl_out_t out;
-        dp_ctrl_step(&cbox.box.ctrl, &rec[k].in, &out);
+        input_of(&rec[k], &in);
+        dp_ctrl_step(&cbox.box.ctrl, &in, &out);
         sink = out.cr_q30;
     }
 #endif
