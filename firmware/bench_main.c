@@ -30,10 +30,15 @@
 
 /* What the default controller reads of its input (the golden stream's push and outward normal are zero), kept
  * compact so that 200 records and the largest state (the contextual layer's, the float cerebellum's) fit the
- * 16 KiB of the smallest board (cortexm.ld): the whole dp_ctrl_in_t is 36 B since the skin's push. */
+ * 16 KiB of the smallest board (cortexm.ld): the whole dp_ctrl_in_t is 36 B since the skin's push. The
+ * controller's own bench (mode 1, which fits) keeps the whole input, so its count has no copy in it. */
 typedef struct {
+#if DP_BENCH_MODE == 1
+    dp_ctrl_in_t in; /* the controller's bench steps on the recorded input itself: no copy in its count */
+#else
     int32_t x_q24[2], d_q24, us_q30;
     uint8_t inside;
+#endif
     uint8_t cs;
     float us; /* the same US as a float, converted while recording */
 } bench_rec_t;
@@ -46,11 +51,15 @@ static void record_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out
 {
     dp_ctrl_step(c, in, out);
     if (n_rec < BENCH_RECORD) {
+#if DP_BENCH_MODE == 1
+        rec[n_rec].in = *in;
+#else
         rec[n_rec].x_q24[0] = in->x_q24[0];
         rec[n_rec].x_q24[1] = in->x_q24[1];
         rec[n_rec].d_q24 = in->d_q24;
         rec[n_rec].us_q30 = in->us_q30;
         rec[n_rec].inside = in->inside;
+#endif
         rec[n_rec].us = (float)in->us_q30 * (1.0f / 1073741824.0f);
         rec[n_rec].cs = out->cs;
         ++n_rec;
@@ -59,7 +68,7 @@ static void record_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out
 
 /* The controller's input from record k: the fields the default controller reads (a few loads and stores per step,
  * in the counts), the others zero. */
-#if DP_BENCH_MODE == 1 || DP_BENCH_MODE == 4
+#if DP_BENCH_MODE == 4
 static void input_of(const bench_rec_t *r, dp_ctrl_in_t *in)
 {
     in->x_q24[0] = r->x_q24[0];
@@ -76,7 +85,7 @@ static volatile float sink_f32;
 
 int main(void)
 {
-#if DP_BENCH_MODE == 1 || DP_BENCH_MODE == 4
+#if DP_BENCH_MODE == 4
     static dp_ctrl_in_t in; /* zero: no push, no outward normal */
 #endif
     if (dp_golden_ctrl_init(&box) != DP_OK)
@@ -87,8 +96,7 @@ int main(void)
         return 1;
     for (int k = 0; k < DP_BENCH_STEPS; ++k) {
         dp_ctrl_out_t out;
-        input_of(&rec[k], &in);
-        dp_ctrl_step(&box.ctrl, &in, &out);
+        dp_ctrl_step(&box.ctrl, &rec[k].in, &out);
         sink = out.cr_q30;
     }
 #elif DP_BENCH_MODE == 2
