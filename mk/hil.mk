@@ -6,8 +6,8 @@ DP_CORE_ID_FILES := $(sort $(foreach d,$(CORE_DIRS),$(shell find $(d) -name '*.[
   $(wildcard include/dacpaint/assert.h include/dacpaint/cereb.h include/dacpaint/context.h include/dacpaint/core_math.h include/dacpaint/crc32.h include/dacpaint/ctrl.h \
              include/dacpaint/fixed.h include/dacpaint/link.h include/dacpaint/reactive.h include/dacpaint/status.h))
 DP_CORE_ID := $(shell cat $(DP_CORE_ID_FILES) | cksum | cut -d' ' -f1)u
-$(BUILD)/obj/src/hil/hil.o: HOST_CFLAGS += -DDP_CORE_ID=$(DP_CORE_ID)
-$(BUILD)/obj/src/hil/hil.o: $(DP_CORE_ID_FILES)
+$(BUILD)/obj/src/experiment/hil.o: HOST_CFLAGS += -DDP_CORE_ID=$(DP_CORE_ID)
+$(BUILD)/obj/src/experiment/hil.o: $(DP_CORE_ID_FILES)
 
 # Boards: target -> its UART and timer files. The M0 class keeps the default cerebellum within 8 KiB of RAM.
 HIL_TARGETS := m0plus m4 rv32

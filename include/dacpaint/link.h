@@ -17,7 +17,7 @@ extern "C" {
 
 /*
  * Freestanding, integers only, caller-owned buffers: the same code frames
- * bytes on the host (src/hil) and on the board (firmware/hil_main.c).
+ * bytes on the host (src/experiment/hil.c) and on the board (firmware/hil_main.c).
  * Layout, state machine and timeouts: docs/embedded.md, "Hardware in the loop".
  */
 
