@@ -431,8 +431,15 @@ def main():
             if held is not None:
                 continue
             if not reloaded and k >= at(0.35):
-                # A reconnection: the same teacher reloads; the run went on meanwhile.
-                log += driver.execute_script("return window.dacpaint.log()")
+                # A reconnection: the same teacher reloads; the run went on meanwhile. The last release must be
+                # acknowledged first: its answer would be lost with the page, and its log entry with it (then the
+                # whole stretch to the next press would read as held). Up to 2 s; the check below tells if not.
+                until = time.time() + 2.0
+                page_log = driver.execute_script("return window.dacpaint.log()")
+                while page_log and page_log[-1]["g"] > 0 and time.time() < until:
+                    time.sleep(0.02)
+                    page_log = driver.execute_script("return window.dacpaint.log()")
+                log += page_log
                 driver.refresh()
                 reloaded = True
                 out_since = in_since = None
