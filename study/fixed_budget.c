@@ -34,6 +34,9 @@ enum {
 #define Q_ISSUE12                                                                                                      \
     (Q_GAIN_U16 | Q_CRF_Q16 | Q_ETA | Q_KNOI | Q_GAIN_PROD | Q_UPDATE | Q_STAGE_FLOOR | Q_CR | Q_ERROR | Q_CS_ONE)
 
+/* Extra fraction bits for g (Q31 + b) and Δw (Q28 + b): the last table, what a wider weight would buy. */
+static int g_extra_bits, dw_extra_bits;
+
 #define MAX_N 32
 #define MAX_B (5 * MAX_N)
 #define MAX_D 100
@@ -126,11 +129,11 @@ static void run(const model_t *m, int q, double *cr_out)
             kc = rnd(kc, 30);
         double g = eta * (usq - kc);
         if (q & Q_GAIN_PROD)
-            g = rnd(g, 31);
+            g = rnd(g, 31 + g_extra_bits);
         for (int b = 0; b < N; ++b) {
             double dw = g * pd[b];
             if (q & Q_UPDATE)
-                dw = rnd(dw, 28);
+                dw = rnd(dw, 28 + dw_extra_bits);
             w[b] = fmin(m->w_max, fmax(-m->w_max, w[b] + dw));
         }
         if (D > 0) {
@@ -219,6 +222,31 @@ int main(void)
             printf(" %.2g |", max_dev(out, base[c]));
         }
         printf("\n");
+    }
+    /*
+     * What a wider weight would buy where the model amplifies most: g and Δw with b more fraction bits, each
+     * alone and both with the rest of the core's arithmetic. The response is not monotonic in b (the model is
+     * on a knife edge there: a different rounding pattern, not a smaller one, decides the largest deviation).
+     */
+    printf("\nExtra fraction bits b for g = η e (Q31 + b) and Δw (Q28 + b), max |ΔCR| (the core's other roundings "
+           "in the last column):\n\n| b | 1.9, 12, 0.4 s: g alone | Δw alone | 1.9, 20, 0.4 s: g alone | Δw alone | "
+           "g, Δw and the rest |\n|---|---|---|---|---|---|\n");
+    for (int b = 0; b <= 12; ++b) {
+        double r[5];
+        int k = 0;
+        for (int c = 1; c <= 3; c += 2) {
+            g_extra_bits = b, dw_extra_bits = 0;
+            run(&m[c], Q_GAIN_PROD, out);
+            r[k++] = max_dev(out, base[c]);
+            g_extra_bits = 0, dw_extra_bits = b;
+            run(&m[c], Q_UPDATE, out);
+            r[k++] = max_dev(out, base[c]);
+        }
+        g_extra_bits = dw_extra_bits = b;
+        run(&m[3], Q_CORE, out);
+        r[k++] = max_dev(out, base[3]);
+        g_extra_bits = dw_extra_bits = 0;
+        printf("| %d | %.2g | %.2g | %.2g | %.2g | %.2g |\n", b, r[0], r[1], r[2], r[3], r[4]);
     }
     return 0;
 }
