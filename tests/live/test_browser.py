@@ -26,11 +26,13 @@ import subprocess
 import sys
 import tempfile
 import threading
+import math
 import time
 
 from selenium import webdriver
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.action_chains import ActionChains
+from selenium.webdriver.common.actions.action_builder import ActionBuilder
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 
@@ -318,6 +320,97 @@ def features(driver, binary, tmp, procs, evils):
     check("SIGTERM: exit 143, no file written", rc == 143 and not written, "exit %s, files %s" % (rc, written))
 
 
+PUSH_TOL_DEG = 3.0  # decoded against sent: the skin decodes within 0.75 deg at the default noise (docs/skin.md)
+
+
+def angle_diff_deg(a, b):
+    return (a - b + 180.0) % 360.0 - 180.0
+
+
+def push_phase(driver, binary, tmp, procs):
+    """Issue #23 on the page: a pushing teacher's run (teacher.push, reactive.response: correct). The person
+    pushes with the arrow keys while holding space, then by dragging from the pen with the mouse; the direction
+    the robot decoded through its forearm skin comes back on the stream (the page draws it as an arrow)."""
+    cfg = os.path.join(tmp, "push.yaml")
+    with open(cfg, "w") as f:
+        f.write("teacher:\n  push: true\nreactive:\n  response: correct\n")
+    out = os.path.join(tmp, "out3")
+    srv = subprocess.Popen([binary, "--serve", "0", "--config", cfg, "--speed", "1", "--iterations", "100000",
+                            "--seed", "3", "--quiet", "--no-render", "--out", out],
+                           stdout=subprocess.PIPE, stderr=open(os.path.join(tmp, "server3.err"), "w"))
+    procs.append(srv)
+    driver.get(read_url(srv, 20))
+    state = lambda: driver.execute_script("return window.dacpaint && window.dacpaint.state()")
+    driver.find_element(By.ID, "take").click()
+    check("push run: the button takes the seat", wait_for(lambda: state()["live"] and state()["k"] >= 0, 15),
+          "%r" % (state(),))
+
+    def decoded(want_deg, seconds=0.6):
+        """The decoded directions of the rows of `seconds` once the robot feels the push: (rows, worst error)."""
+        wait_for(lambda: state()["us"] > 0 and state()["dir"] is not None, 5)
+        k0 = state()["k"]
+        time.sleep(seconds)
+        rows = driver.execute_script(
+            "return window.dacpaint.rows(arguments[0]).map((r) => [r.us, r.dir])", k0)
+        errs = [abs(angle_diff_deg(d * 180.0 / math.pi, want_deg)) if d is not None else 180.0
+                for (us, d) in rows if us > 0]
+        return len(errs), (max(errs) if errs else 180.0)
+
+    # Space held, then the up arrow (+x, away from the robot), then up and left together (+x +y: 45 degrees).
+    ActionChains(driver).key_down(Keys.SPACE).perform()
+    ActionChains(driver).key_down(Keys.ARROW_UP).perform()
+    n_up, err_up = decoded(0.0)
+    page_up = state()["push"]
+    ActionChains(driver).key_down(Keys.ARROW_LEFT).perform()
+    time.sleep(0.15)  # the next beat carries the new direction
+    n_ul, err_ul = decoded(45.0)
+    page_ul = state()["push"]
+    ActionChains(driver).key_up(Keys.ARROW_LEFT).key_up(Keys.ARROW_UP).key_up(Keys.SPACE).perform()
+    let_go = wait_for(lambda: state()["us"] == 0 and state()["dir"] is None, 5)
+    check("arrows while holding space push: the robot decodes the direction sent", page_up == 0 and page_ul == 45
+          and n_up >= 10 and n_ul >= 10 and err_up <= PUSH_TOL_DEG and err_ul <= PUSH_TOL_DEG and let_go,
+          "up: page %s deg, %d rows felt, worst %.2f deg off; up+left: page %s deg, %d rows, worst %.2f deg off "
+          "(tolerance %.1f); let go, no direction after: %s" % (page_up, n_up, err_up, page_ul, n_ul, err_ul,
+                                                               PUSH_TOL_DEG, let_go))
+
+    # A drag on the table: pressed at the pen, moved 6 cm sideways towards the middle of the table (-y: -90
+    # degrees, or +y); the pen moves on while the page sends the press, so the page's angle is checked loosely
+    # (a centimetre of motion is 10 degrees at 6 cm) and the decoded one against the page's, tightly.
+    time.sleep(0.5)
+    st = state()
+    side = -1.0 if st["y"] > 0 else 1.0
+    want_drag = -90.0 if side < 0 else 90.0
+    at = driver.execute_script("return window.dacpaint.clientAt(arguments[0], arguments[1])", st["x"], st["y"])
+    to = driver.execute_script("return window.dacpaint.clientAt(arguments[0], arguments[1])", st["x"],
+                               st["y"] + side * 0.06)
+    ab = ActionBuilder(driver)
+    ab.pointer_action.move_to_location(int(at[0]), int(at[1]))
+    ab.pointer_action.pointer_down()
+    ab.pointer_action.move_to_location(int(to[0]), int(to[1]))
+    ab.perform()
+    page_drag = drag = None
+    if wait_for(lambda: state()["push"] is not None, 3):
+        page_drag, drag = state()["push"], state()["drag"]
+    # The pointer's table point as the page read it: where the test put it (the page's mapping, within 2 mm).
+    off_mm = 1e3 * math.hypot(drag["at"][0] - st["x"], drag["at"][1] - (st["y"] + side * 0.06)) if drag else -1.0
+    pen_deg = math.degrees(math.atan2(drag["at"][1] - drag["pen"][1], drag["at"][0] - drag["pen"][0])) if drag else 0
+    n_dr, err_dr = decoded(page_drag if page_drag is not None else want_drag)
+    ab = ActionBuilder(driver)
+    ab.pointer_action.pointer_up()
+    ab.perform()
+    let_go = wait_for(lambda: state()["us"] == 0 and state()["dir"] is None, 5)
+    check("a drag from the pen pushes that way: the robot decodes it", page_drag is not None and 0 <= off_mm <= 2.0
+          and abs(angle_diff_deg(page_drag, pen_deg)) <= 0.1 and abs(angle_diff_deg(page_drag, want_drag)) <= 45.0
+          and n_dr >= 10 and err_dr <= PUSH_TOL_DEG and let_go,
+          "page push %.1f deg, from the pen as the page had it to the pointer (%.1f deg; the pointer put 6 cm at "
+          "%.0f deg from the pen as the test read it, read by the page %.2f mm from there), %d rows felt, worst "
+          "%.2f deg off the page's; let go: %s" % (page_drag if page_drag is not None else float("nan"), pen_deg,
+                                                  want_drag, off_mm, n_dr, err_dr, let_go))
+    srv.send_signal(signal.SIGTERM)
+    srv.wait(timeout=20)
+    procs.remove(srv)
+
+
 def bind_refused(binary, tmp):
     """paint_sim --serve --bind 0.0.0.0 without --allow-remote: refused before it listens (exit 1, the reason)."""
     p = subprocess.run([binary, "--serve", "0", "--bind", "0.0.0.0", "--quiet", "--out", os.path.join(tmp, "remote")],
@@ -415,7 +508,9 @@ def main():
                 out_since, in_since = None, (in_since if in_since is not None else k)
             else:
                 in_since, out_since = None, (out_since if out_since is not None else k)
-            if held is None and out_since is not None and k - out_since >= REACT_ON:
+            # No new grasp in the run's last 100 iterations: its acknowledgement could come after the end (then
+            # the pairing of presses with acknowledgements below would miss one; seen once in 40 runs).
+            if held is None and out_since is not None and k - out_since >= REACT_ON and k < n_iter - 100:
                 held = "mouse" if len(presses) % MOUSE_EVERY == MOUSE_EVERY - 1 else "key"
                 if held == "key":
                     ActionChains(driver).key_down(Keys.SPACE).perform()
@@ -516,6 +611,7 @@ def main():
               "last %.4f); grasps at k = %s" % (early, fa, late, first_t, last_t, onset_ks))
         # ---- the second run: the page's defences and its other forms, without the clock of a learning run ------
         features(driver, a.bin, tmp, procs, evils)
+        push_phase(driver, a.bin, tmp, procs)
         driver.quit()
         driver = None
         rc, so, se = bind_refused(a.bin, tmp)

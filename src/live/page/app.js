@@ -18,6 +18,7 @@
   // The person's push (issue #23, felt through the skin with teacher.push): degrees from the workspace's +x, or
   // null. Drag from the pen while holding the pointer, or the arrow keys while holding space.
   let push = null;
+  let drag = null; // the last drag's pen and pointer on the table (metres), for the tests
   const arrows = {};
   let beatMs = 50; // how often a held grasp is confirmed (the server's hello says)
   let acked = 0;   // the last grasp the server acknowledged
@@ -162,6 +163,7 @@
     const wx = view.xc - (cy - view.cy) / view.s, wy = view.yc - (cx - view.cx) / view.s;
     const pen = rows[rows.length - 1], dx = wx - pen[X], dy = wy - pen[Y];
     push = Math.hypot(dx, dy) > 0.005 ? Math.atan2(dy, dx) * 180 / Math.PI : null;
+    drag = { pen: [pen[X], pen[Y]], at: [wx, wy] };
   });
   table.addEventListener('pointerup', () => { push = null; });
   function holdOn(el, which) {
@@ -449,14 +451,23 @@
                        warning: $('warn').hidden ? '' : $('warn').textContent };
       if (!r) return Object.assign({ k: -1, inside: false, x: null, y: null, us: 0, cr: 0, h: 0, mode: 'explore' }, common);
       return Object.assign({ k: r[K], inside: r[INSIDE] === 1, x: r[X], y: r[Y], us: r[US], cr: r[CR], h: r[H],
-                             mode: MODES[r[MODE]], dir: r.length > DIR ? r[DIR] : null, push: push }, common);
+                             mode: MODES[r[MODE]], dir: r.length > DIR ? r[DIR] : null, push: push, drag: drag },
+                           common);
     },
     // The grasp changes the run applied from this page's posts, with the iteration each applies from.
     log: function () { return log.slice(); },
+    // Where a pointer must be (client pixels) to point at the table's (x, y), metres; null before the scene.
+    clientAt: function (x, y) {
+      if (!view) return null;
+      const r = table.getBoundingClientRect(), k = table.width / r.width, p = px(x, y);
+      return [r.left + p[0] / k, r.top + p[1] / k];
+    },
     // Whether the rows received are exactly 0..n-1, each once (a resumed stream sends only what is missing).
     rowsContiguous: function () { return rows.every((r, i) => r[K] === i); },
     // The run's US (the grasp the robot felt) from row `from` on, as the server sent it.
     us: function (from) { return rows.slice(from).map((r) => r[US]); },
+    // From row `from` on: the US and the direction the robot decoded (radians from +x; null: none).
+    rows: function (from) { return rows.slice(from).map((r) => ({ us: r[US], dir: r.length > DIR ? r[DIR] : null })); },
     // Forgets the row the last 'offline' event saw (a test goes offline more than once).
     clearOffline: function () { offlineK = null; },
   };
