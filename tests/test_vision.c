@@ -195,10 +195,10 @@ static void test_segmentation_synthetic(void)
 /* The default camera on the square: calibration from its pattern, then CS from frames against the geometry. */
 static void test_rendered_frames(void)
 {
-    char err[256];
+    dp_error_t err;
     dp_camera_def_t d;
     dp_camera_def_default(&d);
-    dp_camera_t *cam = dp_camera_create(&d, err, sizeof err);
+    dp_camera_t *cam = dp_camera_create(&d, &err);
     CU_ASSERT_FATAL(cam != NULL);
     static uint8_t img[DP_VISION_MAX_W * DP_VISION_MAX_H];
     const double lo[2] = {-0.075, -0.15}, hi[2] = {0.075, 0.15};
@@ -206,9 +206,9 @@ static void test_rendered_frames(void)
     dp_vision_config_t c;
     double rms = -1;
     const int32_t thr[5] = {83886, 167772, 251658, 335544, 419430};
-    const int rc = dp_camera_calibrate(&d, ws_origin, img, lo, hi, thr, &c, &rms, err, sizeof err);
+    const int rc = dp_camera_calibrate(&d, ws_origin, img, lo, hi, thr, &c, &rms, &err);
     if (rc != 0)
-        printf("\n    %s", err);
+        printf("\n    %s", err.message);
     CU_ASSERT_FATAL(rc == 0);
     printf("\n    calibration residual %.3f px, ink below %d, marker from %d", rms, c.ink_max, c.marker_min);
     CU_ASSERT(rms < 0.3);

@@ -2,6 +2,7 @@
 #ifndef DACPAINT_CAMERA_H
 #define DACPAINT_CAMERA_H
 
+#include "dacpaint/error.h"
 #include <stddef.h>
 #include <stdint.h>
 
@@ -34,8 +35,8 @@ typedef struct {
 } dp_camera_def_t;
 
 void dp_camera_def_default(dp_camera_def_t *d);
-/* 0, or -1 with the offending field's name and range in err. */
-int dp_camera_def_check(const dp_camera_def_t *def, char *err, size_t err_len);
+/* 0, or -1 with the offending field's name and range in *err (when not NULL). */
+int dp_camera_def_check(const dp_camera_def_t *def, dp_error_t *err);
 
 /*
  * What one frame shows, in workspace coordinates (m) with ws_origin the workspace's origin in the shoulder frame:
@@ -56,8 +57,8 @@ typedef struct {
 
 typedef struct dp_camera dp_camera_t;
 
-/* NULL with a reason in err (no OSMesa, bad definition). The GL context is the camera's own. */
-dp_camera_t *dp_camera_create(const dp_camera_def_t *def, char *err, size_t err_len);
+/* NULL with a reason in *err (no OSMesa, bad definition). The GL context is the camera's own. */
+dp_camera_t *dp_camera_create(const dp_camera_def_t *def, dp_error_t *err);
 void dp_camera_destroy(dp_camera_t *c);
 /* Lets go of the GL context on the calling thread: call it before another thread destroys the camera. */
 void dp_camera_release(dp_camera_t *c);
@@ -84,7 +85,7 @@ int dp_camera_render_calibration(dp_camera_t *c, const double ws_origin[2], cons
                                  const double area_hi[2], uint8_t *gray);
 int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], const uint8_t *gray,
                         const double area_lo[2], const double area_hi[2], const int32_t threshold_q24[DP_VISION_N_CS],
-                        dp_vision_config_t *out, double *rms_px, char *err, size_t err_len);
+                        dp_vision_config_t *out, double *rms_px, dp_error_t *err);
 
 /* The true table -> image homography of a camera (workspace coordinates, g22 = 1): what calibration estimates. */
 void dp_camera_homography(const dp_camera_def_t *def, const double ws_origin[2], double g[9]);

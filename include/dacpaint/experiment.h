@@ -182,10 +182,10 @@ typedef struct {
 int dp_run_vision(const dp_run_t *r, dp_run_vision_t *v);
 /*
  * Shows cam the calibration pattern over cfg's working area (into frame, the camera's size) and fills the core's
- * perception config from it, with the given CS thresholds. 0, or -1 with a reason.
+ * perception config from it, with the given CS thresholds. 0, or -1 with a reason in *err (when not NULL).
  */
 int dp_experiment_calibrate(const dp_config_t *cfg, dp_camera_t *cam, const int32_t threshold_q24[DP_VISION_N_CS],
-                            uint8_t *frame, dp_vision_config_t *vc, char *why, size_t n);
+                            uint8_t *frame, dp_vision_config_t *vc, dp_error_t *err);
 
 /* Seconds spent in each part so far (CLOCK_MONOTONIC) with opts.profile; all 0 without. */
 void dp_run_profile(const dp_run_t *r, double seconds[DP_RUN_N_PARTS]);

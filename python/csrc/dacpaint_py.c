@@ -232,17 +232,21 @@ int pydp_vision_init(pydp_vision_t *p, const dp_config_t *cfg, char *err, size_t
     }
     dp_camera_def_t d;
     dp_config_map_camera(cfg, (uint32_t)cfg->seed, &d);
-    char e[240];
-    p->cam = dp_camera_create(&d, e, sizeof e);
+    dp_error_t e;
+    p->cam = dp_camera_create(&d, &e);
     if (!p->cam) {
-        snprintf(err, err_len, "camera: %s", e);
+        snprintf(err, err_len, "camera: %s", e.message);
         return -1;
     }
     uint8_t *frame = malloc((size_t)d.width * (size_t)d.height);
     const size_t m = p->shape.type == DP_SHAPE_CIRCLE ? 96 : p->shape.n;
     p->border = malloc(m * sizeof *p->border);
     dp_vision_config_t vc;
-    int rc = frame && p->border ? dp_experiment_calibrate(cfg, p->cam, cc.threshold_q24, frame, &vc, err, err_len) : -1;
+    int rc = -1;
+    if (!frame || !p->border)
+        snprintf(err, err_len, "out of memory for the camera");
+    else if ((rc = dp_experiment_calibrate(cfg, p->cam, cc.threshold_q24, frame, &vc, &e)) != 0)
+        snprintf(err, err_len, "%s", e.message);
     free(frame);
     if (rc == 0 && dp_vision_init(&p->v, &vc) != DP_OK) {
         snprintf(err, err_len, "camera: the calibration gave a config the core refuses");

@@ -156,18 +156,17 @@ static int outline(const dp_shape_t *s, double (**out)[2], size_t *n)
 }
 
 int dp_experiment_calibrate(const dp_config_t *cfg, dp_camera_t *cam, const int32_t threshold_q24[DP_VISION_N_CS],
-                            uint8_t *frame, dp_vision_config_t *vc, char *why, size_t n)
+                            uint8_t *frame, dp_vision_config_t *vc, dp_error_t *err)
 {
     dp_camera_def_t d;
     dp_config_map_camera(cfg, 0, &d);
     const double lo[2] = {-0.5 * cfg->ws_size[0], -0.5 * cfg->ws_size[1]}, hi[2] = {-lo[0], -lo[1]};
-    char e[240];
+    dp_error_t e;
     double rms = 0.0;
-    if (dp_camera_render_calibration(cam, cfg->ws_origin, lo, hi, frame) != 0 ||
-        dp_camera_calibrate(&d, cfg->ws_origin, frame, lo, hi, threshold_q24, vc, &rms, e, sizeof e) != 0) {
-        snprintf(why, n, "camera: %s", e);
-        return -1;
-    }
+    if (dp_camera_render_calibration(cam, cfg->ws_origin, lo, hi, frame) != 0)
+        return dp_error_set(err, "camera: the calibration frame could not be drawn");
+    if (dp_camera_calibrate(&d, cfg->ws_origin, frame, lo, hi, threshold_q24, vc, &rms, &e) != 0)
+        return dp_error_set(err, "camera: %s", e.message);
     return 0;
 }
 
@@ -175,30 +174,26 @@ int dp_experiment_calibrate(const dp_config_t *cfg, dp_camera_t *cam, const int3
  * The camera of a run: created, shown the calibration pattern once (the arm away), calibrated, and the core's
  * perception initialised from it, with the cerebellum's thresholds. 0, or -1 with a reason.
  */
-static int camera_create(dp_run_t *r, const dp_config_t *cfg, const dp_cereb_config_t *cc, char *why, size_t n)
+static int camera_create(dp_run_t *r, const dp_config_t *cfg, const dp_cereb_config_t *cc, dp_error_t *err)
 {
     dp_camera_def_t d;
     dp_config_map_camera(cfg, r->opts.camera_seed, &d);
-    char e[240];
-    r->camera = dp_camera_create(&d, e, sizeof e);
-    if (!r->camera) {
-        snprintf(why, n, "camera: %s", e);
-        return -1;
-    }
+    dp_error_t e;
+    r->camera = dp_camera_create(&d, &e);
+    if (!r->camera)
+        return dp_error_set(err, "camera: %s", e.message);
     r->frame = malloc((size_t)d.width * (size_t)d.height);
     r->vision_work = malloc(sizeof *r->vision_work);
     r->paint = malloc(((size_t)cfg->iterations + 1) * sizeof *r->paint);
     if (!r->frame || !r->vision_work || !r->paint || outline(&r->shape[0], &r->border[0], &r->n_border[0]) != 0 ||
         (cfg->has_switch && outline(&r->shape[1], &r->border[1], &r->n_border[1]) != 0)) {
-        snprintf(why, n, "out of memory for the camera");
-        return -1;
+        return dp_error_set(err, "out of memory for the camera");
     }
     dp_vision_config_t vc;
-    if (dp_experiment_calibrate(cfg, r->camera, cc->threshold_q24, r->frame, &vc, why, n) != 0)
+    if (dp_experiment_calibrate(cfg, r->camera, cc->threshold_q24, r->frame, &vc, err) != 0)
         return -1;
     if (dp_vision_init(&r->vision, &vc) != DP_OK) {
-        snprintf(why, n, "camera: the calibration gave a perception config the core refuses");
-        return -1;
+        return dp_error_set(err, "camera: the calibration gave a perception config the core refuses");
     }
     r->seen = r->vision.last;
     r->frame_index = -1;
@@ -377,8 +372,8 @@ dp_run_t *dp_run_create_ex(const dp_config_t *cfg, dp_condition_t cond, uint32_t
     r->metrics = dp_metrics_acc_create(&md, cfg->iterations);
     if (!r->metrics)
         return fail(r, err, "out of memory for the metrics");
-    if (cfg->cs_source == DP_CONFIG_CS_CAMERA && camera_create(r, cfg, &cc, why, sizeof why) != 0)
-        return fail(r, err, why);
+    if (cfg->cs_source == DP_CONFIG_CS_CAMERA && camera_create(r, cfg, &cc, err) != 0)
+        return drop(r);
     r->trace.vision = cfg->cs_source == DP_CONFIG_CS_CAMERA;
     if (opts->trace_path &&
         dp_trace_writer_open_cols(&r->writer, opts->trace_path, cfg->cs_source == DP_CONFIG_CS_CAMERA) != 0) {
@@ -400,9 +395,8 @@ int dp_run_check(const dp_config_t *cfg, dp_error_t *err)
     /* The camera's own checks (dp_camera_def_check) here; the run below is created without it (no GL). */
     dp_camera_def_t d;
     dp_config_map_camera(cfg, 0, &d);
-    char why[300];
-    if (cfg->cs_source == DP_CONFIG_CS_CAMERA && dp_camera_def_check(&d, why, sizeof why) != 0)
-        return dp_error_set(err, "%s", why);
+    if (cfg->cs_source == DP_CONFIG_CS_CAMERA && dp_camera_def_check(&d, err) != 0)
+        return -1;
     dp_config_t no_camera = *cfg;
     no_camera.cs_source = DP_CONFIG_CS_GEOMETRY;
     dp_run_t *r = dp_run_create(&no_camera, DP_COND_ADAPTIVE, (uint32_t)cfg->seed, err);

@@ -99,13 +99,13 @@ static int project_ws(const dp_camera_t *c, const double ws_origin[2], const dou
     return 0;
 }
 
-dp_camera_t *dp_camera_create(const dp_camera_def_t *def, char *err, size_t err_len)
+dp_camera_t *dp_camera_create(const dp_camera_def_t *def, dp_error_t *err)
 {
-    if (dp_camera_def_check(def, err, err_len) != 0)
+    if (dp_camera_def_check(def, err) != 0)
         return NULL;
     dp_camera_t *c = calloc(1, sizeof *c);
     if (!c) {
-        snprintf(err, err_len, "out of memory");
+        dp_error_set(err, "out of memory");
         return NULL;
     }
     c->def = *def;
@@ -121,7 +121,7 @@ dp_camera_t *dp_camera_create(const dp_camera_def_t *def, char *err, size_t err_
     }
     c->r = dp_render_create(def->width, def->height);
     if (!c->r) {
-        snprintf(err, err_len, "camera: no %d x %d off-screen GL context (OSMesa)", def->width, def->height);
+        dp_error_set(err, "camera: no %d x %d off-screen GL context (OSMesa)", def->width, def->height);
         free(c);
         return NULL;
     }
@@ -132,7 +132,7 @@ dp_camera_t *dp_camera_create(const dp_camera_def_t *def, char *err, size_t err_
     glBindFramebuffer(GL_FRAMEBUFFER, c->bg_fbo);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, c->bg_rbo);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE || glGetError() != GL_NO_ERROR) {
-        snprintf(err, err_len, "camera: no multisampled paint layer");
+        dp_error_set(err, "camera: no multisampled paint layer");
         dp_camera_destroy(c);
         return NULL;
     }
@@ -534,7 +534,7 @@ static double patch_level(const uint8_t *g, int w, int h, const double uv[2], in
 
 int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], const uint8_t *gray, const double lo[2],
                         const double hi[2], const int32_t threshold_q24[DP_VISION_N_CS], dp_vision_config_t *out,
-                        double *rms_px, char *err, size_t err_len)
+                        double *rms_px, dp_error_t *err)
 {
     const int w = def->width, h = def->height;
     /* The table's level: the histogram's mode (most of the frame is bare table). */
@@ -551,7 +551,7 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
     const size_t nb = find_blobs(gray, w, h, mode / 2, b, N + 4, &too_many);
     /* The dots and the ink patch: N + 1 blobs; the patch is the largest, found as the one nearest the middle row. */
     if (nb != N + 1 || too_many) {
-        snprintf(err, err_len, "camera calibration: %zu dark blobs found, %d expected (pattern out of view?)", nb,
+        dp_error_set(err, "camera calibration: %zu dark blobs found, %d expected (pattern out of view?)", nb,
                  N + 1);
         return -1;
     }
@@ -580,7 +580,7 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
             if (hypot(b[k].u - pred[i][0], b[k].v - pred[i][1]) < hypot(b[k].u - pred[best][0], b[k].v - pred[best][1]))
                 best = i;
         if (owner[best] >= 0 || hypot(b[k].u - pred[best][0], b[k].v - pred[best][1]) > 0.5 * spacing) {
-            snprintf(err, err_len, "camera calibration: a dot is not where the camera's nominal pose puts one");
+            dp_error_set(err, "camera calibration: a dot is not where the camera's nominal pose puts one");
             return -1;
         }
         owner[best] = (int)k;
@@ -594,7 +594,7 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
     }
     double hm[9], g[9];
     if (nd != N || fit_homography((const double(*)[2])img, (const double(*)[2])tab, nd, hm) != 0) {
-        snprintf(err, err_len, "camera calibration: the dots do not give a homography");
+        dp_error_set(err, "camera calibration: the dots do not give a homography");
         return -1;
     }
     invert3(hm, g);
@@ -612,7 +612,7 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
     apply_h(g, pw, uw);
     const double ink = patch_level(gray, w, h, ui, 1), white = patch_level(gray, w, h, uw, 1), table = mode;
     if (!(white > table + 10 && table > ink + 20)) {
-        snprintf(err, err_len, "camera calibration: levels ink %.0f, table %.0f, white %.0f do not separate", ink,
+        dp_error_set(err, "camera calibration: levels ink %.0f, table %.0f, white %.0f do not separate", ink,
                  table, white);
         return -1;
     }
@@ -642,7 +642,7 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
     memcpy(out->threshold_q24, threshold_q24, sizeof out->threshold_q24);
     const int bad = dp_camera_fill_homographies(g, out);
     if (bad) {
-        snprintf(err, err_len, "camera calibration: the homography does not fit the core's formats");
+        dp_error_set(err, "camera calibration: the homography does not fit the core's formats");
         return -1;
     }
     return 0;

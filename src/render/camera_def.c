@@ -38,12 +38,11 @@ void dp_camera_def_default(dp_camera_def_t *def)
     *def = d;
 }
 
-int dp_camera_def_check(const dp_camera_def_t *d, char *err, size_t n)
+int dp_camera_def_check(const dp_camera_def_t *d, dp_error_t *err)
 {
 #define BAD(cond, ...)                                                                                                 \
     if (cond) {                                                                                                        \
-        snprintf(err, n, __VA_ARGS__);                                                                                 \
-        return -1;                                                                                                     \
+        return dp_error_set(err, __VA_ARGS__);                                                                         \
     }
     BAD(d->width < 64 || d->width > DP_VISION_MAX_W || d->height < 64 || d->height > DP_VISION_MAX_H,
         "camera.size: %d x %d is outside 64..%d x 64..%d px", d->width, d->height, DP_VISION_MAX_W, DP_VISION_MAX_H)
