@@ -39,7 +39,10 @@ if [ -f "$XC/m4-Os/core.list" ]; then
   echo "BENCH m4_Os_core_text_bytes $1 B (every core object, save formats included)"
 fi
 if [ -f "$XC/m4-Os/golden.map" ]; then
-  echo "BENCH m4_Os_core_linked_no_save_bytes $(awk -f scripts/cross_linked.awk "$XC/m4-Os/golden.map") B (target <= 4096)"
+  # The controller (cerebellum, reactive and contextual layers) apart from the skin's decoder, which the golden
+  # image links for its own stream: a firmware without a skin does not (its figure is the next line).
+  echo "BENCH m4_Os_core_linked_no_save_bytes $(awk -v skip=/obj/src/skin/ -f scripts/cross_linked.awk "$XC/m4-Os/golden.map") B (target <= 4096; the controller with the contextual layer, without the skin's decoder)"
+  echo "BENCH m4_Os_skin_decoder_linked_bytes $(awk -v only=/obj/src/skin/ -f scripts/cross_linked.awk "$XC/m4-Os/golden.map") B (the skin's decoder, in a firmware that has a skin)"
 fi
 
 while read -r target opt mode k1 k2; do

@@ -1,6 +1,7 @@
 # Bytes of the core's code and constants that a linked image keeps (--gc-sections drops what it does not call):
 # the sizes of every .text*/.rodata* input section from the core's objects (path containing /obj/src/) in an
-# ld map file. Input: IMAGE.map. Prints one number.
+# ld map file. Input: IMAGE.map. Prints one number. -v only=RE counts only the objects whose path matches RE,
+# -v skip=RE leaves out those that match it (e.g. /obj/src/skin/: a sensor's decoder, not the controller).
 /^Linker script and memory map/ { inmap = 1; next }
 !inmap { next }
 # An input section: " .name [addr size file]"; a long name puts addr, size and file on the next line.
@@ -10,7 +11,8 @@
     else if ($1 ~ /^\./ && $2 ~ /^0x/ && NF >= 4) { name = $1; addr = $2; size = $3; file = $4 }
     else { pending = ""; next }
     pending = ""
-    if (file ~ /\/obj\/src\// && name ~ /^\.(text|rodata)/) total += hex(size)
+    if (file ~ /\/obj\/src\// && name ~ /^\.(text|rodata)/ && (only == "" || file ~ only) && (skip == "" || file !~ skip))
+        total += hex(size)
 }
 function hex(s,    v, i, c) {
     v = 0; s = tolower(substr(s, 3))
