@@ -262,7 +262,7 @@ def main():
         ITER, RUNS = 1500, 2
     jobs = int(sys.argv[sys.argv.index("--jobs") + 1]) if "--jobs" in sys.argv else os.cpu_count() or 1
     os.makedirs(os.path.join(img, "direction"), exist_ok=True)
-    table, curves, cosines, paint_files = [], {}, {}, []
+    curves, cosines, paint_files = {}, {}, []
     results = {}
     for shape_name, shape_cfg in SHAPES:
         shape = shape_of(merge({"shape": {}}, shape_cfg))

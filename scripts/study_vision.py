@@ -8,7 +8,6 @@ condition, 3000 iterations), then one adaptive run per setting of the pixel nois
 square; reads the traces and summaries and writes the tables to OUT_MD (docs/vision.md includes them).
 """
 import csv
-import math
 import os
 import statistics as st
 import subprocess
