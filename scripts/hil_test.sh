@@ -47,6 +47,33 @@ for t in m4 m0 rv32; do
 done
 [ -z "$(pgrep -f "$tmp" 2>/dev/null)" ] || bad "an emulator outlived its paint_sim"
 
+# Issue #23's pushing teacher and corrective primitive over the link (version 3): the skin's decoded push, the
+# border's side and inside in each sensor frame, the correction's direction in each command, the response and the
+# correction's length in CONFIG. Both conditions on each board (one image of each class), against the host's run.
+printf 'teacher:\n  push: true\nreactive:\n  response: correct\n' > "$tmp/push.yaml"
+PARGS="--config $tmp/push.yaml --runs 1 --condition both --iterations 600 --no-render"
+$SIM $PARGS --quiet --out "$tmp/host_push" || { echo "hil_test: the host run failed"; exit 1; }
+corr=$(awk -F, 'NR > 1 && $14 == "home" { t[$16 " " $17] = 1 } END { n = 0; for (k in t) n++; print n }' \
+  "$tmp/host_push/trace_adaptive_0.csv")
+for t in m0 rv32; do
+  start=$(date +%s)
+  if [ "$corr" -gt 3 ] && timeout -k 5 90 $SIM --hil qemu:$t $PARGS --out "$tmp/push_$t" 2> "$tmp/push_$t.err" &&
+     same_files "$tmp/push_$t" "$tmp/host_push"; then
+    pass "qemu:$t, teacher.push and reactive.response correct: both conditions byte-identical ($corr response targets) ($(( $(date +%s) - start )) s)"
+  else
+    sed 's/^/    /' "$tmp/push_$t.err" 2>/dev/null; bad "qemu:$t with the push and the correction ($corr response targets)"
+  fi
+done
+# What the images do not hold is refused before any run, with the reason (exit 2, no file).
+printf 'cerebellum:\n  directional: true\nteacher:\n  push: true\nreactive:\n  response: correct\n' > "$tmp/dz.yaml"
+$SIM --hil qemu:m0 --config "$tmp/dz.yaml" --runs 1 --iterations 50 --no-render --out "$tmp/dz" 2> "$tmp/dz.err"
+rc=$?
+if [ $rc -eq 2 ] && grep -q "direction-tuned microzones" "$tmp/dz.err" && [ ! -e "$tmp/dz/summary.csv" ]; then
+  pass "cerebellum.directional refused with --hil (exit 2, the reason, no file)"
+else
+  sed 's/^/    /' "$tmp/dz.err"; bad "cerebellum.directional with --hil: exit $rc"
+fi
+
 # A serial port: the M0 image's UART on a pseudo-terminal (QEMU's pty backend), opened by paint_sim with termios as
 # a real board's /dev/ttyACM0 would be. QEMU's pty is slow (tens of ms a frame): a short run.
 PITER=40

@@ -144,6 +144,8 @@ static void test_config(void)
     CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(&cfg, &cc, &why), DP_OK);
     CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(&cfg, 4242u, &rc, &why), DP_OK);
     rc.home_q24[0] = -123456; /* negative values through the two's complement packing */
+    rc.response = DP_RX_RESPONSE_CORRECT; /* the corrective primitive travels (link version 3) */
+    rc.correct_q24 = 503316;
     uint8_t p[DP_LINK_CONFIG_MAX_BYTES];
     const size_t n = dp_link_put_config(&cc, &rc, 1, 1183, p);
     CU_ASSERT(n <= DP_LINK_CONFIG_MAX_BYTES && n <= DP_LINK_MAX_PAYLOAD);
@@ -156,6 +158,8 @@ static void test_config(void)
     CU_ASSERT_EQUAL(dp_link_config_hash(&cc2, &rc2, adaptive, image), dp_link_config_hash(&cc, &rc, 1, 1183));
     CU_ASSERT_EQUAL(rc2.home_q24[0], -123456);
     CU_ASSERT_EQUAL(rc2.seed, 4242u);
+    CU_ASSERT_EQUAL(rc2.response, DP_RX_RESPONSE_CORRECT);
+    CU_ASSERT_EQUAL(rc2.correct_q24, 503316);
     CU_ASSERT_EQUAL(memcmp(cc2.c_decay_q31, cc.c_decay_q31, cc.n_replicas * sizeof cc.c_decay_q31[0]), 0);
     CU_ASSERT_EQUAL(memcmp(cc2.c_rise_q31, cc.c_rise_q31, cc.n_replicas * sizeof cc.c_rise_q31[0]), 0);
     CU_ASSERT_EQUAL(cc2.eta_q31, cc.eta_q31);
@@ -170,7 +174,7 @@ static void test_config(void)
 static void test_messages(void)
 {
     uint8_t p[DP_LINK_MAX_PAYLOAD];
-    dp_link_sensor_t s = {{{INT32_MIN, INT32_MAX}, -1, 1 << 30, {0, 0, 0}, 0, 0}, 1, {-5, 7}}, s2;
+    dp_link_sensor_t s = {{{INT32_MIN, INT32_MAX}, -1, 1 << 30, {0xFEDCBA98u, 1, 77}, 0x80000001u, 1}, 1, {-5, 7}}, s2;
     CU_ASSERT_EQUAL(dp_link_put_sensor(&s, p), DP_LINK_SENSOR_BYTES);
     CU_ASSERT_EQUAL_FATAL(dp_link_get_sensor(p, DP_LINK_SENSOR_BYTES, &s2), DP_OK);
     CU_ASSERT_EQUAL(s2.in.x_q24[0], INT32_MIN);
@@ -180,6 +184,15 @@ static void test_messages(void)
     CU_ASSERT_EQUAL(s2.set_home, 1);
     CU_ASSERT_EQUAL(s2.home_q24[0], -5);
     CU_ASSERT_EQUAL(s2.home_q24[1], 7);
+    /* issue #23's inputs travel (link version 3): the push, the border's side, inside; back is the step's own */
+    CU_ASSERT_EQUAL(s2.in.push.turn, 0xFEDCBA98u);
+    CU_ASSERT_EQUAL(s2.in.push.valid, 1);
+    CU_ASSERT_EQUAL(s2.in.push.back_q24, 0);
+    CU_ASSERT_EQUAL(s2.in.outward_turn, 0x80000001u);
+    CU_ASSERT_EQUAL(s2.in.inside, 1);
+    p[29] = 2; /* valid is 0 or 1 */
+    CU_ASSERT_EQUAL(dp_link_get_sensor(p, DP_LINK_SENSOR_BYTES, &s2), DP_E_FORMAT);
+    p[29] = 1;
     p[16] = 2;
     CU_ASSERT_EQUAL(dp_link_get_sensor(p, DP_LINK_SENSOR_BYTES, &s2), DP_E_FORMAT);
 
@@ -195,13 +208,19 @@ static void test_messages(void)
     c.out.new_target = 2;
     c.out.mode = DP_RX_HOME;
     c.out.cause = DP_RX_CAUSE_ANTICIP;
+    c.out.dir.turn = 0x40000000u;
+    c.out.dir.valid = 1;
+    c.out.dir.back_q24 = -123456;
     CU_ASSERT_EQUAL(dp_link_put_command(&c, p), DP_LINK_COMMAND_BYTES);
     CU_ASSERT_EQUAL_FATAL(dp_link_get_command(p, DP_LINK_COMMAND_BYTES, &c2), DP_OK);
     CU_ASSERT_EQUAL(memcmp(&c2.out.target_q24, &c.out.target_q24, sizeof c.out.target_q24), 0);
     CU_ASSERT_EQUAL(c2.out.e_q30, c.out.e_q30);
     CU_ASSERT_EQUAL(c2.out.cs, 0x1F);
     CU_ASSERT_EQUAL(c2.out.cause, DP_RX_CAUSE_ANTICIP);
-    p[23] = 3; /* no such mode */
+    CU_ASSERT_EQUAL(c2.out.dir.turn, 0x40000000u);
+    CU_ASSERT_EQUAL(c2.out.dir.valid, 1);
+    CU_ASSERT_EQUAL(c2.out.dir.back_q24, -123456);
+    p[23] = 4; /* no such mode */
     CU_ASSERT_EQUAL(dp_link_get_command(p, DP_LINK_COMMAND_BYTES, &c2), DP_E_FORMAT);
     CU_ASSERT_EQUAL(dp_link_get_command(p, DP_LINK_COMMAND_BYTES - 1, &c2), DP_E_FORMAT);
 

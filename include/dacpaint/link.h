@@ -33,7 +33,7 @@ size_t dp_cobs_decode(const uint8_t *in, size_t n, uint8_t *out, size_t cap);
 
 /* ---- Frames: version, type, sequence number, payload, CRC-32; COBS-encoded, then one 0x00 ---- */
 
-#define DP_LINK_VERSION 2u
+#define DP_LINK_VERSION 3u /* 3: the skin's push, the border's side and the correction travel (issue #23) */
 #define DP_LINK_HEADER_BYTES 4u /* version u8, type u8, seq u16 */
 #define DP_LINK_MAX_PAYLOAD 240u
 #define DP_LINK_MAX_RAW (DP_LINK_HEADER_BYTES + DP_LINK_MAX_PAYLOAD + 4u)
@@ -114,8 +114,9 @@ typedef enum { DP_LINK_T_HOST = 0, DP_LINK_T_M0 = 1, DP_LINK_T_M4 = 2, DP_LINK_T
 size_t dp_link_put_hello(const dp_link_hello_t *h, uint8_t *p);
 dp_status_t dp_link_get_hello(const uint8_t *p, size_t len, dp_link_hello_t *h);
 
-/* CONFIG: the cerebellum's and the reactive layer's fixed-point configs and the condition. */
-#define DP_LINK_CONFIG_MAX_BYTES (20u + 1u + 8u * DP_CEREB_MAX_REPLICAS + 14u + 46u + 3u)
+/* CONFIG: the cerebellum's and the reactive layer's fixed-point configs (its response and correction too) and the
+ * condition. */
+#define DP_LINK_CONFIG_MAX_BYTES (20u + 1u + 8u * DP_CEREB_MAX_REPLICAS + 14u + 51u + 3u)
 size_t dp_link_put_config(const dp_cereb_config_t *cc, const dp_reactive_config_t *rc, uint8_t adaptive,
                           uint16_t image_bytes, uint8_t *p);
 /* DP_E_FORMAT on a wrong length or n_replicas beyond DP_CEREB_MAX_REPLICAS; ranges are dp_ctrl_init's to check. */
@@ -125,13 +126,14 @@ dp_status_t dp_link_get_config(const uint8_t *p, size_t len, dp_cereb_config_t *
 uint32_t dp_link_config_hash(const dp_cereb_config_t *cc, const dp_reactive_config_t *rc, uint8_t adaptive,
                              uint16_t image_bytes);
 
-/* SENSOR: the controller's inputs, and a new home when the shape moved this period. */
+/* SENSOR: the controller's inputs (all of dp_ctrl_in_t but push.back_q24, which the step sets itself), and a new
+ * home when the shape moved this period. */
 typedef struct {
     dp_ctrl_in_t in;
     uint8_t set_home; /* 1: dp_reactive_set_home(home_q24) before the step */
     int32_t home_q24[2];
 } dp_link_sensor_t;
-#define DP_LINK_SENSOR_BYTES 25u
+#define DP_LINK_SENSOR_BYTES 35u
 size_t dp_link_put_sensor(const dp_link_sensor_t *s, uint8_t *p);
 dp_status_t dp_link_get_sensor(const uint8_t *p, size_t len, dp_link_sensor_t *s);
 
@@ -141,7 +143,7 @@ typedef struct {
     uint8_t status; /* dp_link_cmd_status_t: HOLD carries no movement (the watchdog fired) */
     dp_ctrl_out_t out;
 } dp_link_command_t;
-#define DP_LINK_COMMAND_BYTES 25u
+#define DP_LINK_COMMAND_BYTES 34u
 size_t dp_link_put_command(const dp_link_command_t *c, uint8_t *p);
 dp_status_t dp_link_get_command(const uint8_t *p, size_t len, dp_link_command_t *c);
 

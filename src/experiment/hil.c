@@ -326,6 +326,9 @@ static int be_start(void *ctx, const dp_ctrl_t *ctrl, dp_error_t *err)
     const dp_cereb_config_t *cc = &ctrl->cereb.cfg;
     if (ctrl->context)
         return fail(err, "%s: the board image has no contextual layer (context.enabled: false)", h->target);
+    if (ctrl->dirzones)
+        return fail(err, "%s: the board image has no direction-tuned microzones (cerebellum.directional: false)",
+                    h->target);
     if (cc->n_replicas > h->hello.max_replicas || cc->delay > h->hello.max_delay)
         return fail(err, "%s: cerebellum.replicas %u and delay %u iterations exceed the board's %u and %u", h->target,
                     (unsigned)cc->n_replicas, (unsigned)cc->delay, (unsigned)h->hello.max_replicas,

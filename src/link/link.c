@@ -201,7 +201,7 @@ dp_status_t dp_link_get_hello(const uint8_t *p, size_t len, dp_link_hello_t *h)
 
 static size_t config_bytes(unsigned n)
 {
-    return 20u + 1u + 8u * n + 14u + 46u + 3u;
+    return 20u + 1u + 8u * n + 14u + 51u + 3u;
 }
 
 size_t dp_link_put_config(const dp_cereb_config_t *cc, const dp_reactive_config_t *rc, uint8_t adaptive,
@@ -232,7 +232,9 @@ size_t dp_link_put_config(const dp_cereb_config_t *cc, const dp_reactive_config_
     put_s32(q + 36, rc->explore_std_q24);
     dp_link_put_u16(q + 40, rc->move_iterations);
     dp_link_put_u32(q + 42, rc->seed);
-    q += 46;
+    q[46] = rc->response;
+    put_s32(q + 47, rc->correct_q24);
+    q += 51;
     *q++ = adaptive;
     dp_link_put_u16(q, image_bytes);
     q += 2;
@@ -274,7 +276,9 @@ dp_status_t dp_link_get_config(const uint8_t *p, size_t len, dp_cereb_config_t *
     rc->explore_std_q24 = get_s32(q + 36);
     rc->move_iterations = dp_link_get_u16(q + 40);
     rc->seed = dp_link_get_u32(q + 42);
-    q += 46;
+    rc->response = q[46];
+    rc->correct_q24 = get_s32(q + 47);
+    q += 51;
     *adaptive = *q++;
     *image_bytes = dp_link_get_u16(q);
     return DP_OK;
@@ -296,24 +300,26 @@ size_t dp_link_put_sensor(const dp_link_sensor_t *s, uint8_t *p)
     p[16] = s->set_home;
     put_s32(p + 17, s->home_q24[0]);
     put_s32(p + 21, s->home_q24[1]);
+    dp_link_put_u32(p + 25, s->in.push.turn);
+    p[29] = s->in.push.valid;
+    dp_link_put_u32(p + 30, s->in.outward_turn);
+    p[34] = s->in.inside;
     return DP_LINK_SENSOR_BYTES;
 }
 
 dp_status_t dp_link_get_sensor(const uint8_t *p, size_t len, dp_link_sensor_t *s)
 {
-    if (len != DP_LINK_SENSOR_BYTES || p[16] > 1)
+    if (len != DP_LINK_SENSOR_BYTES || p[16] > 1 || p[29] > 1 || p[34] > 1)
         return DP_E_FORMAT;
     s->in.x_q24[0] = get_s32(p);
     s->in.x_q24[1] = get_s32(p + 4);
     s->in.d_q24 = get_s32(p + 8);
     s->in.us_q30 = get_s32(p + 12);
-    /* Issue #23's inputs (the skin's push, the border's side, inside) do not travel: a board runs the controller
-       of model.md, for which they are zero. */
-    s->in.push.turn = 0;
-    s->in.push.valid = 0;
-    s->in.push.back_q24 = 0;
-    s->in.outward_turn = 0;
-    s->in.inside = 0;
+    s->in.push.turn = dp_link_get_u32(p + 25);
+    s->in.push.valid = p[29];
+    s->in.push.back_q24 = 0; /* the step sets it from d and inside */
+    s->in.outward_turn = dp_link_get_u32(p + 30);
+    s->in.inside = p[34];
     s->set_home = p[16];
     s->home_q24[0] = get_s32(p + 17);
     s->home_q24[1] = get_s32(p + 21);
@@ -332,13 +338,16 @@ size_t dp_link_put_command(const dp_link_command_t *c, uint8_t *p)
     p[22] = c->out.new_target;
     p[23] = c->out.mode;
     p[24] = c->out.cause;
+    dp_link_put_u32(p + 25, c->out.dir.turn);
+    p[29] = c->out.dir.valid;
+    put_s32(p + 30, c->out.dir.back_q24);
     return DP_LINK_COMMAND_BYTES;
 }
 
 dp_status_t dp_link_get_command(const uint8_t *p, size_t len, dp_link_command_t *c)
 {
-    if (len != DP_LINK_COMMAND_BYTES || p[0] > DP_LINK_CMD_HOLD || p[22] > 2 || p[23] > DP_RX_HOME ||
-        p[24] > DP_RX_CAUSE_ANTICIP || p[21] >= (1u << DP_CEREB_N_CS))
+    if (len != DP_LINK_COMMAND_BYTES || p[0] > DP_LINK_CMD_HOLD || p[22] > 2 || p[23] > DP_RX_CORRECT ||
+        p[24] > DP_RX_CAUSE_ANTICIP || p[21] >= (1u << DP_CEREB_N_CS) || p[29] > 1)
         return DP_E_FORMAT;
     c->status = p[0];
     c->out.target_q24[0] = get_s32(p + 1);
@@ -350,6 +359,9 @@ dp_status_t dp_link_get_command(const uint8_t *p, size_t len, dp_link_command_t 
     c->out.new_target = p[22];
     c->out.mode = p[23];
     c->out.cause = p[24];
+    c->out.dir.turn = dp_link_get_u32(p + 25);
+    c->out.dir.valid = p[29];
+    c->out.dir.back_q24 = get_s32(p + 30);
     return DP_OK;
 }
 
