@@ -46,6 +46,7 @@ typedef struct {
     double k_noi, delta, eta, period, w_max;
     int n;
     double rel_eta, rel_knoi, rel_gain; /* relative perturbations (sensitivity) */
+    uint32_t input_seed;                /* the random input's stream (0: the sweep's, 12345) */
 } model_t;
 
 static double unif(uint32_t *s)
@@ -105,7 +106,7 @@ static void run(const model_t *m, int q, double *cr_out)
     if (q & Q_KNOI)
         k_noi = rnd(k_noi, 30);
     const double one = q & Q_CS_ONE ? 1.0 - ldexp(1.0, -31) : 1.0;
-    uint32_t s = 12345u;
+    uint32_t s = m->input_seed ? m->input_seed : 12345u;
     uint8_t cs = 0;
     double us = 0;
     int pos = 0;
@@ -183,7 +184,7 @@ int main(void)
     static double base[NC][STEPS], out[STEPS];
     model_t m[NC];
     for (int c = 0; c < NC; ++c) {
-        m[c] = (model_t){configs[c].k_noi, configs[c].delta, 0.002, 0.01, 1.0, configs[c].n, 0, 0, 0};
+        m[c] = (model_t){configs[c].k_noi, configs[c].delta, 0.002, 0.01, 1.0, configs[c].n, 0, 0, 0, 0};
         run(&m[c], 0, base[c]);
     }
     printf("Sensitivity of the double model (max |ΔCR| over %d steps for a relative change ε of one parameter):\n\n",
@@ -247,6 +248,38 @@ int main(void)
         r[k++] = max_dev(out, base[3]);
         g_extra_bits = dw_extra_bits = 0;
         printf("| %d | %.2g | %.2g | %.2g | %.2g | %.2g |\n", b, r[0], r[1], r[2], r[3], r[4]);
+    }
+    /*
+     * The same config on other random inputs (the input's seed; 12345 is the sweep's): how much the double model
+     * amplifies a relative change of η depends on the input, by two orders of magnitude, and so does what any
+     * fixed-point width can hold.
+     */
+    printf("\nk_noi 1.9, 20 replicas, δ 0.4 s on other inputs: the double model's max |ΔCR| for η (1 + ε), and the "
+           "core's arithmetic with b more bits in g and Δw:\n\n| input seed | ε = 1e-8 | ε = 1e-10 | amplification | "
+           "core (b = 0) | b = 3 | b = 5 |\n|---|---|---|---|---|---|---|\n");
+    static const uint32_t seeds[] = {12345u, 1u, 777u, 4242u, 31337u, 99991u};
+    for (size_t i = 0; i < sizeof seeds / sizeof seeds[0]; ++i) {
+        model_t x = m[3];
+        x.input_seed = seeds[i];
+        static double ref[STEPS];
+        run(&x, 0, ref);
+        double r[5];
+        const double eps[2] = {1e-8, 1e-10};
+        for (int t = 0; t < 2; ++t) {
+            model_t y = x;
+            y.rel_eta = eps[t];
+            run(&y, 0, out);
+            r[t] = max_dev(out, ref);
+        }
+        const int bits[3] = {0, 3, 5};
+        for (int t = 0; t < 3; ++t) {
+            g_extra_bits = dw_extra_bits = bits[t];
+            run(&x, Q_CORE, out);
+            r[2 + t] = max_dev(out, ref);
+        }
+        g_extra_bits = dw_extra_bits = 0;
+        printf("| %u | %.2g | %.2g | %.0f | %.2g | %.2g | %.2g |\n", seeds[i], r[0], r[1], r[1] / 1e-10, r[2], r[3],
+               r[4]);
     }
     return 0;
 }
