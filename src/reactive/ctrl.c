@@ -65,12 +65,15 @@ void dp_ctrl_step(dp_ctrl_t *c, const dp_ctrl_in_t *in, dp_ctrl_out_t *out)
             dp_context_step_seen(c->context, &c->cereb, in->us_q30, (uint8_t)!in->inside);
         dp_cereb_step(&c->cereb, cs, in->us_q30, co);
     }
-    /* The direction a response follows: the skin's push during a grasp; a CR alone goes home. */
-    if (in->us_q30 > 0) {
-        out->dir = in->push;
-    } else {
-        out->dir.turn = 0;
-        out->dir.valid = 0;
+    /* The direction a response follows (react reads it with the corrective primitive only): the skin's push during a
+       grasp; a CR alone goes home. */
+    if (c->reactive.cfg.response == DP_RX_RESPONSE_CORRECT) {
+        if (in->us_q30 > 0) {
+            out->dir = in->push;
+        } else {
+            out->dir.turn = 0;
+            out->dir.valid = 0;
+        }
     }
     react(c, in, cs, out);
 }
