@@ -33,9 +33,7 @@ static const uint32_t recip_tab[129] = {
 };
 
 /* i = 0..129, r = i / 128: atan r in turns x 2^32 (round(atan(r) / 2 pi x 2^32)) and sqrt(1 + r^2) in Q30. */
-static const struct {
-    uint32_t atan_turn, mag_q30;
-} atan_mag_tab[130] = {
+static const uint32_t atan_mag_tab[130][2] = {
     {0u, 1073741824u}, {5340245u, 1073774592u}, {10679838u, 1073872888u}, {16018129u, 1074036696u},
     {21354465u, 1074265984u}, {26688200u, 1074560712u}, {32018685u, 1074920825u}, {37345276u, 1075346257u},
     {42667331u, 1075836932u}, {47984212u, 1076392760u}, {53295284u, 1077013639u}, {58599915u, 1077699458u},
@@ -121,63 +119,71 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
         return;
     }
     const uint64_t us = (uint64_t)t * cfg->us_gain_q30;
-    out->us_q30 = us >= (uint64_t)1 << 30 ? (int32_t)1 << 30 : (int32_t)us;
+    out->us_q30 = (uint32_t)(us >> 30) != 0 ? (int32_t)1 << 30 : (int32_t)us;
 
     /* The moment about the touched modules' centre, n Σ S v - T Σ v, negated: the push points away from it. Both
        factors of each product are signed 32-bit (n <= 24, T <= 61200): one SMULL and one SMLAL per component. */
     const int32_t ni = (int32_t)n, ti = (int32_t)t;
     const int64_t ma = (int64_t)ti * sums.va + (int64_t)-ni * sums.sva;
     const int64_t ml = (int64_t)ti * sums.vl + (int64_t)-ni * sums.svl;
-    const unsigned neg_a = ma < 0, neg_l = ml < 0;
-    const uint64_t xa = neg_a ? 0u - (uint64_t)ma : (uint64_t)ma, xl = neg_l ? 0u - (uint64_t)ml : (uint64_t)ml;
-    const uint64_t big = xa | xl; /* its bit length is the larger component's */
-    if (big == 0) {
-        out->dir_turn = 0;
-        out->conf_q15 = 0;
-        out->confident = 0;
-        return;
-    }
-    /* Both components scaled by 2^(32 - e) so that the larger has its top bit at 31: exact up (e <= 32), down
-       truncated (e <= 38: |M| < 2^37), which loses less than 2^-31 of the larger. */
-    const unsigned e = bit_length64(big);
+    /* |M|'s components scaled by 2^(32 - e) so that the larger has its top bit at 31 (e: its bit length): exact
+       up (e <= 32), down truncated (e <= 38: |M| < 2^37), which loses less than 2^-31 of the larger. */
+    const uint32_t neg_a = (uint32_t)((uint64_t)ma >> 63), neg_l = (uint32_t)((uint64_t)ml >> 63);
     uint32_t a, l;
-    if (e <= 32u) {
-        a = (uint32_t)xa << (32u - e);
-        l = (uint32_t)xl << (32u - e);
+    unsigned e;
+    if (ma == (int32_t)ma && ml == (int32_t)ml) { /* the usual case: both in 32 bits */
+        const uint32_t xa = neg_a ? 0u - (uint32_t)ma : (uint32_t)ma, xl = neg_l ? 0u - (uint32_t)ml : (uint32_t)ml;
+        if ((xa | xl) == 0) { /* no moment: no direction */
+            out->dir_turn = 0;
+            out->conf_q15 = 0;
+            out->confident = 0;
+            return;
+        }
+        const unsigned z = (unsigned)__builtin_clz(xa | xl);
+        a = xa << z;
+        l = xl << z;
+        e = 32u - z;
     } else {
+        const uint64_t xa = neg_a ? 0u - (uint64_t)ma : (uint64_t)ma, xl = neg_l ? 0u - (uint64_t)ml : (uint64_t)ml;
+        e = bit_length64(xa | xl); /* 32 < e <= 38 */
         a = (uint32_t)(xa >> (e - 32u));
         l = (uint32_t)(xl >> (e - 32u));
     }
-    /* The octant: hi >= lo >= 0, the angle base + atan(lo / hi) or base - atan(lo / hi) (sign: the parity of the
-       octant's three bits). */
-    const unsigned swap = l > a, oct = neg_a << 2 | neg_l << 1 | swap;
-    const uint32_t hi = swap ? l : a, lo = swap ? a : l;
+    /* hi >= lo >= 0: the angle in the quadrant, atan(lo / hi), or a quarter turn less it when |l| > |a|. */
+    uint32_t hi = a, lo = l;
+    const unsigned swap = l > a;
+    if (swap) {
+        hi = l;
+        lo = a;
+    }
     /* r = lo / hi in Q30, [0, 2^30 (1 + 1.53e-5)]: lo 2^62 / hi truncated at bit 32. */
     const uint32_t r = (uint32_t)(((uint64_t)lo * recip_q62(hi)) >> 32);
     /* atan r and sqrt(1 + r^2) on the chord of r's segment (bits 30..23: 0..128) at the 23 bits below. */
     const uint32_t i = r >> (30 - DP_SKIN_SEG_BITS), f = r << (2 + DP_SKIN_SEG_BITS);
-    const uint32_t a0 = atan_mag_tab[i].atan_turn, m0 = atan_mag_tab[i].mag_q30;
-    const uint32_t ang = a0 + (uint32_t)(((uint64_t)(atan_mag_tab[i + 1u].atan_turn - a0) * f) >> 32);
-    const uint32_t mag = m0 + (uint32_t)(((uint64_t)(atan_mag_tab[i + 1u].mag_q30 - m0) * f) >> 32);
-    /* The octants' bases, turns x 2^32: (+, +), (+, -), (-, +), (-, -) in (a, l), without and with the swap. */
-    static const uint32_t base[8] = {0u, 0x40000000u, 0u, 0xc0000000u, 0x80000000u, 0x40000000u, 0x80000000u,
-                                     0xc0000000u};
-    const uint32_t par = (oct ^ (oct >> 1) ^ (oct >> 2)) & 1u;
-    out->dir_turn = forearm_turn + base[oct] + (par ? 0u - ang : ang);
+    const uint32_t *const am = atan_mag_tab[i];
+    uint32_t ang = am[0] + (uint32_t)(((uint64_t)(am[2] - am[0]) * f) >> 32);
+    const uint32_t mag = am[1] + (uint32_t)(((uint64_t)(am[3] - am[1]) * f) >> 32);
+    if (swap)
+        ang = 0x40000000u - ang;
+    /* Into the plane by the signs: (+, +) ang, (+, -) -ang, (-, +) 1/2 - ang, (-, -) 1/2 + ang. */
+    const uint32_t neg = 0u - (neg_a ^ neg_l);
+    out->dir_turn = forearm_turn + (neg_a << 31) + ((ang ^ neg) - neg);
 
-    /* conf = |M| / (n T) in Q15 from Q12 vectors: 2^3 |M| / D, D = n T < 2^21 normalised to Dn = D 2^k, and
-       |M| = hi 2^(e - 32) sqrt(1 + r^2): p = hi mag 2^-32 (< 2^31), q = p recip(Dn) 2^-32 (< 2^30, >= 2^27), and
-       conf = q 2^(e + k - 57), truncated; e + k >= 45 gives conf >= 1: saturated at 32767. */
+    /* conf = |M| / (n T) in Q15 from Q12 vectors: 2^3 |M| / D, D = n T in [1, 2^21) normalised to Dn = D 2^k,
+       and |M| = hi 2^(e - 32) sqrt(1 + r^2): p = hi mag 2^-32 (in [2^29, 2^31)), q = p recip(Dn) 2^-32 (in
+       [2^27, 2^30)), and conf = q 2^-s, s = 57 - e - k, truncated, saturated at 32767. s in [-12, 45] (e in
+       [1, 38], k in [11, 31]): s <= 12 saturates (q 2^-12 >= 2^15), so s is clamped to [0, 31] (USAT #5), which
+       changes no result (q < 2^31: a shift by 31 or more leaves 0). */
     const uint32_t d = n * t;
-    const unsigned k = 32u - bit_length32(d);
+    const unsigned k = (unsigned)__builtin_clz(d);
     const uint32_t p = (uint32_t)(((uint64_t)hi * mag) >> 32);
     const uint32_t q = (uint32_t)(((uint64_t)p * recip_q62(d << k)) >> 32);
-    uint32_t c = 32767u;
-    if (e + k < 45u) {
-        const unsigned s = 57u - e - k; /* 13..45; q < 2^31 so a shift by 31 or more leaves 0 */
-        c = s < 31u ? q >> s : 0u;
-        c = c > 32767u ? 32767u : c;
-    }
-    out->conf_q15 = (int32_t)c;
-    out->confident = (uint8_t)(out->conf_q15 >= cfg->conf_min_q15 && n >= cfg->modules_min);
+    int32_t s = 57 - (int32_t)e - (int32_t)k;
+    s = s < 0 ? 0 : s > 31 ? 31 : s;
+    int32_t c = (int32_t)(q >> s);
+    c = c < 0 ? 0 : c > 32767 ? 32767 : c; /* c >= 0: USAT #15 */
+    out->conf_q15 = c;
+    /* confident: conf >= conf_min and n >= modules_min, both differences' signs at once (no overflow: conf and
+       conf_min in [0, 32767], n and modules_min in [0, 24]) */
+    out->confident = (uint8_t)(~(uint32_t)((c - cfg->conf_min_q15) | ((int32_t)n - (int32_t)cfg->modules_min)) >> 31);
 }
