@@ -77,8 +77,10 @@ static void test_decoder_reference(void)
     printf("\n    skin decoder vs double: direction %.3g turn, confidence %.3g, US %.3g over %u frames\n", e_dir,
            e_conf, e_us, checked);
     CU_ASSERT(checked >= DP_GOLDEN_SKIN_FRAMES / 2);
-    CU_ASSERT(e_dir < 2e-5);          /* 16 CORDIC steps: atan(2^-15) / 2π = 4.9e-6 turn, plus the truncations */
-    CU_ASSERT(e_conf <= 2.0 / 32768); /* truncated to Q15, and the CORDIC gain's rounding */
+    /* docs/skin.md, "The decoder's arithmetic": the chords of 1/d (1.2e-6 turn) and of atan (7.9e-7 turn) */
+    CU_ASSERT(e_dir < 2.5e-6);
+    /* truncated to Q15 (< 1 LSB), the chords of 1/d and sqrt(1 + r^2) (relative 1.53e-5 + 7.6e-6: < 1 LSB) */
+    CU_ASSERT(e_conf <= 2.0 / 32768);
     CU_ASSERT(e_us <= 1.0 / 1073741824.0 + 1e-12);
 }
 

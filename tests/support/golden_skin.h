@@ -7,8 +7,13 @@
 #include "dacpaint/skin.h"
 
 #define DP_GOLDEN_SKIN_FRAMES 2000
-/* The committed hash of dp_golden_skin_hash(DP_GOLDEN_SKIN_FRAMES): the host (tests/test_skin.c), every target. */
-#define DP_GOLDEN_SKIN_HASH 0xb46cc51cu
+/*
+ * The committed hash of dp_golden_skin_hash(DP_GOLDEN_SKIN_FRAMES): the host (tests/test_skin.c), every target.
+ * Changed deliberately (branch decoder, issue #23's decoding target): the direction and the confidence now come from
+ * chord tables (1/d, atan, sqrt(1 + r^2); docs/skin.md) instead of the CORDIC and the restoring division, which
+ * moves their low bits; US, n_active and the empty frames are unchanged. Before: 0xb46cc51c.
+ */
+#define DP_GOLDEN_SKIN_HASH 0x90af620eu
 
 /* The decoder's default config (coeffs.h's mapping of the default skin), as a firmware image holds it. */
 extern const dp_skin_config_t dp_golden_skin_config;
