@@ -77,9 +77,10 @@ dp_status_t dp_skin_config_check(const dp_skin_config_t *cfg);
  *
  * Scaling and overflow: a module's sum S_m <= 2550 (12 bits), T = Σ S_m <= 61200 (16 bits); the moments
  * Σ S_m v_m (v Q12, |v| < 2^15) stay below 2^31 in 32 bits; n Σ S_m v_m - T Σ v_m needs 37 bits and is kept
- * in 64. The direction comes from a 16-step CORDIC (|error| < 2^-15 turn plus the prescaling's truncation);
- * the confidence |V| / (n T) by a 15-bit restoring division, truncated. US = T us_gain, truncated, saturated
- * at 1. Never fails.
+ * in 64. The direction: the octant of M, then atan(min / max) from a 1/d chord table and an atan chord table
+ * (|error| <= 2.0e-6 turn); the confidence |M| / (n T) from the same tables' sqrt(1 + r^2) and 1/(n T), truncated
+ * to Q15 (error < 1 LSB + 3.1e-5 relative), saturated at 32767 (docs/skin.md, "The decoder's arithmetic"). US =
+ * T us_gain, truncated, saturated at 1. No division. Never fails.
  */
 void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, uint32_t forearm_turn,
                     dp_skin_out_t *out);
