@@ -78,19 +78,6 @@ dp_status_t dp_skin_config_check(const dp_skin_config_t *cfg)
     return DP_OK;
 }
 
-/* The number of significant bits of v (0 for 0): CLZ where the target has it (M3/M4/M7; a libgcc routine on
- * M0+ and RV32IMAC), the same value everywhere. */
-static inline unsigned bit_length32(uint32_t v)
-{
-    return v ? 32u - (unsigned)__builtin_clz(v) : 0u;
-}
-
-static inline unsigned bit_length64(uint64_t v)
-{
-    const uint32_t hi = (uint32_t)(v >> 32);
-    return hi ? 32u + bit_length32(hi) : bit_length32((uint32_t)v);
-}
-
 /*
  * 1 / d for d in [2^31, 2^32): 2^62 / d in (2^30, 2^31], on the chord of recip_tab's segment (bits 30..24 of d)
  * at the 24 bits below, the fraction's product truncated (UMULL's high word). 1/d is convex, so the chord lies
@@ -111,44 +98,36 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
     dp_skin_modules(cfg->active_min, frame, &sums);
     const uint32_t n = sums.n, t = sums.t;
     out->n_active = (uint8_t)n;
-    if (n == 0) {
-        out->us_q30 = 0;
+    /* n = 0 (then T and every sum are 0) ends below with the zero moment: US 0, no direction */
+    const uint64_t us = (uint64_t)t * cfg->us_gain_q30;
+    out->us_q30 = (uint32_t)(us >> 30) != 0 ? (int32_t)1 << 30 : (int32_t)us;
+
+    /* The moment about the touched modules' centre, n Σ S v - T Σ v, negated: the push points away from it. Both
+       factors of each product are signed 32-bit (n <= 24, T <= 61200): one SMULL and one SMLAL per component.
+       |M| < 2^37; above 2^31 (rare: a hard grasp far off the centre) both components are divided by 2^6, truncated
+       toward zero (shifts, no division instruction): < 2^-25 of |M|, and then they fit 32 bits. */
+    const int32_t ni = (int32_t)n, ti = (int32_t)t;
+    int64_t ma = (int64_t)ti * sums.va + (int64_t)-ni * sums.sva;
+    int64_t ml = (int64_t)ti * sums.vl + (int64_t)-ni * sums.svl;
+    unsigned down = 0;
+    if (ma != (int32_t)ma || ml != (int32_t)ml) {
+        ma /= 64;
+        ml /= 64;
+        down = 6;
+    }
+    const uint32_t ma32 = (uint32_t)ma, ml32 = (uint32_t)ml; /* two's complement, |.| <= 2^31 */
+    const uint32_t neg_a = ma32 >> 31, neg_l = ml32 >> 31;
+    const uint32_t xa = neg_a ? 0u - ma32 : ma32, xl = neg_l ? 0u - ml32 : ml32;
+    if ((xa | xl) == 0) { /* no moment (n = 0 included): no direction */
         out->dir_turn = 0;
         out->conf_q15 = 0;
         out->confident = 0;
         return;
     }
-    const uint64_t us = (uint64_t)t * cfg->us_gain_q30;
-    out->us_q30 = (uint32_t)(us >> 30) != 0 ? (int32_t)1 << 30 : (int32_t)us;
-
-    /* The moment about the touched modules' centre, n Σ S v - T Σ v, negated: the push points away from it. Both
-       factors of each product are signed 32-bit (n <= 24, T <= 61200): one SMULL and one SMLAL per component. */
-    const int32_t ni = (int32_t)n, ti = (int32_t)t;
-    const int64_t ma = (int64_t)ti * sums.va + (int64_t)-ni * sums.sva;
-    const int64_t ml = (int64_t)ti * sums.vl + (int64_t)-ni * sums.svl;
-    /* |M|'s components scaled by 2^(32 - e) so that the larger has its top bit at 31 (e: its bit length): exact
-       up (e <= 32), down truncated (e <= 38: |M| < 2^37), which loses less than 2^-31 of the larger. */
-    const uint32_t neg_a = (uint32_t)((uint64_t)ma >> 63), neg_l = (uint32_t)((uint64_t)ml >> 63);
-    uint32_t a, l;
-    unsigned e;
-    if (ma == (int32_t)ma && ml == (int32_t)ml) { /* the usual case: both in 32 bits */
-        const uint32_t xa = neg_a ? 0u - (uint32_t)ma : (uint32_t)ma, xl = neg_l ? 0u - (uint32_t)ml : (uint32_t)ml;
-        if ((xa | xl) == 0) { /* no moment: no direction */
-            out->dir_turn = 0;
-            out->conf_q15 = 0;
-            out->confident = 0;
-            return;
-        }
-        const unsigned z = (unsigned)__builtin_clz(xa | xl);
-        a = xa << z;
-        l = xl << z;
-        e = 32u - z;
-    } else {
-        const uint64_t xa = neg_a ? 0u - (uint64_t)ma : (uint64_t)ma, xl = neg_l ? 0u - (uint64_t)ml : (uint64_t)ml;
-        e = bit_length64(xa | xl); /* 32 < e <= 38 */
-        a = (uint32_t)(xa >> (e - 32u));
-        l = (uint32_t)(xl >> (e - 32u));
-    }
+    /* Both magnitudes scaled by 2^z so that the larger has its top bit at 31 (exact); e = 32 - z + down is |M|'s
+       larger component's bit length. */
+    const unsigned z = (unsigned)__builtin_clz(xa | xl);
+    const uint32_t a = xa << z, l = xl << z;
     /* hi >= lo >= 0: the angle in the quadrant, atan(lo / hi), or a quarter turn less it when |l| > |a|. */
     uint32_t hi = a, lo = l;
     const unsigned swap = l > a;
@@ -171,14 +150,14 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
 
     /* conf = |M| / (n T) in Q15 from Q12 vectors: 2^3 |M| / D, D = n T in [1, 2^21) normalised to Dn = D 2^k,
        and |M| = hi 2^(e - 32) sqrt(1 + r^2): p = hi mag 2^-32 (in [2^29, 2^31)), q = p recip(Dn) 2^-32 (in
-       [2^27, 2^30)), and conf = q 2^-s, s = 57 - e - k, truncated, saturated at 32767. s in [-12, 45] (e in
-       [1, 38], k in [11, 31]): s <= 12 saturates (q 2^-12 >= 2^15), so s is clamped to [0, 31] (USAT #5), which
-       changes no result (q < 2^31: a shift by 31 or more leaves 0). */
+       [2^27, 2^30)), and conf = q 2^-s, s = 57 - e - k = 25 + z - down - k, truncated, saturated at 32767. s in
+       [-12, 45] (e in [1, 38], k in [11, 31]): s <= 12 saturates (q 2^-12 >= 2^15), so s is clamped to [0, 31]
+       (USAT #5), which changes no result (q < 2^31: a shift by 31 or more leaves 0). */
     const uint32_t d = n * t;
     const unsigned k = (unsigned)__builtin_clz(d);
     const uint32_t p = (uint32_t)(((uint64_t)hi * mag) >> 32);
     const uint32_t q = (uint32_t)(((uint64_t)p * recip_q62(d << k)) >> 32);
-    int32_t s = 57 - (int32_t)e - (int32_t)k;
+    int32_t s = 25 + (int32_t)z - (int32_t)down - (int32_t)k;
     s = s < 0 ? 0 : s > 31 ? 31 : s;
     int32_t c = (int32_t)(q >> s);
     c = c < 0 ? 0 : c > 32767 ? 32767 : c; /* c >= 0: USAT #15 */
