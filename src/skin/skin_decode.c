@@ -116,8 +116,16 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
         down = 6;
     }
     const uint32_t ma32 = (uint32_t)ma, ml32 = (uint32_t)ml; /* two's complement, |.| <= 2^31 */
-    const uint32_t neg_a = ma32 >> 31, neg_l = ml32 >> 31;
-    const uint32_t xa = neg_a ? 0u - ma32 : ma32, xl = neg_l ? 0u - ml32 : ml32;
+    /* What the end needs, taken now so that fewer values stay live: the half turn of a < 0 with the forearm's
+       angle, the sign of atan's term ((+, +) ang, (+, -) -ang, (-, +) 1/2 - ang, (-, -) 1/2 + ang), the
+       denominator's reciprocal, the confidence's comparisons. */
+    const uint32_t turn = forearm_turn + (ma32 & 0x80000000u), neg = 0u - ((ma32 ^ ml32) >> 31);
+    const uint32_t d = n * t; /* [1, 2^21) when n > 0 */
+    const unsigned k = (unsigned)__builtin_clz(d | 1u);
+    const uint32_t rd = recip_q62(d << k);
+    const int32_t s0 = 25 - (int32_t)down - (int32_t)k;
+    const int32_t cmin = cfg->conf_min_q15, nmin = (int32_t)n - (int32_t)cfg->modules_min;
+    const uint32_t xa = ma32 >> 31 ? 0u - ma32 : ma32, xl = ml32 >> 31 ? 0u - ml32 : ml32;
     if ((xa | xl) == 0) { /* no moment (n = 0 included): no direction */
         out->dir_turn = 0;
         out->conf_q15 = 0;
@@ -129,12 +137,8 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
     const unsigned z = (unsigned)__builtin_clz(xa | xl);
     const uint32_t a = xa << z, l = xl << z;
     /* hi >= lo >= 0: the angle in the quadrant, atan(lo / hi), or a quarter turn less it when |l| > |a|. */
-    uint32_t hi = a, lo = l;
     const unsigned swap = l > a;
-    if (swap) {
-        hi = l;
-        lo = a;
-    }
+    const uint32_t hi = swap ? l : a, lo = swap ? a : l;
     /* r = lo / hi in Q30, [0, 2^30 (1 + 1.53e-5)]: lo 2^62 / hi truncated at bit 32. */
     const uint32_t r = (uint32_t)(((uint64_t)lo * recip_q62(hi)) >> 32);
     /* atan r and sqrt(1 + r^2) on the chord of r's segment (bits 30..23: 0..128) at the 23 bits below. */
@@ -144,25 +148,21 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
     const uint32_t mag = am[1] + (uint32_t)(((uint64_t)(am[3] - am[1]) * f) >> 32);
     if (swap)
         ang = 0x40000000u - ang;
-    /* Into the plane by the signs: (+, +) ang, (+, -) -ang, (-, +) 1/2 - ang, (-, -) 1/2 + ang. */
-    const uint32_t neg = 0u - (neg_a ^ neg_l);
-    out->dir_turn = forearm_turn + (neg_a << 31) + ((ang ^ neg) - neg);
+    out->dir_turn = turn + ((ang ^ neg) - neg);
 
     /* conf = |M| / (n T) in Q15 from Q12 vectors: 2^3 |M| / D, D = n T in [1, 2^21) normalised to Dn = D 2^k,
        and |M| = hi 2^(e - 32) sqrt(1 + r^2): p = hi mag 2^-32 (in [2^29, 2^31)), q = p recip(Dn) 2^-32 (in
        [2^27, 2^30)), and conf = q 2^-s, s = 57 - e - k = 25 + z - down - k, truncated, saturated at 32767. s in
        [-12, 45] (e in [1, 38], k in [11, 31]): s <= 12 saturates (q 2^-12 >= 2^15), so s is clamped to [0, 31]
        (USAT #5), which changes no result (q < 2^31: a shift by 31 or more leaves 0). */
-    const uint32_t d = n * t;
-    const unsigned k = (unsigned)__builtin_clz(d);
     const uint32_t p = (uint32_t)(((uint64_t)hi * mag) >> 32);
-    const uint32_t q = (uint32_t)(((uint64_t)p * recip_q62(d << k)) >> 32);
-    int32_t s = 25 + (int32_t)z - (int32_t)down - (int32_t)k;
+    const uint32_t q = (uint32_t)(((uint64_t)p * rd) >> 32);
+    int32_t s = s0 + (int32_t)z;
     s = s < 0 ? 0 : s > 31 ? 31 : s;
     int32_t c = (int32_t)(q >> s);
     c = c < 0 ? 0 : c > 32767 ? 32767 : c; /* c >= 0: USAT #15 */
     out->conf_q15 = c;
     /* confident: conf >= conf_min and n >= modules_min, both differences' signs at once (no overflow: conf and
        conf_min in [0, 32767], n and modules_min in [0, 24]) */
-    out->confident = (uint8_t)(~(uint32_t)((c - cfg->conf_min_q15) | ((int32_t)n - (int32_t)cfg->modules_min)) >> 31);
+    out->confident = (uint8_t)(~(uint32_t)((c - cmin) | nmin) >> 31);
 }
