@@ -14,12 +14,13 @@
 /* The decoder in doubles, from the same frame and the same Q12 module vectors. */
 typedef struct {
     double us, dir_turn, conf;
+    double moment; /* the larger component of M, |.| */
     unsigned n;
 } ref_out_t;
 
 static ref_out_t ref_decode(const dp_skin_config_t *c, const dp_skin_frame_t *f, double forearm_turn)
 {
-    ref_out_t r = {0, 0, 0, 0};
+    ref_out_t r = {0, 0, 0, 0, 0};
     double t = 0, va = 0, vl = 0, sva = 0, svl = 0;
     for (unsigned m = 0; m < DP_SKIN_N_MODULES; ++m) {
         double s = 0;
@@ -42,6 +43,7 @@ static ref_out_t ref_decode(const dp_skin_config_t *c, const dp_skin_frame_t *f,
     const double ma = t * va - r.n * sva, ml = t * vl - r.n * svl;
     r.dir_turn = fmod(forearm_turn + atan2(ml, ma) / TWO_PI + 2.0, 1.0);
     r.conf = fmin(hypot(ma, ml) / (r.n * t), 32767.0 / 32768.0);
+    r.moment = fmax(fabs(ma), fabs(ml)) * 4096.0;
     return r;
 }
 
@@ -57,7 +59,7 @@ static void test_decoder_reference(void)
     static dp_skin_frame_t frame;
     uint32_t rng = 2463534242u;
     double e_dir = 0, e_conf = 0, e_us = 0;
-    unsigned checked = 0;
+    unsigned checked = 0, wide = 0; /* wide: frames whose moment needs more than 32 bits (the decoder's 2^-6 path) */
     for (unsigned f = 0; f < DP_GOLDEN_SKIN_FRAMES; ++f) {
         uint32_t turn;
         dp_golden_skin_frame(f, &rng, &frame, &turn);
@@ -71,12 +73,15 @@ static void test_decoder_reference(void)
             e_dir = fmax(e_dir, turn_diff(o.dir_turn / 4294967296.0, r.dir_turn));
             ++checked;
         }
+        wide += r.moment >= 2147483648.0;
         CU_ASSERT_EQUAL(o.confident, (uint8_t)(o.conf_q15 >= dp_golden_skin_config.conf_min_q15 &&
                                                o.n_active >= dp_golden_skin_config.modules_min));
     }
-    printf("\n    skin decoder vs double: direction %.3g turn, confidence %.3g, US %.3g over %u frames\n", e_dir,
-           e_conf, e_us, checked);
+    printf("\n    skin decoder vs double: direction %.3g turn, confidence %.3g, US %.3g over %u frames (%u with "
+           "|M| >= 2^31)\n",
+           e_dir, e_conf, e_us, checked, wide);
     CU_ASSERT(checked >= DP_GOLDEN_SKIN_FRAMES / 2);
+    CU_ASSERT(wide >= DP_GOLDEN_SKIN_FRAMES / 16);
     /* docs/skin.md, "The decoder's arithmetic": the chords of 1/d (1.2e-6 turn) and of atan (7.9e-7 turn) */
     CU_ASSERT(e_dir < 2.5e-6);
     /* truncated to Q15 (< 1 LSB), the chords of 1/d and sqrt(1 + r^2) (relative 1.53e-5 + 7.6e-6: < 1 LSB) */

@@ -26,6 +26,15 @@ static uint32_t fnv1a_u32(uint32_t h, uint32_t v)
     return h;
 }
 
+/* Kind 6's split: module m's side of a line through the layout's centre, in one of eight directions turning with
+   f (the sign of ca a + cl l, the module's whitened vector, ca and cl in {-1, 0, 1}). */
+static int split_side(unsigned m, unsigned f)
+{
+    static const signed char dirs[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+    const unsigned k = (f / 8u) % 8u;
+    return dirs[k][0] * dp_skin_module_q12[m][0] + dirs[k][1] * dp_skin_module_q12[m][1] > 0;
+}
+
 void dp_golden_skin_frame(unsigned f, uint32_t *rng, dp_skin_frame_t *frame, uint32_t *turn)
 {
     const unsigned kind = f % 8u;
@@ -40,8 +49,8 @@ void dp_golden_skin_frame(unsigned f, uint32_t *rng, dp_skin_frame_t *frame, uin
             v = (r & 0xffu) < 8u ? (r >> 8) & 15u : 0u;
         else if (kind >= 2 && kind <= 5)
             v = 60u + ((m * 7u + f) % DP_SKIN_N_MODULES) * 4u + ((r >> 8) & 7u);
-        else if (kind == 6)
-            v = 255u;
+        else if (kind == 6) /* a hard grasp on one side, the other side at the touch threshold: |M| >= 2^31 */
+            v = split_side(m, f) ? 255u : 4u;
         else if (kind == 7)
             v = m == hot ? 90u + ((r >> 8) & 31u) : 0u;
         dp_skin_frame_set(frame, i, (uint8_t)v);
