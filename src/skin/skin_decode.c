@@ -98,7 +98,13 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
     dp_skin_modules(cfg->active_min, frame, &sums);
     const uint32_t n = sums.n, t = sums.t;
     out->n_active = (uint8_t)n;
-    /* n = 0 (then T and every sum are 0) ends below with the zero moment: US 0, no direction */
+    if (n == 0) { /* the frames between grasps: return early (2 instructions more on a grasp, about 40 fewer here) */
+        out->us_q30 = 0;
+        out->dir_turn = 0;
+        out->conf_q15 = 0;
+        out->confident = 0;
+        return;
+    }
     const uint64_t us = (uint64_t)t * cfg->us_gain_q30;
     out->us_q30 = (uint32_t)(us >> 30) != 0 ? (int32_t)1 << 30 : (int32_t)us;
 
@@ -120,13 +126,13 @@ void dp_skin_decode(const dp_skin_config_t *cfg, const dp_skin_frame_t *frame, u
        angle, the sign of atan's term ((+, +) ang, (+, -) -ang, (-, +) 1/2 - ang, (-, -) 1/2 + ang), the
        denominator's reciprocal, the confidence's comparisons. */
     const uint32_t turn = forearm_turn + (ma32 & 0x80000000u), neg = 0u - ((ma32 ^ ml32) >> 31);
-    const uint32_t d = n * t; /* [1, 2^21) when n > 0 */
-    const unsigned k = (unsigned)__builtin_clz(d | 1u);
+    const uint32_t d = n * t; /* [1, 2^21) */
+    const unsigned k = (unsigned)__builtin_clz(d);
     const uint32_t rd = recip_q62(d << k);
     const int32_t s0 = 25 - (int32_t)down - (int32_t)k;
     const int32_t cmin = cfg->conf_min_q15, nmin = (int32_t)n - (int32_t)cfg->modules_min;
     const uint32_t xa = ma32 >> 31 ? 0u - ma32 : ma32, xl = ml32 >> 31 ? 0u - ml32 : ml32;
-    if ((xa | xl) == 0) { /* no moment (n = 0 included): no direction */
+    if ((xa | xl) == 0) { /* no moment: no direction */
         out->dir_turn = 0;
         out->conf_q15 = 0;
         out->confident = 0;
