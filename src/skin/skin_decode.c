@@ -11,6 +11,7 @@
  */
 #define DP_SKIN_SEG_BITS 7 /* 2^7 segments */
 
+/* clang-format off */
 /* round(2^31 / (1 + i / 128)), i = 0..128: 2^62 / d for d = 2^31 + i 2^24. */
 static const uint32_t recip_tab[129] = {
     2147483648u, 2130836488u, 2114445438u, 2098304633u, 2082408386u, 2066751180u, 2051327664u, 2036132644u,
@@ -68,6 +69,7 @@ static const uint32_t atan_mag_tab[130][2] = {
     {526021581u, 1494961978u}, {528765775u, 1500810825u}, {531488619u, 1506683672u}, {534190278u, 1512580239u},
     {536870912u, 1518500250u}, {539530686u, 1524443432u},
 };
+/* clang-format on */
 
 dp_status_t dp_skin_config_check(const dp_skin_config_t *cfg)
 {
