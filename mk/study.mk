@@ -26,7 +26,7 @@ study-fit: $(BUILD)/bin/paint_sim $(BUILD)/bin/paint_sweep
 	  configs/paper_fit.yaml
 
 # make study-direction: nonspecific against directional feedback (issue #23), docs/comparison.md's study-direction block,
-# docs/img/direction_curves.svg and docs/img/direction/ (about two minutes with --jobs 2 on this machine).
+# docs/img/direction_curves.svg and docs/img/direction/ (60 s with --jobs 2 on this machine, idle).
 .PHONY: study-direction
 STUDY_JOBS ?= $(shell nproc)
 study-direction: $(BUILD)/bin/paint_sim
