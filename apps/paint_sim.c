@@ -271,7 +271,7 @@ int main(int argc, char **argv)
     }
     if (o.hil && (o.serve || (cfg.context_enabled && cfg.run_adaptive) || (cfg.directional && cfg.run_adaptive))) {
         fprintf(stderr, PROG ": --hil: %s\n",
-                o.serve                ? "not with --serve"
+                o.serve               ? "not with --serve"
                 : cfg.context_enabled ? "the board images have no contextual layer (context.enabled)"
                                       : "the board images have no direction-tuned microzones (cerebellum.directional)");
         free(weights);

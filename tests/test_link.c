@@ -143,7 +143,7 @@ static void test_config(void)
     dp_error_t why;
     CU_ASSERT_EQUAL_FATAL(dp_config_map_cereb(&cfg, &cc, &why), DP_OK);
     CU_ASSERT_EQUAL_FATAL(dp_config_map_reactive(&cfg, 4242u, &rc, &why), DP_OK);
-    rc.home_q24[0] = -123456; /* negative values through the two's complement packing */
+    rc.home_q24[0] = -123456;             /* negative values through the two's complement packing */
     rc.response = DP_RX_RESPONSE_CORRECT; /* the corrective primitive travels (link version 3) */
     rc.correct_q24 = 503316;
     uint8_t p[DP_LINK_CONFIG_MAX_BYTES];

@@ -33,7 +33,7 @@ size_t dp_cobs_decode(const uint8_t *in, size_t n, uint8_t *out, size_t cap);
 
 /* ---- Frames: version, type, sequence number, payload, CRC-32; COBS-encoded, then one 0x00 ---- */
 
-#define DP_LINK_VERSION 3u /* 3: the skin's push, the border's side and the correction travel (issue #23) */
+#define DP_LINK_VERSION 3u      /* 3: the skin's push, the border's side and the correction travel (issue #23) */
 #define DP_LINK_HEADER_BYTES 4u /* version u8, type u8, seq u16 */
 #define DP_LINK_MAX_PAYLOAD 240u
 #define DP_LINK_MAX_RAW (DP_LINK_HEADER_BYTES + DP_LINK_MAX_PAYLOAD + 4u)

@@ -551,8 +551,7 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
     const size_t nb = find_blobs(gray, w, h, mode / 2, b, N + 4, &too_many);
     /* The dots and the ink patch: N + 1 blobs; the patch is the largest, found as the one nearest the middle row. */
     if (nb != N + 1 || too_many) {
-        dp_error_set(err, "camera calibration: %zu dark blobs found, %d expected (pattern out of view?)", nb,
-                 N + 1);
+        dp_error_set(err, "camera calibration: %zu dark blobs found, %d expected (pattern out of view?)", nb, N + 1);
         return -1;
     }
     /*
@@ -612,8 +611,8 @@ int dp_camera_calibrate(const dp_camera_def_t *def, const double ws_origin[2], c
     apply_h(g, pw, uw);
     const double ink = patch_level(gray, w, h, ui, 1), white = patch_level(gray, w, h, uw, 1), table = mode;
     if (!(white > table + 10 && table > ink + 20)) {
-        dp_error_set(err, "camera calibration: levels ink %.0f, table %.0f, white %.0f do not separate", ink,
-                 table, white);
+        dp_error_set(err, "camera calibration: levels ink %.0f, table %.0f, white %.0f do not separate", ink, table,
+                     white);
         return -1;
     }
     memset(out, 0, sizeof *out);
