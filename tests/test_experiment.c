@@ -140,6 +140,60 @@ static void test_metrics_coverage(void)
     dp_trace_free(&t);
 }
 
+/*
+ * The rim's cells as the metrics find them (blocks of cells decided by the distance at their centre, split where
+ * they straddle the band) against every inside cell tested here, one by one: the same count on the shipped
+ * shapes and on shapes placed off the grid's lines, so that no block decision is ever wrong.
+ */
+static void test_metrics_rim_cells(void)
+{
+    dp_config_t cfg;
+    dp_config_default(&cfg);
+    dp_metrics_def_t def;
+    dp_config_map_metrics(&cfg, &def);
+    const dp_shape_def_t shapes[] = {
+        def.shapes[0], /* the default square */
+        {.type = DP_SHAPE_CIRCLE, .center = {0.0013, -0.0207}, .size = 0.11},
+        {.type = DP_SHAPE_SQUARE, .center = {0.011, 0.0371}, .size = 0.0633},
+        {.type = DP_SHAPE_POLYGON, .n_vertices = 3, .vertices = {{-0.06, -0.05}, {0.0611, -0.047}, {0.0, 0.0707}}},
+        {.type = DP_SHAPE_POLYGON,
+         .n_vertices = 6,
+         .vertices =
+             {{-0.05, -0.05}, {0.05, -0.05}, {0.05, -0.01}, {-0.01, -0.01}, {-0.01, 0.06}, {-0.05, 0.06}}}, /* an L */
+    };
+    for (size_t s = 0; s < sizeof shapes / sizeof shapes[0]; ++s) {
+        def.n_shapes = 1;
+        def.shapes[0] = shapes[s];
+        dp_metrics_acc_t *a = dp_metrics_acc_create(&def, 1);
+        CU_ASSERT_FATAL(a != NULL);
+        long inside = 0, rim = 0;
+        dp_metrics_acc_cells(a, &inside, &rim);
+        dp_metrics_acc_destroy(a);
+        dp_shape_t sh;
+        CU_ASSERT_FATAL(dp_shape_init(&sh, &shapes[s]) == DP_SHAPE_OK);
+        const double x0 = -0.5 * def.area_size[0] - DP_STROKE_WIDTH_M, y0 = -0.5 * def.area_size[1] - DP_STROKE_WIDTH_M;
+        const long nx = (long)ceil((def.area_size[0] + 2 * DP_STROKE_WIDTH_M) / DP_METRICS_CELL_M) + 1;
+        const long ny = (long)ceil((def.area_size[1] + 2 * DP_STROKE_WIDTH_M) / DP_METRICS_CELL_M) + 1;
+        long want_inside = 0, want_rim = 0;
+        for (long j = 0; j < ny; ++j) {
+            long spans[2 * DP_SHAPE_MAX_SPANS];
+            const double y = y0 + (double)j * DP_METRICS_CELL_M;
+            const size_t m = dp_shape_row_spans(&sh, y, x0, DP_METRICS_CELL_M, nx, spans);
+            for (size_t k = 0; k < m; ++k)
+                for (long i = spans[2 * k]; i < spans[2 * k + 1]; ++i) {
+                    const double c[2] = {x0 + (double)i * DP_METRICS_CELL_M, y};
+                    ++want_inside;
+                    want_rim += dp_shape_distance(&sh, c) < DP_RIM_BAND_M;
+                }
+        }
+        printf("\n    shape %zu: %ld inside cells, %ld in the rim (cell by cell: %ld, %ld)", s, inside, rim,
+               want_inside, want_rim);
+        CU_ASSERT(want_rim > 1000);
+        CU_ASSERT_EQUAL(inside, want_inside);
+        CU_ASSERT_EQUAL(rim, want_rim);
+    }
+}
+
 /* rim_coverage: a loop 5 mm inside the square's border paints the band from 2.5 to 7.5 mm, half the 1 cm rim. */
 static void test_metrics_rim(void)
 {
@@ -590,7 +644,8 @@ static void test_streamed_run_equals_kept(void)
     }
 }
 
-/* A controller backend in the same process, built as a board builds its controller: config and state image in, state back. */
+/* A controller backend in the same process, built as a board builds its controller: config and state image in, state
+ * back. */
 typedef struct {
     dp_ctrl_t ctrl;
     dp_cereb_storage_t mem;
@@ -711,8 +766,8 @@ static void test_paint_sim_hil_refusals(void)
     CU_ASSERT_FATAL(f != NULL);
     fputs("context:\n  enabled: true\n", f);
     fclose(f);
-    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out %s --hil qemu:m4 --config %s", dp_test_bin(), never,
-             ctx);
+    snprintf(cmd, sizeof cmd, "%s/paint_sim --quiet --no-render --out %s --hil qemu:m4 --config %s", dp_test_bin(),
+             never, ctx);
     CU_ASSERT_EQUAL(sh(cmd, line, sizeof line), 2);
     CU_ASSERT(strstr(line, "no contextual layer") != NULL);
     printf("\n    %s", line);
@@ -787,6 +842,8 @@ int main(void)
     CU_add_test(s, "metrics: feedback, thirds, anticipations", test_metrics_feedback);
     CU_add_test(s, "metrics: coverage and spill", test_metrics_coverage);
     CU_add_test(s, "metrics: rim_coverage", test_metrics_rim);
+    CU_add_test(s, "metrics: the rim's cells by blocks equal the cell-by-cell test, five shapes",
+                test_metrics_rim_cells);
     CU_add_test(s, "directional feedback runs on every shipped config", test_directional_runs);
     CU_add_test(s, "closed loop: golden hash, identical runs", test_closed_loop_determinism);
     CU_add_test(s, "controller backend seam: same run, clean stop on failure", test_backend_seam);

@@ -43,6 +43,8 @@ typedef struct {
 
 /* The rim: the band of the shape within this distance of its border, m. */
 #define DP_RIM_BAND_M 0.01
+/* The coverage raster's cell, m: cell (i, j)'s centre is (-area/2 - DP_STROKE_WIDTH_M + i cell, likewise in y). */
+#define DP_METRICS_CELL_M 0.00025
 
 /* What the metrics need to know of a run (dp_config_map_metrics fills it from a config). */
 typedef struct {
@@ -72,6 +74,8 @@ dp_metrics_acc_t *dp_metrics_acc_create(const dp_metrics_def_t *def, long n_rows
 void dp_metrics_acc_push(dp_metrics_acc_t *a, const dp_trace_row_t *r);
 int dp_metrics_acc_result(const dp_metrics_acc_t *a, dp_metrics_t *m);
 void dp_metrics_acc_destroy(dp_metrics_acc_t *a);
+/* The (last) shape's raster cells and its rim's: the areas coverage and rim_coverage divide by, in cells. */
+void dp_metrics_acc_cells(const dp_metrics_acc_t *a, long *inside, long *rim);
 
 /* One run: everything is allocated at creation; stepping never allocates. */
 typedef struct dp_run dp_run_t;

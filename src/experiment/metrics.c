@@ -7,7 +7,7 @@
 #include "dacpaint/experiment.h"
 #include "dacpaint/shape.h"
 
-#define GRID_CELL_M 0.00025 /* raster cell for coverage and spill, m: 1/20 of the stroke width */
+#define GRID_CELL_M DP_METRICS_CELL_M /* raster cell for coverage and spill: 1/20 of the stroke width */
 
 static double share(long count, long n)
 {
@@ -124,6 +124,56 @@ static void paint_segment(dp_metrics_acc_t *acc, int s, const double a[2], const
         }
 }
 
+/*
+ * The rim (summary.csv's rim_coverage): the inside cells whose centre lies within DP_RIM_BAND_M of the border, by
+ * dp_shape_distance. The distance to the border is 1-Lipschitz, so a square block of cells whose centre lies at d
+ * holds no rim cell when d - r >= band and only rim cells (of those inside) when d + r < band, r the block's
+ * half-diagonal; only the blocks that straddle the band's inner edge are split, down to single cells, where the test
+ * is the per-cell one. The same cells as testing every inside cell (tests/test_experiment.c checks it on five
+ * shapes), with about 40 times fewer distances on the default square: the per-cell test took most of a short run's
+ * set-up. RIM_SLACK_M keeps d's rounding (< 1e-15 m) out of the block decisions.
+ */
+#define RIM_BLOCK 64     /* cells on a side of the first blocks (16 mm) */
+#define RIM_SLACK_M 1e-9 /* m */
+
+/* Marks the inside cells of the block's rows j0 .. j1 - 1 and columns i0 .. i1 - 1 as rim; their count. */
+static long mark_rim_block(grid_t *g, int i0, int i1, int j0, int j1)
+{
+    long n = 0;
+    for (int j = j0; j < j1; ++j)
+        for (size_t k = g->span_at[j]; k < g->span_at[j + 1]; k += 2) {
+            const long lo = g->spans[k] > i0 ? g->spans[k] : i0, hi = g->spans[k + 1] < i1 ? g->spans[k + 1] : i1;
+            for (long i = lo; i < hi; ++i)
+                g->painted[(size_t)i * (size_t)g->ny + (size_t)j] = 2u;
+            n += hi > lo ? hi - lo : 0;
+        }
+    return n;
+}
+
+/* The rim's cells of the block of size x size cells at (i0, j0) (clipped to the grid): marked, and their count. */
+static long mark_rim(grid_t *g, int i0, int j0, int size)
+{
+    const int i1 = i0 + size < g->nx ? i0 + size : g->nx, j1 = j0 + size < g->ny ? j0 + size : g->ny;
+    if (i0 >= i1 || j0 >= j1)
+        return 0;
+    if (size == 1) {
+        const double c[2] = {g->x0 + (double)i0 * GRID_CELL_M, g->y0 + j0 * GRID_CELL_M};
+        return cell_inside(g, i0, j0) && dp_shape_distance(&g->shape, c) < DP_RIM_BAND_M
+                   ? mark_rim_block(g, i0, i1, j0, j1)
+                   : 0;
+    }
+    const double half = 0.5 * (size - 1) * GRID_CELL_M;
+    const double c[2] = {g->x0 + (double)i0 * GRID_CELL_M + half, g->y0 + j0 * GRID_CELL_M + half};
+    const double d = dp_shape_distance(&g->shape, c), r = half * 1.4142135623730951;
+    if (d - r >= DP_RIM_BAND_M + RIM_SLACK_M)
+        return 0;
+    if (d + r < DP_RIM_BAND_M - RIM_SLACK_M)
+        return mark_rim_block(g, i0, i1, j0, j1);
+    const int h = size / 2;
+    return mark_rim(g, i0, j0, h) + mark_rim(g, i0 + h, j0, h) + mark_rim(g, i0, j0 + h, h) +
+           mark_rim(g, i0 + h, j0 + h, h);
+}
+
 dp_metrics_acc_t *dp_metrics_acc_create(const dp_metrics_def_t *def, long n_rows)
 {
     dp_metrics_acc_t *a = calloc(1, sizeof *a);
@@ -140,18 +190,18 @@ dp_metrics_acc_t *dp_metrics_acc_create(const dp_metrics_def_t *def, long n_rows
     }
     grid_t *g = &a->g[a->n_shapes - 1];
     for (int j = 0; j < g->ny; ++j)
-        for (size_t k = g->span_at[j]; k < g->span_at[j + 1]; k += 2) {
+        for (size_t k = g->span_at[j]; k < g->span_at[j + 1]; k += 2)
             a->inside_cells += g->spans[k + 1] - g->spans[k];
-            /* the rim's cells: inside, their centre within DP_RIM_BAND_M of the border */
-            for (long i = g->spans[k]; i < g->spans[k + 1]; ++i) {
-                const double c[2] = {g->x0 + (double)i * GRID_CELL_M, g->y0 + j * GRID_CELL_M};
-                if (dp_shape_distance(&g->shape, c) < DP_RIM_BAND_M) {
-                    g->painted[(size_t)i * (size_t)g->ny + (size_t)j] = 2u;
-                    ++a->rim_cells;
-                }
-            }
-        }
+    for (int i = 0; i < g->nx; i += RIM_BLOCK)
+        for (int j = 0; j < g->ny; j += RIM_BLOCK)
+            a->rim_cells += mark_rim(g, i, j, RIM_BLOCK);
     return a;
+}
+
+void dp_metrics_acc_cells(const dp_metrics_acc_t *a, long *inside, long *rim)
+{
+    *inside = a->inside_cells;
+    *rim = a->rim_cells;
 }
 
 void dp_metrics_acc_destroy(dp_metrics_acc_t *a)
