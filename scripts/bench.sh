@@ -23,11 +23,13 @@ if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_cereb" ]; the
   echo "BENCH cereb_step_instructions_per_basis $(awk "BEGIN{printf \"%.1f\", $per/50}") instr/basis (target <= 45)"
 fi
 if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_reactive" ]; then
-  echo "BENCH reactive_step_instructions $(count_per_call "$BUILD/bench/bench_reactive" dp_reactive_step 20000) instr/step"
+  # dp_ctrl_step calls the reactive layer through dp_reactive_step_dir and the contextual layer through
+  # dp_context_step_seen (issue #23): the functions counted here (their plain forms are not called).
+  echo "BENCH reactive_step_instructions $(count_per_call "$BUILD/bench/bench_reactive" dp_reactive_step_dir 20000) instr/step"
   echo "BENCH ctrl_step_instructions $(count_per_call "$BUILD/bench/bench_reactive" dp_ctrl_step 20000) instr/step"
 fi
 if command -v valgrind >/dev/null 2>&1 && [ -x "$BUILD/bench/bench_context" ]; then
-  echo "BENCH context_step_instructions $(count_per_call "$BUILD/bench/bench_context" dp_context_step 20000) instr/step"
+  echo "BENCH context_step_instructions $(count_per_call "$BUILD/bench/bench_context" dp_context_step_seen 20000) instr/step"
   echo "BENCH ctrl_step_with_context_instructions $(count_per_call "$BUILD/bench/bench_context" dp_ctrl_step 20000) instr/step"
 fi
 
