@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../tests/support/xorshift32.h"
+#include "../tests/support/cereb_input.h" /* the sweep's input (tests/test_cereb.c) */
 
 /*
  * model.md §2.1-2.3 in doubles, written out here (not the Eigen reference of the tests) so that each rounding
@@ -49,19 +49,6 @@ typedef struct {
     uint32_t input_seed;                /* the random input's stream (0: the sweep's, 12345) */
 } model_t;
 
-static double unif(uint32_t *s)
-{
-    return (dp_xorshift32(s) >> 8) / 16777216.0;
-}
-/* The sweep's input (tests/test_cereb.c, input_random). */
-static void input_random(uint32_t *s, uint8_t *cs, double *us)
-{
-    for (int i = 0; i < 5; ++i)
-        if (unif(s) < 0.05)
-            *cs = (uint8_t)(*cs ^ (1u << i));
-    if (unif(s) < 0.03)
-        *us = unif(s) < 0.5 ? 0.0 : unif(s);
-}
 static double rnd(double v, int f)
 {
     return floor(ldexp(v, f) + 0.5) / ldexp(1.0, f);
@@ -111,7 +98,7 @@ static void run(const model_t *m, int q, double *cr_out)
     double us = 0;
     int pos = 0;
     for (long k = 0; k < STEPS; ++k) {
-        input_random(&s, &cs, &us);
+        dp_test_input_random(&s, &cs, &us);
         const double usq = q & Q_ERROR ? rnd(us, 30) : us;
         double acc = 0;
         for (int b = 0; b < N; ++b) {

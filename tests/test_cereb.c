@@ -9,11 +9,11 @@
 #include "dacpaint/coeffs.h"
 #include "dacpaint/config.h"
 #include "dacpaint/config_map.h"
+#include "support/cereb_input.h"
 #include "support/cereb_ref.h"
 #include "support/cu_run.h"
 #include "support/golden.h"
 #include "support/tuned_check.h"
-#include "support/xorshift32.h"
 
 /* A cerebellum with its own maximum-capacity memory. */
 typedef struct {
@@ -75,21 +75,6 @@ static void variant(int v, dp_config_t *cfg)
     }
 }
 
-static double unif(uint32_t *s)
-{
-    return (dp_xorshift32(s) >> 8) / 16777216.0;
-}
-
-/* Random input: CS bits flip with probability 0.05 each, US is 0 or a held random level. */
-static void input_random(uint32_t *s, uint8_t *cs, double *us)
-{
-    for (int i = 0; i < 5; ++i)
-        if (unif(s) < 0.05)
-            *cs = (uint8_t)(*cs ^ (1u << i));
-    if (unif(s) < 0.03)
-        *us = unif(s) < 0.5 ? 0.0 : unif(s);
-}
-
 /*
  * Structured input: a distance that wanders in [0, 4 cm] and crosses the
  * border; US = 0.9 while the distance has stayed below 5 mm for 15
@@ -101,7 +86,7 @@ typedef struct {
 } walk_t;
 static void input_structured(uint32_t *s, walk_t *w, const dp_cereb_config_t *fc, uint8_t *cs, double *us)
 {
-    w->v = 0.9 * w->v + 0.0006 * (unif(s) - 0.5);
+    w->v = 0.9 * w->v + 0.0006 * (dp_test_unif(s) - 0.5);
     w->d += w->v;
     if (w->d < 0) {
         w->d = -w->d;
@@ -138,7 +123,7 @@ static cmp_t compare_run(int v, int structured, long iters, int quantised_ref)
         if (structured)
             input_structured(&s, &w, &b.c.cfg, &cs, &us);
         else
-            input_random(&s, &cs, &us);
+            dp_test_input_random(&s, &cs, &us);
         dp_cereb_out_t out;
         dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &out);
         double cr_ref, e_ref;
@@ -213,7 +198,7 @@ static sweep_res_t sweep_run(double k_noi, int n, double delta)
     double us = 0;
     sweep_res_t res = {0, 0};
     for (long k = 0; k < 12000; ++k) {
-        input_random(&s, &cs, &us);
+        dp_test_input_random(&s, &cs, &us);
         dp_cereb_out_t out;
         dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &out);
         double cr_ref, cr_q, e_ref;
@@ -302,7 +287,7 @@ static void test_delayed_bank_equals_history(void)
     double us = 0;
     long mismatches = 0;
     for (unsigned k = 0; k < 200; ++k) {
-        input_random(&s, &cs, &us);
+        dp_test_input_random(&s, &cs, &us);
         dp_cereb_out_t out;
         dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &out);
         for (unsigned i = 0; i < N; ++i) {
@@ -545,7 +530,7 @@ static void test_save_load(void)
         double us = 0;
         dp_cereb_out_t oa, ob;
         for (int k = 0; k < 3001; ++k) {
-            input_random(&s, &cs, &us);
+            dp_test_input_random(&s, &cs, &us);
             dp_cereb_step(&a.c, cs, dp_q30_from_double_sat(us), &oa);
         }
         static uint8_t img[8192];
@@ -556,7 +541,7 @@ static void test_save_load(void)
         CU_ASSERT_EQUAL_FATAL(dp_cereb_load(&b.c, img, n), DP_OK);
         long diff = 0;
         for (int k = 0; k < 3000; ++k) {
-            input_random(&s, &cs, &us);
+            dp_test_input_random(&s, &cs, &us);
             dp_cereb_step(&a.c, cs, dp_q30_from_double_sat(us), &oa);
             dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &ob);
             diff += oa.cr_q30 != ob.cr_q30 || oa.e_q30 != ob.e_q30;
@@ -729,7 +714,7 @@ static void test_error_sees_cr_exactly_d_later(void)
         uint8_t cs = 0;
         for (int k = 0; k < 600; ++k) {
             double dummy = 0;
-            input_random(&s, &cs, &dummy);
+            dp_test_input_random(&s, &cs, &dummy);
             dp_cereb_out_t out;
             dp_cereb_step(&b.c, cs, dp_q30_from_double_sat(us), &out);
             cr[k] = dp_q30_to_double(out.cr_q30);

@@ -49,6 +49,13 @@ void dp_atomic_abort(dp_atomic_file_t *a);
  */
 int dp_atomic_remove_stale(const char *dir);
 
+/*
+ * mkdir -p: makes dir and every missing folder above it (mode 0777 less the umask; one that exists is
+ * fine). Returns 0, or -1 with errno (ENAMETOOLONG for an empty name or one of 4096 bytes or more) and,
+ * when failed is not NULL, the prefix of dir that could not be made in failed (n bytes).
+ */
+int dp_make_dirs(const char *dir, char *failed, size_t n);
+
 #ifdef __cplusplus
 }
 #endif

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "config_schema.h"
+#include "dacpaint/camera.h"
 #include "dacpaint/cereb.h"
 #include "dacpaint/coeffs.h"
 #include "dacpaint/num.h"
@@ -227,23 +228,22 @@ void dp_config_default(dp_config_t *cfg)
 
     cfg->cs_source = DP_CONFIG_CS_GEOMETRY;
     cfg->camera_given = false;
-    cfg->camera_size[0] = 160;
-    cfg->camera_size[1] = 120;
-    cfg->camera_focal = 257.34 / 2.0;
-    cfg->camera_position[0] = -0.05;
-    cfg->camera_position[1] = 0.11;
-    cfg->camera_position[2] = 0.35;
-    cfg->camera_look_at[0] = 0.235;
-    cfg->camera_look_at[1] = 0.0;
-    cfg->camera_look_at[2] = 0.0;
-    cfg->camera_rate = 30.0;
-    cfg->camera_ink_width = 0.003;
-    cfg->camera_marker_radius = 0.003;
-    cfg->camera_marker_radiance = 3.0;
-    cfg->camera_light = 1.0;
-    cfg->camera_gain = 1.0;
-    cfg->camera_noise = 2.0;
-    cfg->camera_arm_height = 0.02;
+    /* The camera's keys default to the camera's own definition (camera_def.c: the iCub eye and where it is). */
+    dp_camera_def_t cam;
+    dp_camera_def_default(&cam);
+    cfg->camera_size[0] = cam.width;
+    cfg->camera_size[1] = cam.height;
+    cfg->camera_focal = cam.fx;
+    memcpy(cfg->camera_position, cam.position, sizeof cfg->camera_position);
+    memcpy(cfg->camera_look_at, cam.look_at, sizeof cfg->camera_look_at);
+    cfg->camera_rate = cam.rate;
+    cfg->camera_ink_width = cam.ink_width;
+    cfg->camera_marker_radius = cam.marker_radius;
+    cfg->camera_marker_radiance = cam.marker_radiance;
+    cfg->camera_light = cam.light;
+    cfg->camera_gain = cam.gain;
+    cfg->camera_noise = cam.noise;
+    cfg->camera_arm_height = cam.arm_height;
 
     cfg->epsilon = 0.1;
     cfg->explore_distance[0] = 0.3;

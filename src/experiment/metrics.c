@@ -158,9 +158,10 @@ static long mark_rim(grid_t *g, int i0, int j0, int size)
         return 0;
     if (size == 1) {
         const double c[2] = {g->x0 + (double)i0 * GRID_CELL_M, g->y0 + j0 * GRID_CELL_M};
-        return cell_inside(g, i0, j0) && dp_shape_distance(&g->shape, c) < DP_RIM_BAND_M
-                   ? mark_rim_block(g, i0, i1, j0, j1)
-                   : 0;
+        if (!cell_inside(g, i0, j0) || !(dp_shape_distance(&g->shape, c) < DP_RIM_BAND_M))
+            return 0;
+        g->painted[(size_t)i0 * (size_t)g->ny + (size_t)j0] = 2u;
+        return 1;
     }
     const double half = 0.5 * (size - 1) * GRID_CELL_M;
     const double c[2] = {g->x0 + (double)i0 * GRID_CELL_M + half, g->y0 + j0 * GRID_CELL_M + half};

@@ -79,16 +79,8 @@ int dp_protocol_prepare_dir(const char *dir, dp_error_t *err)
     size_t n = strlen(dir);
     if (n == 0 || n >= sizeof path - 64)
         return dp_error_set(err, "%s: output folder name is empty or too long", dir);
-    /* mkdir -p */
-    memcpy(path, dir, n + 1);
-    for (size_t i = 1; i <= n; ++i)
-        if (path[i] == '/' || path[i] == '\0') {
-            char c = path[i];
-            path[i] = '\0';
-            if (mkdir(path, 0777) != 0 && errno != EEXIST)
-                return dp_error_set(err, "%s: cannot create the output folder: %s", path, strerror(errno));
-            path[i] = c;
-        }
+    if (dp_make_dirs(dir, path, sizeof path) != 0)
+        return dp_error_set(err, "%s: cannot create the output folder: %s", path, strerror(errno));
     /* A killed run's temporaries go (only ours, of dead pids: atomic_file.h), so the folder holds whole results. */
     dp_atomic_remove_stale(dir);
     /* The probe is a new file of our own (mkstemp: O_EXCL, never through a link), removed only by us. */
@@ -551,6 +543,27 @@ static int write_pictures(const dp_config_t *cfg, const dp_protocol_def_t *d, co
     return failed || stopped(0) ? -1 : 0;
 }
 
+/* Every painting not committed is removed (a failure or a signal: nothing more appears). Also the way out of a
+ * pictures_create that failed part way (any array may be NULL, nothing staged, no renderer). */
+static void pictures_destroy(pictures_t *pic, long n_runs)
+{
+    if (!pic)
+        return;
+    for (long i = 0; pic->staged && pic->kept && i < n_runs; ++i) {
+        if (pic->staged[i])
+            dp_atomic_abort(&pic->painting[i]);
+        dp_trace_free(&pic->kept[i]);
+    }
+    dp_render_destroy(pic->rr);
+    free(pic->painting);
+    free(pic->staged);
+    free(pic->hits);
+    free(pic->runs);
+    free(pic->kept);
+    pthread_mutex_destroy(&pic->lock);
+    free(pic);
+}
+
 /* What the pictures need, before the runs: the renderer (released, for the finishers' threads) and the records. */
 static pictures_t *pictures_create(const dp_config_t *cfg, long n_runs, dp_error_t *err)
 {
@@ -575,34 +588,8 @@ static pictures_t *pictures_create(const dp_config_t *cfg, long n_runs, dp_error
         dp_render_release(pic->rr);
         return pic;
     }
-    free(pic->painting);
-    free(pic->staged);
-    free(pic->hits);
-    free(pic->runs);
-    free(pic->kept);
-    pthread_mutex_destroy(&pic->lock);
-    free(pic);
+    pictures_destroy(pic, n_runs);
     return NULL;
-}
-
-/* Every painting not committed is removed (a failure or a signal: nothing more appears). */
-static void pictures_destroy(pictures_t *pic, long n_runs)
-{
-    if (!pic)
-        return;
-    for (long i = 0; i < n_runs; ++i) {
-        if (pic->staged[i])
-            dp_atomic_abort(&pic->painting[i]);
-        dp_trace_free(&pic->kept[i]);
-    }
-    dp_render_destroy(pic->rr);
-    free(pic->painting);
-    free(pic->staged);
-    free(pic->hits);
-    free(pic->runs);
-    free(pic->kept);
-    pthread_mutex_destroy(&pic->lock);
-    free(pic);
 }
 
 int dp_protocol_run(const dp_config_t *cfg, const dp_protocol_def_t *d, dp_protocol_result_t *res, dp_error_t *err)

@@ -194,6 +194,24 @@ void dp_two_band_layout(dp_canvas_t *cv, const dp_theme_t *th, int w, int h, con
     *ax = a;
 }
 
+/* The rows of window w (window rows each) of t for which holds is true. */
+static uint32_t window_hits(const dp_trace_t *t, size_t w, long window, int (*holds)(const dp_trace_row_t *))
+{
+    uint32_t n = 0;
+    for (size_t k = w * (size_t)window; k < (w + 1) * (size_t)window; ++k)
+        n += holds(&t->rows[k]) != 0;
+    return n;
+}
+
+/* A window's mean across n_runs runs and its standard error, from the sum and the sum of squares of the shares. */
+static void window_mean_se(double sum, double sum2, size_t n_runs, double *mean, double *se)
+{
+    const double m = sum / (double)n_runs;
+    *mean = m;
+    const double var = n_runs > 1 ? (sum2 - (double)n_runs * m * m) / (double)(n_runs - 1) : 0.0;
+    *se = var > 0.0 ? sqrt(var / (double)n_runs) : 0.0;
+}
+
 size_t dp_render_window_share(const dp_trace_t *runs, size_t n_runs, long window, int (*holds)(const dp_trace_row_t *),
                               double *mean, double *se, size_t max_windows)
 {
@@ -209,17 +227,11 @@ size_t dp_render_window_share(const dp_trace_t *runs, size_t n_runs, long window
     for (size_t w = 0; w < nw; ++w) {
         double sum = 0.0, sum2 = 0.0;
         for (size_t i = 0; i < n_runs; ++i) {
-            size_t hits = 0;
-            for (size_t k = w * (size_t)window; k < (w + 1) * (size_t)window; ++k)
-                hits += holds(&runs[i].rows[k]) != 0;
-            double f = (double)hits / (double)window;
+            double f = (double)window_hits(&runs[i], w, window, holds) / (double)window;
             sum += f;
             sum2 += f * f;
         }
-        double m = sum / (double)n_runs;
-        mean[w] = m;
-        double var = n_runs > 1 ? (sum2 - (double)n_runs * m * m) / (double)(n_runs - 1) : 0.0;
-        se[w] = var > 0.0 ? sqrt(var / (double)n_runs) : 0.0;
+        window_mean_se(sum, sum2, n_runs, &mean[w], &se[w]);
     }
     return nw;
 }
@@ -242,12 +254,8 @@ size_t dp_render_feedback_hits(const dp_trace_t *t, long window, uint32_t *hits,
     size_t nw = t->n / (size_t)window;
     if (nw > max_windows)
         nw = max_windows;
-    for (size_t w = 0; w < nw; ++w) {
-        uint32_t n = 0;
-        for (size_t k = w * (size_t)window; k < (w + 1) * (size_t)window; ++k)
-            n += has_feedback(&t->rows[k]) != 0;
-        hits[w] = n;
-    }
+    for (size_t w = 0; w < nw; ++w)
+        hits[w] = window_hits(t, w, window, has_feedback);
     return nw;
 }
 
@@ -270,10 +278,7 @@ static size_t share_of_hits(const dp_render_hits_t *runs, size_t n_runs, long wi
             sum += f;
             sum2 += f * f;
         }
-        double m = sum / (double)n_runs;
-        mean[w] = m;
-        double var = n_runs > 1 ? (sum2 - (double)n_runs * m * m) / (double)(n_runs - 1) : 0.0;
-        se[w] = var > 0.0 ? sqrt(var / (double)n_runs) : 0.0;
+        window_mean_se(sum, sum2, n_runs, &mean[w], &se[w]);
     }
     return nw;
 }

@@ -17,27 +17,6 @@
 
 #define PATH_CAP DP_SWEEP_PATH_CAP
 
-/* mkdir -p */
-static int make_dirs(const char *dir)
-{
-    char path[PATH_CAP];
-    size_t n = strlen(dir);
-    if (n == 0 || n >= sizeof path) {
-        errno = ENAMETOOLONG;
-        return -1;
-    }
-    memcpy(path, dir, n + 1);
-    for (size_t i = 1; i <= n; ++i)
-        if (path[i] == '/' || path[i] == '\0') {
-            char c = path[i];
-            path[i] = '\0';
-            if (mkdir(path, 0777) != 0 && errno != EEXIST)
-                return -1;
-            path[i] = c;
-        }
-    return 0;
-}
-
 void dp_sweep_point_dir(const dp_sweep_t *s, const char *out_dir, size_t point, char *buf, size_t len)
 {
     /* A name that does not fit is cut, and then names no folder of the sweep: the callers' writes fail. */
@@ -185,7 +164,7 @@ static int write_slurm(const dp_sweep_t *s, const char *out_abs, size_t chunk, d
     snprintf(path, sizeof path, "%s/slurm.sh", out_abs);
     snprintf(logs, sizeof logs, "%s/slurm", out_abs);
     snprintf(jobs, sizeof jobs, "%s/jobs.txt", out_abs);
-    if (make_dirs(logs) != 0)
+    if (dp_make_dirs(logs, NULL, 0) != 0)
         return dp_error_set_at(err, logs, 0, 0, "%s", strerror(errno));
     size_t tasks = (s->n_points + chunk - 1) / chunk;
     dp_atomic_file_t a;
@@ -219,7 +198,7 @@ static int write_slurm(const dp_sweep_t *s, const char *out_abs, size_t chunk, d
 /* out_dir made and absolute (the jobs run from anywhere, on other machines sharing the folder). */
 static int absolute_out(const char *out_dir, char *abs, dp_error_t *err)
 {
-    if (make_dirs(out_dir) != 0)
+    if (dp_make_dirs(out_dir, NULL, 0) != 0)
         return dp_error_set_at(err, out_dir, 0, 0, "cannot create the folder: %s", strerror(errno));
     if (!realpath(out_dir, abs))
         return dp_error_set_at(err, out_dir, 0, 0, "%s", strerror(errno));
@@ -237,7 +216,7 @@ static int plan_abs(const dp_sweep_t *s, const char *out_dir, const dp_sweep_pla
     for (size_t p = 0; p < s->n_points; p++) {
         char dir[PATH_CAP];
         dp_sweep_point_dir(s, out_abs, p, dir, sizeof dir);
-        if (make_dirs(dir) != 0)
+        if (dp_make_dirs(dir, NULL, 0) != 0)
             return dp_error_set_at(err, dir, 0, 0, "%s", strerror(errno));
         if (write_point_config(s, p, dir, err))
             return -1;

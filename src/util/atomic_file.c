@@ -294,6 +294,29 @@ static int stale_temporary(int dfd, const char *name)
     return kill((pid_t)pid, 0) != 0 && errno == ESRCH;
 }
 
+int dp_make_dirs(const char *dir, char *failed, size_t n)
+{
+    char path[4096];
+    const size_t len = strlen(dir);
+    if (len == 0 || len >= sizeof path) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    memcpy(path, dir, len + 1);
+    for (size_t i = 1; i <= len; ++i)
+        if (path[i] == '/' || path[i] == '\0') {
+            const char c = path[i];
+            path[i] = '\0';
+            if (mkdir(path, 0777) != 0 && errno != EEXIST) {
+                if (failed)
+                    snprintf(failed, n, "%s", path);
+                return -1;
+            }
+            path[i] = c;
+        }
+    return 0;
+}
+
 int dp_atomic_remove_stale(const char *dir)
 {
     DIR *d = opendir(dir);
