@@ -466,10 +466,13 @@ def main():
         state = lambda: driver.execute_script("return window.dacpaint && window.dacpaint.state()")
 
         # The seat is the person's act: the page waits for it; the first key press takes it (no grasp).
+        # Before the scene has loaded the seat reads "none" too; the page then asks to resume (a reload of the
+        # teacher's own tab), which a free seat answers without taking it: wait for that answer, once loaded.
         end = time.time() + 10
-        while time.time() < end and (state() or {}).get("seat") != "none":
-            time.sleep(0.05)
         st0 = state()
+        while time.time() < end and not (st0 and st0.get("iterations") is not None and st0.get("seat") == "none"):
+            time.sleep(0.05)
+            st0 = state()
         check("the page waits for the person's act (no seat on loading it)", st0 and st0["seat"] == "none",
               "state %r" % (st0,))
         L = layout(driver)
@@ -538,6 +541,10 @@ def main():
                 driver.refresh()
                 reloaded = True
                 out_since = in_since = None
+                # The new page first receives the run so far in batches: its state's k climbs through that backlog.
+                # The person looks again once it has come back to where the run was (up to 10 s).
+                k_reload = k
+                wait_for(lambda: (state() or {}).get("k", -1) >= k_reload, 10)
                 continue
             if not shot and k >= at(0.7) and a.shot:
                 driver.save_screenshot(a.shot)
